@@ -9,7 +9,7 @@ EXTRAS ?= sim,bench,ray,ros,dev
 PYTEST_ARGS ?=
 LINT_PATHS := src tests $(wildcard benchmarks)
 
-.PHONY: demo test install system-deps lint typecheck bench clean
+.PHONY: demo test install system-deps lint typecheck bench clean clean-numba
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -40,5 +40,10 @@ test: install system-deps lint typecheck
 bench: install system-deps
 	$(BIN)/sapomdp bench
 
-clean:
+# numba checks only a cached function's own file for changes: after editing the POMCP kernel
+# (solvers/pomcp_numba.py), drop the models' cached entry points.
+clean-numba:
+	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-numba
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache

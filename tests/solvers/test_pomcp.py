@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from sapomdp.core.belief import CategoricalBelief
+from sapomdp.core.policy import NoDecision
 from sapomdp.core.pomdp import Step
-from sapomdp.solvers.policy import NoDecision
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy
 
 LISTEN, OPEN_LEFT, OPEN_RIGHT = 0, 1, 2

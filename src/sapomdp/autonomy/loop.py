@@ -22,8 +22,8 @@ from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
+from sapomdp.core.policy import Policy
 from sapomdp.robot.base import ArmBackend
-from sapomdp.solvers.policy import Policy
 
 
 @dataclass(frozen=True)

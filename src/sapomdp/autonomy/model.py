@@ -41,20 +41,7 @@ from sapomdp.autonomy.geometry import (
 )
 from sapomdp.autonomy.likelihood import key_log_probs
 from sapomdp.core.pomdp import Step
-from sapomdp.solvers.compiled_model import (
-    SA_ARBITRATION_WEIGHT,
-    SA_GOAL_REWARD,
-    SA_INPUT_PROBABILITY,
-    SA_INPUT_TEMPERATURE,
-    SA_PROGRESS_REWARD,
-    SA_REACH_RADIUS,
-    SA_STEP_COST,
-    SA_STEP_SIZE,
-    SA_SWITCH_PROBABILITY,
-    SA_WRONG_GOAL_PENALTY,
-    CompiledModel,
-    ModelKind,
-)
+from sapomdp.solvers.compiled_model import CompiledModel
 
 
 class SAState(NamedTuple):
@@ -238,27 +225,32 @@ class SharedAutonomyPOMDP:
 
     def compiled_model(self) -> CompiledModel:
         """This model as arrays for the compiled POMCP backend (same step, same draws)."""
-        params = np.zeros(10)
-        params[SA_STEP_SIZE] = self.step_size
-        params[SA_REACH_RADIUS] = self.goal_threshold + REACH_TOLERANCE  # as reached_index
-        params[SA_GOAL_REWARD] = self.rewards.goal_reward
-        params[SA_WRONG_GOAL_PENALTY] = self.rewards.wrong_goal_penalty
-        params[SA_STEP_COST] = self.rewards.step_cost
-        params[SA_PROGRESS_REWARD] = self.rewards.progress_reward
-        params[SA_SWITCH_PROBABILITY] = self.goal_switch_probability
-        params[SA_INPUT_PROBABILITY] = self.input_probability
-        params[SA_INPUT_TEMPERATURE] = self.input_temperature
-        params[SA_ARBITRATION_WEIGHT] = self.arbitration_weight
+        from sapomdp.autonomy import compiled_dynamics as cd  # lazy: numba
+
+        params = np.zeros(cd.N_PARAMS)
+        params[cd.STEP_SIZE] = self.step_size
+        params[cd.REACH_RADIUS] = self.goal_threshold + REACH_TOLERANCE  # as reached_index
+        params[cd.GOAL_REWARD] = self.rewards.goal_reward
+        params[cd.WRONG_GOAL_PENALTY] = self.rewards.wrong_goal_penalty
+        params[cd.STEP_COST] = self.rewards.step_cost
+        params[cd.PROGRESS_REWARD] = self.rewards.progress_reward
+        params[cd.SWITCH_PROBABILITY] = self.goal_switch_probability
+        params[cd.INPUT_PROBABILITY] = self.input_probability
+        params[cd.INPUT_TEMPERATURE] = self.input_temperature
+        params[cd.ARBITRATION_WEIGHT] = self.arbitration_weight
         env = self.environment
+        if self.directions.shape[0] != self.n_actions:
+            raise ValueError(f"{self.directions.shape[0]} directions for {self.n_actions} actions")
+        bounds = np.stack([env.workspace_low, env.workspace_high])
         return CompiledModel(
-            ModelKind.SHARED_AUTONOMY,
+            "shared-autonomy",
             self._discount,
             self.n_actions,
             self.n_observations,
-            params,
-            goals=env.goals,
-            directions=self.directions,
-            bounds=np.stack([env.workspace_low, env.workspace_high]),
+            cd.SAData(params, env.goals.reshape(-1, 3), self.directions.reshape(-1, 3), bounds),
+            cd.search,
+            state_size=3,
+            scratch_size=cd.SCRATCH_SIZE,
             has_rollout_policy=True,
         )
 

@@ -8,9 +8,9 @@ from typing import Any
 from sapomdp.autonomy.config import PlannerBackend, PlannerKind, Rollout, SAConfig
 from sapomdp.autonomy.grid import GridPBVISolver
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.core.policy import Policy
 from sapomdp.solvers.assistance import BlendSolver, HindsightSolver, TeleopSolver
 from sapomdp.solvers.momdp_pbvi import MOMDPPBVISolver
-from sapomdp.solvers.policy import Policy
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
 
 

@@ -14,13 +14,13 @@ import numpy as np
 
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.evaluate import evaluate
+from sapomdp.core.policy import Policy
 from sapomdp.core.tabular import DiscreteUpdater, TabularPOMDP
 from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import read_policy
 from sapomdp.solvers.baseline import RandomPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
-from sapomdp.solvers.policy import Policy
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy
 from sapomdp.solvers.qmdp import QMDPSolver
 

@@ -13,9 +13,9 @@ from typing import TypeVar
 import numpy as np
 from scipy.special import stdtrit
 
+from sapomdp.core.policy import Policy
 from sapomdp.core.pomdp import GenerativePOMDP
 from sapomdp.core.simulate import HistoryRecorder, Updater
-from sapomdp.solvers.policy import Policy
 
 StateT = TypeVar("StateT")
 BeliefT = TypeVar("BeliefT")

@@ -8,8 +8,8 @@ from typing import Any, Generic, Protocol, TypeVar
 
 import numpy as np
 
+from sapomdp.core.policy import Policy
 from sapomdp.core.pomdp import GenerativePOMDP, SamplableBelief
-from sapomdp.solvers.policy import Policy
 
 StateT = TypeVar("StateT")
 BeliefT = TypeVar("BeliefT")

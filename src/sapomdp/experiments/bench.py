@@ -43,9 +43,9 @@ from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import make_operator
 from sapomdp.autonomy.planners import ArbitrationMode, make_policy
 from sapomdp.core.belief import CategoricalBelief
+from sapomdp.core.policy import Policy
 from sapomdp.problems.tiger import Tiger
 from sapomdp.solvers.pbvi import PBVISolver
-from sapomdp.solvers.policy import Policy
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
 
 PAPER = Path(__file__).resolve().parents[3] / "configs" / "paper.toml"

@@ -120,7 +120,7 @@ def particles(
 
 class PomdpPyPOMCPPolicy:
     """pomdp-py's POMCP planning from our exact belief (as particles) at every decision, with
-    a fresh tree each time (as sapomdp's POMCP does). A :class:`~sapomdp.solvers.policy.Policy`.
+    a fresh tree each time (as sapomdp's POMCP does). A :class:`~sapomdp.core.policy.Policy`.
 
     Args:
         model: the SAPOMDP.

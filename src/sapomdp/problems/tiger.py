@@ -11,11 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sapomdp.core.pomdp import Step
 from sapomdp.core.tabular import TabularPOMDP
+
+if TYPE_CHECKING:
+    from sapomdp.solvers.compiled_model import CompiledModel
 
 LISTEN, OPEN_LEFT, OPEN_RIGHT = 0, 1, 2
 TIGER_LEFT, TIGER_RIGHT = 0, 1
@@ -57,6 +61,18 @@ class Tiger:
 
     def observation_names(self) -> Sequence[str]:
         return STATE_NAMES
+
+    def compiled_model(self) -> CompiledModel:
+        """This model for the compiled POMCP backend (same step, same draws)."""
+        from sapomdp.problems.tiger_compiled import tiger_compiled_model  # lazy: numba
+
+        return tiger_compiled_model(
+            self.listen_accuracy,
+            self.listen_reward,
+            self.tiger_reward,
+            self.treasure_reward,
+            self.discount,
+        )
 
     def to_tabular(self) -> TabularPOMDP:
         p = self.listen_accuracy

@@ -1,18 +1,21 @@
-"""Models in array form, for the compiled (numba) POMCP backend.
+"""A model's dynamics in compiled form, for the numba POMCP backend.
 
-A :class:`CompiledModel` is a model-kind id plus a few float arrays; the compiled kernels in
-:mod:`sapomdp.solvers.pomcp_numba` implement each kind's generative step on them, mirroring the
-Python model's ``step`` draw for draw (see :mod:`sapomdp.solvers.random_stream`). A state is a
-position ``ee`` (3,) (m; unused by Tiger) and a hidden index (goal, or tiger side).
+The generic search (:mod:`sapomdp.solvers.pomcp_numba`) knows nothing about any model: a model
+that wants the compiled backend writes its generative step as numba functions beside its
+Python definition (for instance :mod:`sapomdp.problems.tiger_compiled`,
+:mod:`sapomdp.autonomy.compiled_dynamics`), registers them for its own ``NamedTuple`` of arrays
+(:func:`~sapomdp.solvers.pomcp_numba.register_dynamics`), adds one small
+``@njit(cache=True)`` entry point (see :func:`~sapomdp.solvers.pomcp_numba.search_tree`) and
+describes itself as a :class:`CompiledModel` through ``compiled_model()``.
 
-Models offer their array form through :class:`HasCompiledModel` (``compiled_model()``);
-:func:`compile_model` also knows the Tiger problem's parameters.
+A compiled state is a known real vector ``x`` (for the SAPOMDP the end-effector position, m;
+unused by Tiger) and a hidden index (goal, tiger side) drawn from the exact root belief.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from enum import IntEnum
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -21,30 +24,8 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-class ModelKind(IntEnum):
-    """Which generative step the compiled kernel runs."""
-
-    TIGER = 0
-    SHARED_AUTONOMY = 1
-
-
-# Indices into CompiledModel.params for each kind.
-TIGER_LISTEN_ACCURACY, TIGER_LISTEN_REWARD, TIGER_TIGER_REWARD, TIGER_TREASURE_REWARD = 0, 1, 2, 3
-(
-    SA_STEP_SIZE,
-    SA_REACH_RADIUS,
-    SA_GOAL_REWARD,
-    SA_WRONG_GOAL_PENALTY,
-    SA_STEP_COST,
-    SA_PROGRESS_REWARD,
-    SA_SWITCH_PROBABILITY,
-    SA_INPUT_PROBABILITY,
-    SA_INPUT_TEMPERATURE,
-    SA_ARBITRATION_WEIGHT,
-) = range(10)
-
-
-def _frozen(a: Any, shape: tuple[int, ...] | None = None) -> FloatArray:
+def frozen_array(a: Any, shape: tuple[int, ...] | None = None) -> FloatArray:
+    """A read-only contiguous float64 copy of ``a`` (optionally reshaped)."""
     out = np.ascontiguousarray(a, dtype=np.float64).copy()
     if shape is not None:
         out = out.reshape(shape)
@@ -54,41 +35,43 @@ def _frozen(a: Any, shape: tuple[int, ...] | None = None) -> FloatArray:
 
 @dataclass(frozen=True)
 class CompiledModel:
-    """A model as arrays.
+    """A model as the compiled kernel sees it.
 
     Attributes:
-        kind: which kernel step to run.
-        discount: γ.
-        n_actions, n_observations: sizes of the (integer) action and observation sets.
-        params: scalar parameters, indexed by the ``TIGER_*`` / ``SA_*`` constants
-            (``SA_REACH_RADIUS``: a goal is reached within this distance, m — the goal
-            threshold plus the geometry's rounding tolerance).
-        goals: goal points (N, 3), m (SA); a (1, 3) dummy for Tiger.
-        directions: unit displacement per action / input index (A, 3) (SA); dummy for Tiger.
-        bounds: workspace box ``[low, high]`` (2, 3), m (SA); dummy for Tiger.
-        has_rollout_policy: the model has a ``rollout_action`` the kernel reproduces
-            (SA: greedy toward the state's goal).
+        name: shown in messages.
+        discount: γ in (0, 1].
+        n_actions, n_observations: sizes of the integer action and observation sets.
+        data: the model's ``NamedTuple`` of arrays (parameters, geometry; made read-only
+            here), the type its compiled dynamics are registered for.
+        search: the model's compiled entry point, ``search(data, scratch_size, discount,
+            root_cdf, root_x, n_sims, max_depth, c, greedy, node_visits, action_visits,
+            action_values, children, size) -> (simulations run, tree size)``
+            (:func:`~sapomdp.solvers.pomcp_numba.search_tree`).
+        state_size: length of the known real part ``x`` of a state (3 for a position).
+        scratch_size: floats of scratch memory the step uses.
+        has_rollout_policy: the model's compiled rollout action is meaningful (the greedy
+            rollout may be used).
     """
 
-    kind: ModelKind
+    name: str
     discount: float
     n_actions: int
     n_observations: int
-    params: FloatArray
-    goals: FloatArray = field(default_factory=lambda: _frozen(np.zeros((1, 3))))
-    directions: FloatArray = field(default_factory=lambda: _frozen(np.zeros((1, 3))))
-    bounds: FloatArray = field(default_factory=lambda: _frozen(np.zeros((2, 3))))
+    data: tuple[FloatArray, ...]
+    search: Callable[..., tuple[int, int]]
+    state_size: int = 3
+    scratch_size: int = 1
     has_rollout_policy: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "params", _frozen(self.params))
-        object.__setattr__(self, "goals", _frozen(self.goals, (-1, 3)))
-        object.__setattr__(self, "directions", _frozen(self.directions, (-1, 3)))
-        object.__setattr__(self, "bounds", _frozen(self.bounds, (2, 3)))
+        object.__setattr__(self, "data", type(self.data)(*(frozen_array(a) for a in self.data)))
         if not 0 < self.discount <= 1:
             raise ValueError(f"discount must be in (0, 1], got {self.discount}")
-        if self.kind is ModelKind.SHARED_AUTONOMY and self.directions.shape[0] != self.n_actions:
-            raise ValueError(f"{self.directions.shape[0]} directions for {self.n_actions} actions")
+        if self.n_actions < 1 or self.n_observations < 1:
+            raise ValueError(
+                f"need at least one action and one observation, got {self.n_actions} and "
+                f"{self.n_observations}"
+            )
 
 
 @runtime_checkable
@@ -98,38 +81,14 @@ class HasCompiledModel(Protocol):
     def compiled_model(self) -> CompiledModel: ...
 
 
-def tiger_compiled_model(
-    listen_accuracy: float = 0.85,
-    listen_reward: float = -1.0,
-    tiger_reward: float = -100.0,
-    treasure_reward: float = 10.0,
-    discount: float = 0.95,
-) -> CompiledModel:
-    """Tiger (actions listen, open-left, open-right; observations tiger-left, tiger-right;
-    opening resets the tiger uniformly and the observation is uninformative)."""
-    params = np.array([listen_accuracy, listen_reward, tiger_reward, treasure_reward])
-    return CompiledModel(ModelKind.TIGER, float(discount), 3, 2, params)
-
-
 def compile_model(model: object) -> CompiledModel:
-    """The array form of ``model``: its ``compiled_model()``, or, for the toolkit's
-    :class:`sapomdp.problems.tiger.Tiger`, :func:`tiger_compiled_model` of its parameters.
+    """``model.compiled_model()``.
 
     Raises:
-        TypeError: the model has no compiled form (use the Python backend).
+        TypeError: the model has no compiled form (use the python POMCP backend).
     """
     if isinstance(model, HasCompiledModel):
         return model.compiled_model()
-    from sapomdp.problems.tiger import Tiger
-
-    if isinstance(model, Tiger):
-        return tiger_compiled_model(
-            model.listen_accuracy,
-            model.listen_reward,
-            model.tiger_reward,
-            model.treasure_reward,
-            model.discount,
-        )
     raise TypeError(
         f"{type(model).__name__} has no compiled form (no compiled_model()); "
         "use the python POMCP backend"

@@ -25,9 +25,9 @@ from typing import Any, Generic, Protocol, cast, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from sapomdp.core.policy import NoDecision
 from sapomdp.core.pomdp import GenerativePOMDP, HasRolloutPolicy, SamplableBelief, StateT
 from sapomdp.solvers.compiled_model import CompiledModel, compile_model
-from sapomdp.solvers.policy import NoDecision
 from sapomdp.solvers.random_stream import UniformStream, decision_seed, inverse_cdf
 
 
@@ -286,7 +286,7 @@ class FastPOMCPPlanner:
 
         if solver.rollout is RolloutPolicy.MODEL and not model.has_rollout_policy:
             raise ValueError(
-                f"the compiled {model.kind.name} model has no rollout policy; use rollout='random'"
+                f"the compiled {model.name} model has no rollout policy; use rollout='random'"
             )
         self.solver = solver
         self.model = model
@@ -297,13 +297,13 @@ class FastPOMCPPlanner:
         self._tree = pomcp_numba.ArrayTree(model.n_actions, model.n_observations, initial)
         #: s to compile the kernels (first run on a machine) or load them from numba's cache,
         #: paid here so that the first decision is as fast as the rest
-        self.warm_up_s = pomcp_numba.warm_up()
+        self.warm_up_s = pomcp_numba.warm_up(model)
 
     def action(self, belief: CategoricalRoot) -> int:
         return self.action_info(belief)[0]
 
     def action_info(self, belief: CategoricalRoot) -> tuple[int, dict[str, Any]]:
-        ee = belief.ee if isinstance(belief, HasPosition) else np.zeros(3)
+        ee = belief.ee if isinstance(belief, HasPosition) else np.zeros(self.model.state_size)
         result = self._kernel.search(
             self.model,
             self._tree,

@@ -1,73 +1,41 @@
 """Compiled POMCP search (numba ``@njit(cache=True)``), the fast backend of
-:class:`~sapomdp.solvers.pomcp.POMCPSolver`.
+:class:`~sapomdp.solvers.pomcp.POMCPSolver`, for any model with a compiled form.
 
 The kernel is the reference search of :mod:`sapomdp.solvers.pomcp` written out iteratively: the
 same UCB1 selection, expansion, greedy/random rollout and running-mean backup, on the same tree
 layout (per node a visit count, per (node, action) a count and a mean value, children in a dense
-``(node, action, observation)`` table, ``-1`` = none), and the generative steps of
-:class:`~sapomdp.solvers.compiled_model.ModelKind` consuming numba's MT19937 exactly as the
-Python models consume a :class:`~sapomdp.solvers.random_stream.UniformStream`. With the same
-32-bit seed both backends build the same tree.
+``(node, action, observation)`` table, ``-1`` = none). It takes the model's generative step as a
+parameter (:func:`search_tree`); each model binds it to its own step in a small cached entry
+point beside the model (:mod:`sapomdp.solvers.compiled_model`). The steps consume numba's
+MT19937 exactly as the Python models consume a
+:class:`~sapomdp.solvers.random_stream.UniformStream`, so with the same 32-bit seed both backends
+build the same tree.
 
-Compiled code is cached on disk (``cache=True``: next to this file, or in ``NUMBA_CACHE_DIR`` /
-the user cache when that is not writable), so only the first run on a machine pays the compile.
+Compiled code is cached on disk (``cache=True``: next to each source file, or in
+``NUMBA_CACHE_DIR`` / the user cache when that is not writable), so only the first run on a
+machine pays the compile. numba checks only the entry point's own file for changes: after editing
+this kernel, ``make clean-numba`` drops the cached entry points.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 from numpy.typing import NDArray
 
-from sapomdp.solvers.compiled_model import (
-    SA_ARBITRATION_WEIGHT,
-    SA_GOAL_REWARD,
-    SA_INPUT_PROBABILITY,
-    SA_INPUT_TEMPERATURE,
-    SA_PROGRESS_REWARD,
-    SA_REACH_RADIUS,
-    SA_STEP_COST,
-    SA_STEP_SIZE,
-    SA_SWITCH_PROBABILITY,
-    SA_WRONG_GOAL_PENALTY,
-    TIGER_LISTEN_ACCURACY,
-    TIGER_LISTEN_REWARD,
-    TIGER_TIGER_REWARD,
-    TIGER_TREASURE_REWARD,
-    CompiledModel,
-    ModelKind,
-)
-
-_TIGER = int(ModelKind.TIGER)
-_MAX_KEYS = 8  # at most 6 operator keys in 3D
+from sapomdp.solvers.compiled_model import CompiledModel
 
 
 @njit(cache=True, error_model="numpy")
 def _seed(seed: int) -> None:
     np.random.seed(seed)
-
-
-@njit(cache=True, error_model="numpy")
-def _dist(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    return math.sqrt((d0 * d0 + d1 * d1) + d2 * d2)
-
-
-@njit(cache=True, error_model="numpy")
-def _nearest_within(ee: NDArray[np.float64], goals: NDArray[np.float64], threshold: float) -> int:
-    """Index of the nearest goal if within ``threshold`` m of ``ee``, else −1 (squared
-    distances to rank, the square root only for the nearest)."""
-    best, best_d2 = 0, math.inf
-    for i in range(goals.shape[0]):
-        d0, d1, d2 = ee[0] - goals[i, 0], ee[1] - goals[i, 1], ee[2] - goals[i, 2]
-        d = (d0 * d0 + d1 * d1) + d2 * d2
-        if d < best_d2:
-            best, best_d2 = i, d
-    return best if math.sqrt(best_d2) <= threshold else -1
 
 
 @njit(cache=True, error_model="numpy")
@@ -79,148 +47,64 @@ def _choice(cdf: NDArray[np.float64], n: int, u: float) -> int:
     return i
 
 
-@njit(cache=True, error_model="numpy")
-def _greedy(
-    ee: NDArray[np.float64], goal: NDArray[np.float64], dirs: NDArray[np.float64], step: float
-) -> int:
-    best, best_d = 0, math.inf
-    for a in range(dirs.shape[0]):
-        d0 = (ee[0] + step * dirs[a, 0]) - goal[0]
-        d1 = (ee[1] + step * dirs[a, 1]) - goal[1]
-        d2 = (ee[2] + step * dirs[a, 2]) - goal[2]
-        d = (d0 * d0 + d1 * d1) + d2 * d2
-        if d < best_d:
-            best, best_d = a, d
-    return best
-
-
-@njit(cache=True, error_model="numpy")
-def _sa_input(
-    ee: NDArray[np.float64],
-    goal: NDArray[np.float64],
-    before: float,
-    dirs: NDArray[np.float64],
-    params: NDArray[np.float64],
-    scratch: NDArray[np.float64],
-) -> int:
-    """The operator's key: ``SharedAutonomyPOMDP.sample_input`` (``key_log_probs`` + choice).
-    ``before`` is the distance from ``ee`` to ``goal``, m.
-
-    The key probabilities are ``exp(u − peak) / Σ exp(u − peak)`` rather than the reference's
-    ``exp(u − log Z)``; the two differ in the last bits only (as NumPy's and libm's ``exp``
-    already do), which moves a choice only if the uniform lands within an ulp of a boundary.
-    """
-    if np.random.random() >= params[SA_INPUT_PROBABILITY]:
-        return 0
-    step, temp = params[SA_STEP_SIZE], params[SA_INPUT_TEMPERATURE]
-    n_keys = dirs.shape[0] - 1
-    peak = -math.inf
-    for k in range(n_keys):
-        d0 = goal[0] - (ee[0] + step * dirs[k + 1, 0])
-        d1 = goal[1] - (ee[1] + step * dirs[k + 1, 1])
-        d2 = goal[2] - (ee[2] + step * dirs[k + 1, 2])
-        utility = -(step + math.sqrt((d0 * d0 + d1 * d1) + d2 * d2) - before) / temp
-        scratch[k] = utility
-        peak = max(peak, utility)
-    total = 0.0
-    for k in range(n_keys):
-        total += math.exp(scratch[k] - peak)
-        scratch[k] = total
-    target = np.random.random() * total
-    key = 0
-    while key < n_keys - 1 and scratch[key] <= target:
-        key += 1
-    return 1 + key
-
-
-@njit(cache=True, error_model="numpy")
-def _step(
-    kind: int,
-    params: NDArray[np.float64],
-    goals: NDArray[np.float64],
-    dirs: NDArray[np.float64],
-    bounds: NDArray[np.float64],
-    ee: NDArray[np.float64],
+def model_step(
+    data: Any,
+    x: NDArray[np.float64],
     hidden: int,
     action: int,
-    ee_out: NDArray[np.float64],
+    x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
 ) -> tuple[int, int, float, bool]:
-    """One generative step; writes the next position into ``ee_out``.
-
-    Returns ``(next hidden, observation, reward, terminal)``.
-    """
-    if kind == _TIGER:
-        if action == 0:
-            correct = np.random.random() < params[TIGER_LISTEN_ACCURACY]
-            return hidden, hidden if correct else 1 - hidden, params[TIGER_LISTEN_REWARD], False
-        opened_tiger = (action == 1) == (hidden == 0)
-        reward = params[TIGER_TIGER_REWARD] if opened_tiger else params[TIGER_TREASURE_REWARD]
-        nxt = int(np.random.random() * 2)
-        obs = int(np.random.random() * 2)
-        return nxt, obs, reward, False
-    # shared autonomy
-    goal = goals[hidden]
-    before = _dist(goal, ee)
-    key = _sa_input(ee, goal, before, dirs, params, scratch)
-    step, w = params[SA_STEP_SIZE], params[SA_ARBITRATION_WEIGHT]
-    for j in range(3):
-        if key == 0:
-            command = step * dirs[action, j]
-        else:
-            command = step * ((1.0 - w) * dirs[key, j] + w * dirs[action, j])
-        ee_out[j] = min(max(ee[j] + command, bounds[0, j]), bounds[1, j])
-    progress = before - _dist(goal, ee_out)
-    reward = params[SA_PROGRESS_REWARD] * progress - params[SA_STEP_COST]
-    hit = _nearest_within(ee_out, goals, params[SA_REACH_RADIUS])
-    if hit >= 0:
-        if hit == hidden:
-            reward += params[SA_GOAL_REWARD]
-        else:
-            reward += -params[SA_WRONG_GOAL_PENALTY]
-    nxt = hidden
-    n = goals.shape[0]
-    if n > 1 and np.random.random() < params[SA_SWITCH_PROBABILITY]:
-        nxt = (hidden + 1 + int(np.random.random() * (n - 1))) % n
-    return nxt, key, reward, hit >= 0
+    """The model's generative step, resolved in compiled code by the type of ``data``
+    (:func:`register_dynamics`): writes the next known state into ``x_out`` and returns
+    ``(next hidden, observation, reward, terminal)``."""
+    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
 
 
-@njit(cache=True, error_model="numpy")
-def _rollout(
-    kind: int,
-    params: NDArray[np.float64],
-    goals: NDArray[np.float64],
-    dirs: NDArray[np.float64],
-    bounds: NDArray[np.float64],
-    ee: NDArray[np.float64],
-    hidden: int,
-    depth: int,
-    max_depth: int,
-    discount: float,
-    greedy: bool,
-    n_actions: int,
-    cur: NDArray[np.float64],
-    buf: NDArray[np.float64],
-    scratch: NDArray[np.float64],
-) -> float:
-    """Discounted return of the rollout policy from ``(ee, hidden)`` at ``depth``."""
-    total, disc = 0.0, 1.0
-    cur[:] = ee
-    while depth < max_depth:
-        if greedy:
-            action = _greedy(cur, goals[hidden], dirs, params[SA_STEP_SIZE])
-        else:
-            action = int(np.random.random() * n_actions)
-        hidden, _, reward, terminal = _step(
-            kind, params, goals, dirs, bounds, cur, hidden, action, buf, scratch
+def model_rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
+    """The model's rollout action in state ``(x, hidden)`` (:func:`register_dynamics`)."""
+    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
+
+
+def model_is_terminal(data: Any, x: NDArray[np.float64]) -> bool:
+    """Whether a root with known part ``x`` is terminal (:func:`register_dynamics`)."""
+    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
+
+
+def register_dynamics(data_class: type, step: Any, rollout_action: Any, is_terminal: Any) -> None:
+    """Make the kernel's :func:`model_step`, :func:`model_rollout_action` and
+    :func:`model_is_terminal` call these ``@njit`` functions when ``data`` is a
+    ``data_class`` (a ``NamedTuple`` of arrays, one class per model: numba types a named tuple
+    by its class, so the kernel is specialised per model like a multiple-dispatch method)."""
+
+    def matches(data: Any) -> bool:
+        return (
+            isinstance(data, types.BaseNamedTuple)
+            and getattr(data, "instance_class", None) is data_class
         )
-        cur[:] = buf
-        total += disc * reward
-        if terminal:
-            break
-        disc *= discount
-        depth += 1
-    return total
+
+    # the implementations repeat the typing functions' parameters exactly (numba compares
+    # them, annotations included)
+    @overload(model_step, jit_options={"error_model": "numpy"})
+    def _step(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
+        def impl(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
+            return step(data, x, hidden, action, x_out, scratch)
+
+        return impl if matches(data) else None
+
+    @overload(model_rollout_action, jit_options={"error_model": "numpy"})
+    def _rollout_action(data: Any, x: Any, hidden: Any) -> Any:
+        def impl(data: Any, x: Any, hidden: Any) -> Any:
+            return rollout_action(data, x, hidden)
+
+        return impl if matches(data) else None
+
+    @overload(model_is_terminal, jit_options={"error_model": "numpy"})
+    def _is_terminal(data: Any, x: Any) -> Any:
+        def impl(data: Any, x: Any) -> Any:
+            return is_terminal(data, x)
+
+        return impl if matches(data) else None
 
 
 @njit(cache=True, error_model="numpy")
@@ -249,17 +133,13 @@ def _ucb(
     return best
 
 
-@njit(cache=True, error_model="numpy")
-def _search(
-    kind: int,
-    params: NDArray[np.float64],
-    goals: NDArray[np.float64],
-    dirs: NDArray[np.float64],
-    bounds: NDArray[np.float64],
+@njit(error_model="numpy")
+def search_tree(
+    data: Any,
+    scratch_size: int,
     discount: float,
     root_cdf: NDArray[np.float64],
-    root_ee: NDArray[np.float64],
-    root_terminal: bool,
+    root_x: NDArray[np.float64],
     n_sims: int,
     max_depth: int,
     c: float,
@@ -271,32 +151,43 @@ def _search(
     size: int,
 ) -> tuple[int, int]:
     """Run up to ``n_sims`` simulations from the root (node 0); stop early when the tree has
-    no room for another node. Returns ``(simulations run, tree size)``."""
+    no room for another node. Returns ``(simulations run, tree size)``.
+
+    The model is its ``data`` (a named tuple of arrays whose class has compiled dynamics,
+    :func:`register_dynamics`); its step gets ``scratch_size`` floats of scratch. Not cached
+    itself: each model calls it from its own cached entry point beside the model, so that
+    editing the model's dynamics recompiles the entry (numba checks only the entry's file)::
+
+        @njit(cache=True, error_model="numpy")
+        def search(data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c,
+                   greedy, node_visits, action_visits, action_values, children, size):
+            return search_tree(data, scratch_size, discount, ...)
+    """
     capacity, n_actions = action_visits.shape
     n_hidden = root_cdf.shape[0]
+    n_x = root_x.shape[0]
+    root_terminal = model_is_terminal(data, root_x)
     path_nodes = np.empty(max_depth, np.int64)
     path_actions = np.empty(max_depth, np.int64)
     path_rewards = np.empty(max_depth, np.float64)
     untried = np.empty(n_actions, np.int64)
-    ee = np.empty(3)
-    ee_next = np.empty(3)
-    cur = np.empty(3)
-    buf = np.empty(3)
-    scratch = np.empty(_MAX_KEYS)
+    x = np.empty(n_x)
+    x_next = np.empty(n_x)
+    cur = np.empty(n_x)
+    buf = np.empty(n_x)
+    scratch = np.empty(scratch_size)
     done = 0
     while done < n_sims and size < capacity:
         hidden = _choice(root_cdf, n_hidden, np.random.random())
         done += 1
         if root_terminal:
             continue
-        ee[:] = root_ee
+        x[:] = root_x
         node, depth, length = 0, 0, 0
         leaf = 0.0
         while depth < max_depth:
             action = _ucb(node, node_visits, action_visits, action_values, c, untried)
-            hidden, obs, reward, terminal = _step(
-                kind, params, goals, dirs, bounds, ee, hidden, action, ee_next, scratch
-            )
+            hidden, obs, reward, terminal = model_step(data, x, hidden, action, x_next, scratch)
             path_nodes[length] = node
             path_actions[length] = action
             path_rewards[length] = reward
@@ -310,13 +201,26 @@ def _search(
             if child < 0:
                 children[node, action, obs] = size
                 size += 1
-                leaf = _rollout(
-                    kind, params, goals, dirs, bounds, ee_next, hidden, depth + 1, max_depth,
-                    discount, greedy, n_actions, cur, buf, scratch,
-                )  # fmt: skip
+                # rollout from (x_next, hidden) at depth + 1
+                disc, rollout_depth = 1.0, depth + 1
+                cur[:] = x_next
+                while rollout_depth < max_depth:
+                    if greedy:
+                        rollout = model_rollout_action(data, cur, hidden)
+                    else:
+                        rollout = int(np.random.random() * n_actions)
+                    hidden, _, reward, terminal = model_step(
+                        data, cur, hidden, rollout, buf, scratch
+                    )
+                    cur[:] = buf
+                    leaf += disc * reward
+                    if terminal:
+                        break
+                    disc *= discount
+                    rollout_depth += 1
                 break
             node = child
-            ee[:] = ee_next
+            x[:] = x_next
             depth += 1
         total = leaf
         for i in range(length - 1, -1, -1):
@@ -326,11 +230,6 @@ def _search(
             action_visits[n, a] += 1
             action_values[n, a] += (total - action_values[n, a]) / action_visits[n, a]
     return done, size
-
-
-@njit(cache=True, error_model="numpy")
-def _is_terminal_sa(ee: NDArray[np.float64], goals: NDArray[np.float64], threshold: float) -> bool:
-    return _nearest_within(ee, goals, threshold) >= 0
 
 
 @dataclass
@@ -393,7 +292,7 @@ def search(
     tree: ArrayTree,
     seed: int,
     root_cdf: NDArray[np.float64],
-    root_ee: NDArray[np.float64],
+    root_x: NDArray[np.float64],
     *,
     max_simulations: int,
     max_time_s: float | None,
@@ -410,34 +309,30 @@ def search(
         seed: 32-bit seed for numba's generator for this decision.
         root_cdf: inverse-CDF table of the root's hidden index
             (:func:`~sapomdp.solvers.random_stream.inverse_cdf` of its probabilities).
-        root_ee: the root position (3,), m (ignored by Tiger).
+        root_x: the known part of the root state (``model.state_size``,), e.g. the end-effector
+            position in m.
         max_simulations: simulation budget.
         max_time_s: wall-clock budget, s, checked every ``chunk`` simulations; ``None`` = none.
         max_depth: effective search depth, steps.
         exploration_constant: UCB1 ``c``.
-        greedy_rollout: rollouts step greedily toward the state's goal (else uniformly random).
+        greedy_rollout: rollouts take the model's rollout action (else uniformly random).
     """
     start = time.perf_counter()
     tree.clear()
-    root_ee = np.ascontiguousarray(root_ee, dtype=np.float64)
+    root_x = np.ascontiguousarray(root_x, dtype=np.float64)
     root_cdf = np.ascontiguousarray(root_cdf, dtype=np.float64)
-    kind = int(model.kind)
-    root_terminal = False
-    if model.kind is ModelKind.SHARED_AUTONOMY:
-        root_terminal = bool(
-            _is_terminal_sa(root_ee, model.goals, float(model.params[SA_REACH_RADIUS]))
-        )
+    kernel: Callable[..., tuple[int, int]] = model.search
     deadline = None if max_time_s is None else start + max_time_s
     _seed(seed)
     done = 0
     while done < max_simulations:
         batch = max_simulations - done if deadline is None else min(chunk, max_simulations - done)
         tree.reserve(tree.size + batch + 1)
-        ran, size = _search(
-            kind, model.params, model.goals, model.directions, model.bounds,
-            float(model.discount), root_cdf, root_ee, root_terminal, int(batch), int(max_depth),
-            float(exploration_constant), bool(greedy_rollout), tree.node_visits,
-            tree.action_visits, tree.action_values, tree.children, int(tree.size),
+        ran, size = kernel(
+            model.data, model.scratch_size, float(model.discount), root_cdf, root_x,
+            int(batch), int(max_depth), float(exploration_constant), bool(greedy_rollout),
+            tree.node_visits, tree.action_visits, tree.action_values, tree.children,
+            int(tree.size),
         )  # fmt: skip
         done += ran
         tree.size = size
@@ -446,16 +341,15 @@ def search(
     return SearchResult(done, tree.size, time.perf_counter() - start)
 
 
-def warm_up() -> float:
-    """Compile (or load from the cache) every kernel specialisation; returns the seconds it
-    took — the first-call compile time on a fresh cache."""
-    from sapomdp.solvers.compiled_model import tiger_compiled_model
-
+def warm_up(model: CompiledModel) -> float:
+    """Compile (or load from numba's cache) ``model``'s kernel with a tiny search; returns the
+    seconds it took — the first-call compile time on a fresh cache."""
     start = time.perf_counter()
-    tiger = tiger_compiled_model()
-    tree = ArrayTree(3, 2, 64)
+    tree = ArrayTree(model.n_actions, model.n_observations, 64)
+    uniform = np.full(1, 1.0)
     search(
-        tiger, tree, 0, np.array([0.5, 1.0]), np.zeros(3), max_simulations=8, max_time_s=None,
-        max_depth=5, exploration_constant=1.0, greedy_rollout=False,
+        model, tree, 0, uniform, np.zeros(model.state_size), max_simulations=8,
+        max_time_s=None, max_depth=5, exploration_constant=1.0,
+        greedy_rollout=model.has_rollout_policy,
     )  # fmt: skip
     return time.perf_counter() - start

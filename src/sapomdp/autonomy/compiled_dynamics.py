@@ -1,0 +1,195 @@
+"""The SAPOMDP's generative step compiled for the numba POMCP kernel:
+:meth:`SharedAutonomyPOMDP.step <sapomdp.autonomy.model.SharedAutonomyPOMDP.step>` draw for
+draw (the operator's key, the arbitrated move clipped to the workspace, progress reward, reaching,
+the goal switch).
+
+``data`` is a :class:`SAData`; the known state part ``x`` is the end-effector position, m.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
+
+# Indices into params.
+(
+    STEP_SIZE,
+    REACH_RADIUS,
+    GOAL_REWARD,
+    WRONG_GOAL_PENALTY,
+    STEP_COST,
+    PROGRESS_REWARD,
+    SWITCH_PROBABILITY,
+    INPUT_PROBABILITY,
+    INPUT_TEMPERATURE,
+    ARBITRATION_WEIGHT,
+) = range(10)
+N_PARAMS = 10
+SCRATCH_SIZE = 8  # the key utilities of at most 6 operator keys in 3D
+
+
+class SAData(NamedTuple):
+    """The SAPOMDP as arrays."""
+
+    params: NDArray[np.float64]  #: indexed by the constants above
+    goals: NDArray[np.float64]  #: goal points (N, 3), m
+    directions: NDArray[np.float64]  #: unit displacement per action / input index (A, 3)
+    bounds: NDArray[np.float64]  #: workspace box ``[low, high]`` (2, 3), m
+
+
+@njit(cache=True, error_model="numpy")
+def _dist(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    return math.sqrt((d0 * d0 + d1 * d1) + d2 * d2)
+
+
+@njit(cache=True, error_model="numpy")
+def _nearest_within(ee: NDArray[np.float64], goals: NDArray[np.float64], threshold: float) -> int:
+    """Index of the nearest goal if within ``threshold`` m of ``ee``, else −1 (squared
+    distances to rank, the square root only for the nearest)."""
+    best, best_d2 = 0, math.inf
+    for i in range(goals.shape[0]):
+        d0, d1, d2 = ee[0] - goals[i, 0], ee[1] - goals[i, 1], ee[2] - goals[i, 2]
+        d = (d0 * d0 + d1 * d1) + d2 * d2
+        if d < best_d2:
+            best, best_d2 = i, d
+    return best if math.sqrt(best_d2) <= threshold else -1
+
+
+@njit(cache=True, error_model="numpy")
+def _greedy(
+    ee: NDArray[np.float64], goal: NDArray[np.float64], dirs: NDArray[np.float64], step: float
+) -> int:
+    best, best_d = 0, math.inf
+    for a in range(dirs.shape[0]):
+        d0 = (ee[0] + step * dirs[a, 0]) - goal[0]
+        d1 = (ee[1] + step * dirs[a, 1]) - goal[1]
+        d2 = (ee[2] + step * dirs[a, 2]) - goal[2]
+        d = (d0 * d0 + d1 * d1) + d2 * d2
+        if d < best_d:
+            best, best_d = a, d
+    return best
+
+
+@njit(cache=True, error_model="numpy")
+def _sa_input(
+    ee: NDArray[np.float64],
+    goal: NDArray[np.float64],
+    before: float,
+    dirs: NDArray[np.float64],
+    params: NDArray[np.float64],
+    scratch: NDArray[np.float64],
+) -> int:
+    """The operator's key: ``SharedAutonomyPOMDP.sample_input`` (``key_log_probs`` + choice).
+    ``before`` is the distance from ``ee`` to ``goal``, m.
+
+    The key probabilities are ``exp(u − peak) / Σ exp(u − peak)`` rather than the reference's
+    ``exp(u − log Z)``; the two differ in the last bits only (as NumPy's and libm's ``exp``
+    already do), which moves a choice only if the uniform lands within an ulp of a boundary.
+    """
+    if np.random.random() >= params[INPUT_PROBABILITY]:
+        return 0
+    step, temp = params[STEP_SIZE], params[INPUT_TEMPERATURE]
+    n_keys = dirs.shape[0] - 1
+    peak = -math.inf
+    for k in range(n_keys):
+        d0 = goal[0] - (ee[0] + step * dirs[k + 1, 0])
+        d1 = goal[1] - (ee[1] + step * dirs[k + 1, 1])
+        d2 = goal[2] - (ee[2] + step * dirs[k + 1, 2])
+        utility = -(step + math.sqrt((d0 * d0 + d1 * d1) + d2 * d2) - before) / temp
+        scratch[k] = utility
+        peak = max(peak, utility)
+    total = 0.0
+    for k in range(n_keys):
+        total += math.exp(scratch[k] - peak)
+        scratch[k] = total
+    target = np.random.random() * total
+    key = 0
+    while key < n_keys - 1 and scratch[key] <= target:
+        key += 1
+    return 1 + key
+
+
+@njit(cache=True, error_model="numpy")
+def _step(
+    data: Any,
+    ee: NDArray[np.float64],
+    hidden: int,
+    action: int,
+    ee_out: NDArray[np.float64],
+    scratch: NDArray[np.float64],
+) -> tuple[int, int, float, bool]:
+    """One generative step; writes the next position into ``ee_out``.
+
+    Returns ``(next goal, observation, reward, terminal)``.
+    """
+    params, goals, dirs, bounds = data
+    goal = goals[hidden]
+    before = _dist(goal, ee)
+    key = _sa_input(ee, goal, before, dirs, params, scratch)
+    step, w = params[STEP_SIZE], params[ARBITRATION_WEIGHT]
+    for j in range(3):
+        if key == 0:
+            command = step * dirs[action, j]
+        else:
+            command = step * ((1.0 - w) * dirs[key, j] + w * dirs[action, j])
+        ee_out[j] = min(max(ee[j] + command, bounds[0, j]), bounds[1, j])
+    progress = before - _dist(goal, ee_out)
+    reward = params[PROGRESS_REWARD] * progress - params[STEP_COST]
+    hit = _nearest_within(ee_out, goals, params[REACH_RADIUS])
+    if hit >= 0:
+        if hit == hidden:
+            reward += params[GOAL_REWARD]
+        else:
+            reward += -params[WRONG_GOAL_PENALTY]
+    nxt = hidden
+    n = goals.shape[0]
+    if n > 1 and np.random.random() < params[SWITCH_PROBABILITY]:
+        nxt = (hidden + 1 + int(np.random.random() * (n - 1))) % n
+    return nxt, key, reward, hit >= 0
+
+
+@njit(cache=True, error_model="numpy")
+def _rollout_action(data: Any, ee: NDArray[np.float64], hidden: int) -> int:
+    """Greedy toward the state's goal (``SharedAutonomyPOMDP.rollout_action``)."""
+    params, goals, dirs, _ = data
+    return _greedy(ee, goals[hidden], dirs, params[STEP_SIZE])
+
+
+@njit(cache=True, error_model="numpy")
+def _is_terminal(data: Any, ee: NDArray[np.float64]) -> bool:
+    params, goals, _, _ = data
+    return _nearest_within(ee, goals, params[REACH_RADIUS]) >= 0
+
+
+register_dynamics(SAData, _step, _rollout_action, _is_terminal)
+
+
+@njit(cache=True, error_model="numpy")
+def search(
+    data: Any,
+    scratch_size: int,
+    discount: float,
+    root_cdf: NDArray[np.float64],
+    root_x: NDArray[np.float64],
+    n_sims: int,
+    max_depth: int,
+    c: float,
+    greedy: bool,
+    node_visits: NDArray[np.int64],
+    action_visits: NDArray[np.int64],
+    action_values: NDArray[np.float64],
+    children: NDArray[np.int32],
+    size: int,
+) -> tuple[int, int]:
+    """The POMCP kernel on this model (:func:`~sapomdp.solvers.pomcp_numba.search_tree`)."""
+    return search_tree(
+        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
+        node_visits, action_visits, action_values, children, size,
+    )  # fmt: skip
