@@ -144,7 +144,7 @@ def test_spec_id_changes_with_the_spec_and_not_otherwise(tmp_path: Path) -> None
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ('scenario = "paper"\n[grid]\n"planner.knd" = ["pomcp"]', "unknown key 'planner.knd'"),
+        ('scenario = "paper"\n[grid]\n"planner.knd" = ["pomcp"]', "unknown key planner.knd;"),
         ('scenario = "paper"\n[grid]\n"plan.kind" = ["pomcp"]', "unknown section 'plan'"),
         ('scenario = "paper"\n[grid]\n"planner.kind" = []', "empty list"),
         ('scenario = "paper"\n[grid]\n', r"\[grid\] is empty"),
@@ -197,7 +197,7 @@ def test_cli_reports_a_bad_spec_on_one_line_with_exit_2(tmp_path: Path) -> None:
     )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1
-    assert proc.stderr.startswith("sapomdp sweep: error: [grid]: unknown key 'planner.knd'")
+    assert proc.stderr.startswith("sapomdp sweep: error: [grid]: unknown key planner.knd;")
     assert not (tmp_path / "r.csv").exists()
 
 

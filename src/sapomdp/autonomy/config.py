@@ -17,6 +17,7 @@ from enum import Enum, StrEnum
 from pathlib import Path
 from typing import Any, TypeVar, get_args, get_origin, get_type_hints
 
+from sapomdp.autonomy.overrides import apply_overrides, parse_assignments
 from sapomdp.errors import UserError
 
 
@@ -248,26 +249,13 @@ def _build(cls: type[T], table: Mapping[str, Any], prefix: str) -> T:
     return cls(**kwargs)
 
 
-def _parse_override_value(key: str, text: str) -> Any:
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text  # a bare word, e.g. --set planner.kind=hindsight
-
-
-def _apply_override(raw: dict[str, Any], assignment: str) -> None:
-    key, sep, text = assignment.partition("=")
-    key = key.strip()
-    if not sep or not key:
-        raise UserError(f"--set {assignment!r} must look like section.key=value")
-    parts = key.split(".")
-    if len(parts) != 2:
-        raise UserError(f"--set {key}: keys are section.key, e.g. belief.temperature")
-    section, name = parts
-    sections = [f.name for f in dataclasses.fields(SAConfig)]
-    if section not in sections:
-        raise UserError(f"unknown section {section!r} in --set {key}; valid: {', '.join(sections)}")
-    raw.setdefault(section, {})[name] = _parse_override_value(key, text.strip())
+def config_keys() -> dict[str, tuple[str, ...]]:
+    """The config's keys by section, ``{"planner": ("kind", "max_depth", ...), ...}``."""
+    out: dict[str, tuple[str, ...]] = {}
+    for section in dataclasses.fields(SAConfig):
+        cls = section.default_factory
+        out[section.name] = tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+    return out
 
 
 def config_from_mapping(raw: Mapping[str, Any]) -> SAConfig:
@@ -288,8 +276,7 @@ def load_config(path: str | Path | None = None, overrides: Sequence[str] = ()) -
             raise UserError(f"config file {p} does not exist") from None
         except tomllib.TOMLDecodeError as exc:
             raise UserError(f"config file {p} is not valid TOML: {exc}") from None
-    for assignment in overrides:
-        _apply_override(raw, assignment)
+    raw = apply_overrides(raw, parse_assignments(overrides), config_keys(), "--set")
     return config_from_mapping(raw)
 
 

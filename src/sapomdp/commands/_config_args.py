@@ -6,15 +6,17 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from sapomdp.autonomy.config import SAConfig, load_config
-
-#: The paper's configuration in a source checkout; installed elsewhere, the dataclass defaults
-#: (kept equal to it by a test) stand in.
-PAPER_CONFIG = Path(__file__).resolve().parents[3] / "configs" / "paper.toml"
+from sapomdp.autonomy.config import SAConfig
+from sapomdp.experiments.scenarios import load_scenario
+from sapomdp.resources import paper_config
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, default=None, help="TOML config (default: paper)")
+    parser.add_argument(
+        "--config",
+        default=None,
+        help="config or scenario: a TOML path or a shipped scenario name (default: the paper's)",
+    )
     parser.add_argument(
         "--set",
         dest="overrides",
@@ -25,13 +27,12 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def config_path(args: argparse.Namespace) -> Path | None:
-    """``--config``, else the paper's file when it is there, else ``None`` (built-in defaults)."""
-    if args.config is not None:
-        return Path(args.config)
-    return PAPER_CONFIG if PAPER_CONFIG.exists() else None
+def config_path(args: argparse.Namespace) -> Path | str:
+    """``--config``, else the shipped ``configs/paper.toml``."""
+    return paper_config() if args.config is None else args.config
 
 
 def config_from_args(args: argparse.Namespace, extra: Sequence[str] = ()) -> SAConfig:
-    """The validated config: file, then ``--set`` overrides, then ``extra`` ones."""
-    return load_config(config_path(args), [*args.overrides, *extra])
+    """The validated config: the file or scenario (its ``base`` and ``[generate]`` applied),
+    then ``--set`` overrides, then ``extra`` ones."""
+    return load_scenario(config_path(args), [*args.overrides, *extra])

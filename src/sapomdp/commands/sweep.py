@@ -14,7 +14,9 @@ HELP = "Run a sweep spec (grid/random over config keys × seeds); rerun to resum
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("spec", type=Path, help="sweep spec TOML (see configs/sweeps/)")
+    parser.add_argument(
+        "spec", help="sweep spec: a TOML path or a shipped name (example, beta, scenarios, ...)"
+    )
     parser.add_argument(
         "--out",
         type=Path,

@@ -29,55 +29,23 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig, config_from_mapping
+from sapomdp.autonomy import overrides as overrides_module
+from sapomdp.autonomy.config import SAConfig, config_from_mapping, config_keys
 from sapomdp.errors import UserError
+from sapomdp.resources import ConfigKind, available, resolve_config
 
 #: Top-level keys a scenario file may have besides the SAConfig sections.
 SCENARIO_EXTRA_KEYS = ("base", "description", "generate")
 
-_REPO_SCENARIOS = Path(__file__).resolve().parents[3] / "configs" / "scenarios"
-
-
-def scenario_dirs() -> tuple[Path, ...]:
-    """Where scenario names are looked up, in order: ``./configs/scenarios`` then the source
-    checkout's ``configs/scenarios``."""
-    local = Path.cwd() / "configs" / "scenarios"
-    dirs = [local]
-    if _REPO_SCENARIOS.resolve() != local.resolve():
-        dirs.append(_REPO_SCENARIOS)
-    return tuple(dirs)
-
 
 def available_scenarios() -> tuple[str, ...]:
-    """Names of the scenarios in :func:`scenario_dirs`, sorted."""
-    names: set[str] = set()
-    for d in scenario_dirs():
-        if d.is_dir():
-            names.update(p.stem for p in d.glob("*.toml"))
-    return tuple(sorted(names))
+    """Names of the scenarios in ``./configs/scenarios`` and the shipped ones, sorted."""
+    return available(ConfigKind.SCENARIOS)
 
 
 def resolve_scenario_path(path_or_name: str | Path, relative_to: Path | None = None) -> Path:
-    """The file a scenario name or path refers to.
-
-    A value ending in ``.toml`` or containing a path separator is a path (relative to
-    ``relative_to`` if given, else the working directory); anything else is a name looked up in
-    :func:`scenario_dirs`.
-    """
-    text = str(path_or_name)
-    if text.endswith(".toml") or "/" in text or isinstance(path_or_name, Path):
-        p = Path(text)
-        if not p.is_absolute() and relative_to is not None:
-            p = relative_to / p
-        if not p.is_file():
-            raise UserError(f"scenario file {p} does not exist")
-        return p
-    for d in scenario_dirs():
-        candidate = d / f"{text}.toml"
-        if candidate.is_file():
-            return candidate
-    known = ", ".join(available_scenarios()) or "none found"
-    raise UserError(f"unknown scenario {text!r}; available: {known}")
+    """The file a scenario name or path refers to (:func:`sapomdp.resources.resolve_config`)."""
+    return resolve_config(path_or_name, ConfigKind.SCENARIOS, relative_to)
 
 
 @dataclass(frozen=True)
@@ -237,46 +205,21 @@ def read_scenario_mapping(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str
     return _deep_merge(parent, raw)
 
 
-def _config_sections() -> dict[str, tuple[str, ...]]:
-    out: dict[str, tuple[str, ...]] = {}
-    for section in dataclasses.fields(SAConfig):
-        cls = section.default_factory
-        out[section.name] = tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
-    return out
-
-
 #: Config keys by section, ``{"planner": ("kind", "max_depth", ...), ...}`` plus ``generate``.
 CONFIG_KEYS: dict[str, tuple[str, ...]] = {
-    **_config_sections(),
+    **config_keys(),
     "generate": tuple(f.name for f in dataclasses.fields(GenerateSpec)),
 }
 
 
 def check_key(key: str, where: str) -> tuple[str, str]:
     """Split ``"section.key"`` and check it names a config (or ``generate``) key."""
-    parts = key.split(".")
-    if len(parts) != 2 or not all(parts):
-        raise UserError(f"{where}: key {key!r} must look like section.key, e.g. belief.temperature")
-    section, name = parts
-    if section not in CONFIG_KEYS:
-        raise UserError(
-            f"{where}: unknown section {section!r} in {key!r}; valid: {', '.join(CONFIG_KEYS)}"
-        )
-    if name not in CONFIG_KEYS[section]:
-        raise UserError(
-            f"{where}: unknown key {key!r}; {section} keys: {', '.join(CONFIG_KEYS[section])}"
-        )
-    return section, name
+    return overrides_module.check_key(key, CONFIG_KEYS, where)
 
 
 def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
     """A copy of ``raw`` with ``{"section.key": value}`` set (values as TOML would give them)."""
-    out = _deep_merge(raw, {})
-    for key, value in overrides.items():
-        section, name = check_key(key, "override")
-        table = out.get(section)
-        out[section] = {**(dict(table) if isinstance(table, Mapping) else {}), name: value}
-    return out
+    return overrides_module.apply_overrides(raw, overrides, CONFIG_KEYS)
 
 
 def expand_scenario_mapping(raw: Mapping[str, Any]) -> dict[str, Any]:
@@ -293,20 +236,6 @@ def expand_scenario_mapping(raw: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _parse_assignments(overrides: Sequence[str]) -> dict[str, Any]:
-    parsed: dict[str, Any] = {}
-    for assignment in overrides:
-        key, sep, text = assignment.partition("=")
-        if not sep:
-            raise UserError(f"override {assignment!r} must look like section.key=value")
-        try:
-            value: Any = tomllib.loads(f"v = {text.strip()}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = text.strip()
-        parsed[key.strip()] = value
-    return parsed
-
-
 def scenario_mapping(
     path_or_name: str | Path,
     overrides: Mapping[str, Any] | Sequence[str] = (),
@@ -316,7 +245,7 @@ def scenario_mapping(
     path = resolve_scenario_path(path_or_name, relative_to)
     raw = read_scenario_mapping(path)
     if not isinstance(overrides, Mapping):
-        overrides = _parse_assignments(overrides)
+        overrides = overrides_module.parse_assignments(overrides)
     return expand_scenario_mapping(apply_overrides(raw, overrides))
 
 

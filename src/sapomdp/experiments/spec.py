@@ -59,6 +59,7 @@ from sapomdp.experiments.scenarios import (
     read_scenario_mapping,
     resolve_scenario_path,
 )
+from sapomdp.resources import ConfigKind, resolve_config
 
 SCENARIO_KEY = "scenario"
 _TOP_KEYS = ("description", "scenario", "repetitions", "seed", "set", "grid", "random")
@@ -272,12 +273,11 @@ def spec_from_mapping(raw: Mapping[str, Any], path: Path) -> SweepSpec:
 
 
 def load_spec(path: str | Path) -> SweepSpec:
-    """Read and check a sweep spec file."""
-    p = Path(path)
+    """Read and check a sweep spec: a path, ``configs/sweeps/...`` or a shipped name
+    (:func:`sapomdp.resources.resolve_config`)."""
+    p = resolve_config(path, ConfigKind.SWEEPS)
     try:
         raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise UserError(f"sweep spec {p} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"sweep spec {p} is not valid TOML: {exc}") from None
     return spec_from_mapping(raw, p)
