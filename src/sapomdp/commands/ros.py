@@ -16,7 +16,7 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from sapomdp.ros.node import Mode
+    from sapomdp.ros.parameters import Mode
 
     add_config_arguments(parser)
     parser.add_argument(
@@ -58,7 +58,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sapomdp.ros.node import Mode, NodeSettings, run_node
+    from sapomdp.ros.node import run_node
+    from sapomdp.ros.parameters import Mode, NodeSettings
 
     bad = [a for a in args.ros_args if ":=" not in a]
     if bad:
