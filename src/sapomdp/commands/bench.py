@@ -25,7 +25,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError("the bench compares against pomdp-py: pip install 'sapomdp[bench]'")
     if args.json is not None and not args.json.parent.exists():
         raise UserError(f"--json {args.json}: directory {args.json.parent} does not exist")
-    from sapomdp.experiments.bench import markdown, run_bench
+    from sapomdp.experiments.bench.markdown import markdown
+    from sapomdp.experiments.bench.run import run_bench
 
     result = run_bench(args.quick, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(markdown(result))

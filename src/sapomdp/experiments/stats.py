@@ -1,6 +1,8 @@
-"""Confidence intervals for sweep reports, with no dependency beyond the standard library.
+"""Means, standard errors and confidence intervals for sweep reports and the bench, with no
+dependency beyond the standard library.
 
-- Means: Student-t interval ``x̄ ± t_{0.975, n−1} · s / √n`` (needs n ≥ 2).
+- Means: Student-t interval ``x̄ ± t_{0.975, n−1} · s / √n`` (needs n ≥ 2); the standard error
+  ``s / √n`` alone (:func:`mean_standard_error`).
 - Proportions: Wilson score interval (well-behaved at 0 and 1 and for small n).
 
 The t quantile inverts the t CDF, written with the regularized incomplete beta function
@@ -107,6 +109,18 @@ def mean_interval(values: Sequence[float], level: float = 0.95) -> Interval:
     var = math.fsum((v - mean) ** 2 for v in values) / (n - 1)
     half = t_quantile(0.5 + level / 2.0, n - 1) * math.sqrt(var / n)
     return Interval(mean, mean - half, mean + half, n)
+
+
+def mean_standard_error(values: Sequence[float]) -> tuple[float, float]:
+    """Sample mean and its standard error ``s / √n`` (0 for a single value; n ≥ 1)."""
+    n = len(values)
+    if n == 0:
+        raise ValueError("the mean of no values is undefined")
+    mean = math.fsum(values) / n
+    if n < 2:
+        return mean, 0.0
+    var = math.fsum((v - mean) ** 2 for v in values) / (n - 1)
+    return mean, math.sqrt(var / n)
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> Interval:

@@ -1,0 +1,71 @@
+"""One seeded closed-loop episode with the simulated operator, scored by the SAPOMDP reward."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.episode import make_arm
+from sapomdp.autonomy.geometry import distances
+from sapomdp.autonomy.loop import SharedControlLoop
+from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.autonomy.operators import SimulatedOperator, make_operator
+from sapomdp.experiments.bench.policy_factory import PolicyFactory
+
+
+def step_reward(
+    model: SharedAutonomyPOMDP, before: np.ndarray, after: np.ndarray, goal: int
+) -> float:
+    """The SAPOMDP reward of a realised step from ``before`` to ``after`` (m) toward the
+    operator's true goal ``goal`` (index)."""
+    g = model.environment.goals[goal]
+    r = model.rewards
+    reward = r.progress_reward * float(distances(before, g) - distances(after, g)) - r.step_cost
+    hit = model.reached(after)
+    if hit is not None:
+        reward += r.goal_reward if hit == goal else -r.wrong_goal_penalty
+    return reward
+
+
+def _build_loop(
+    config: SAConfig, factory: PolicyFactory
+) -> tuple[SharedControlLoop, SimulatedOperator, np.random.Generator]:
+    """The episode's loop (model, policy from ``factory``, arm), operator and operator
+    generator, seeded as :func:`~sapomdp.autonomy.episode.run_episode` seeds them. The caller
+    closes ``loop.arm``."""
+    seeds = np.random.SeedSequence(config.episode.seed).spawn(2)
+    operator_rng = np.random.default_rng(seeds[0])
+    planner_seed = int(seeds[1].generate_state(1)[0])
+    model = SharedAutonomyPOMDP.from_config(config)
+    policy, arbitration = factory(config, model, planner_seed)
+    operator = make_operator(config)
+    arm = make_arm(config)
+    try:
+        loop = SharedControlLoop(config, model, arm, policy, arbitration)
+    except BaseException:
+        arm.close()
+        raise
+    return loop, operator, operator_rng
+
+
+def closed_loop_episode(config: SAConfig, factory: PolicyFactory) -> dict[str, float]:
+    """One episode as :func:`~sapomdp.autonomy.episode.run_episode` runs it (same seeds), with
+    the policy from ``factory``; returns the discounted ``return``, ``success`` (1.0 or 0.0)
+    and ``steps``."""
+    loop, operator, operator_rng = _build_loop(config, factory)
+    model = loop.model
+    total, discount, steps, reached = 0.0, 1.0, 0, None
+    try:
+        for t in range(config.episode.max_steps):
+            before = loop.ee_position
+            goal = operator.goal_at(t)
+            record = loop.step(operator.act(t, before, operator_rng), true_goal=goal)
+            total += discount * step_reward(model, before, np.asarray(record.ee_position), goal)
+            discount *= model.discount
+            steps, reached = t + 1, record.reached
+            if reached is not None:
+                break
+    finally:
+        loop.arm.close()
+    success = reached == config.object_names[operator.goal_at(steps)]
+    return {"return": total, "success": float(success), "steps": float(steps)}

@@ -1,0 +1,58 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sapomdp.autonomy.config import Backend
+from sapomdp.cli import main
+from sapomdp.experiments.bench.settings import QUICK
+
+KEYS = {
+    "quick",
+    "settings",
+    "machine",
+    "compile",
+    "section_wall_s",
+    "tiger_sims_per_s",
+    "tiger_sims_per_s_python",
+    "tiger_sims_per_s_pomdp_py",
+    "sapomdp_sims_per_s",
+    "sapomdp_sims_per_s_python",
+    "sapomdp_sims_per_s_pomdp_py",
+    "sapomdp_depth",
+    "sims_per_decision_100ms",
+    "quality",
+    "belief_update_3_ms",
+    "belief_update_100_ms",
+    "belief_update_10000_ms",
+    "pbvi_tiger",
+    "real_time_factor",
+    "bench_wall_s",
+}
+
+
+@pytest.mark.slow  # every measurement at --quick sizes, the robosuite arm included (~1 min)
+def test_bench_quick_writes_every_measurement(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert set(r) == KEYS
+    assert r["quick"] is True and r["settings"]["sa_sims"] == QUICK.sa_sims
+    assert list(r["section_wall_s"]) == [
+        "compile time",
+        "Tiger simulations/s",
+        "SAPOMDP simulations/s",
+        "decision quality",
+        "belief updates",
+        "PBVI on Tiger",
+        "closed-loop real-time factor",
+    ]
+    assert r["bench_wall_s"] >= sum(r["section_wall_s"].values())
+    assert set(r["real_time_factor"]) == {b.value for b in Backend}
+    text = capsys.readouterr().out
+    assert f"| SAPOMDP search depth, steps | {r['sapomdp_depth']} |" in text
+    assert f"{r['tiger_sims_per_s']:,.0f}" in text
