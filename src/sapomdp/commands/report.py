@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from sapomdp.experiments.report import write_report
+from sapomdp.experiments.report.write import write_report
 
 NAME = "report"
 HELP = "Summarize sweep results: report.md (means with t and Wilson intervals), report.json, plots."

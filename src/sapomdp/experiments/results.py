@@ -8,6 +8,7 @@ last line (the process was killed mid-write) is cut off, curves without a CSV ro
 and every ``(config_id, seed)`` already in the CSV is skipped.
 
 Every row carries the sweep's ``spec_id``; a results file written by a different spec is refused.
+:func:`read_results` reads the files back (for ``sapomdp report``).
 """
 
 from __future__ import annotations
@@ -17,11 +18,15 @@ import io
 import json
 import os
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from sapomdp.errors import UserError
 from sapomdp.experiments.metrics import METRIC_COLUMNS
+
+#: One CSV row as read back: column → text as written.
+Row = dict[str, str]
 
 #: Columns before the swept keys.
 ID_COLUMNS: tuple[str, ...] = ("spec_id", "config_id", "config_index", "scenario")
@@ -62,7 +67,7 @@ def _cut_partial_line(path: Path) -> None:
             f.truncate(data.rfind(b"\n") + 1)
 
 
-def read_rows(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+def read_rows(path: Path) -> tuple[list[str], list[Row]]:
     """Header and rows of a results CSV (strings as written)."""
     with path.open(newline="", encoding="utf-8") as f:
         reader = csv.DictReader(f)
@@ -176,3 +181,40 @@ class ResultsStore:
             if handle is not None:
                 handle.close()
         self._csv = self._curves = None
+
+
+@dataclass(frozen=True)
+class Results:
+    """A results file read back: rows, which columns label configurations, and curves."""
+
+    path: Path
+    header: list[str]
+    rows: list[Row]
+    label_keys: list[str]
+    curves: dict[tuple[str, int], dict[str, Any]]
+    meta: dict[str, Any]
+
+
+def read_results(path: str | Path) -> Results:
+    """Read a results CSV and its sidecars (missing sidecars: no curves / no spec text)."""
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"results file {p} does not exist")
+    header, rows = read_rows(p)
+    if not header or header[: len(ID_COLUMNS)] != list(ID_COLUMNS) or "seed" not in header:
+        raise UserError(f"{p} is not a sapomdp sweep results file (unexpected header)")
+    if not rows:
+        raise UserError(f"{p} has no finished episodes yet")
+    swept = header[len(ID_COLUMNS) : header.index("seed")]
+    scenarios = {r["scenario"] for r in rows}
+    label_keys = (["scenario"] if len(scenarios) > 1 else []) + swept
+    curves: dict[tuple[str, int], dict[str, Any]] = {}
+    cp = curves_path(p)
+    if cp.exists():
+        for line in cp.read_text(encoding="utf-8").splitlines():
+            if line.strip():
+                entry = json.loads(line)
+                curves[(entry["config_id"], int(entry["seed"]))] = entry
+    sp = spec_path(p)
+    meta = json.loads(sp.read_text(encoding="utf-8")) if sp.exists() else {}
+    return Results(p, header, rows, label_keys, curves, meta)
