@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.episode import run_episode
 from sapomdp.cli import main
 
 KINEMATIC = 'episode.backend="kinematic"'
@@ -19,10 +19,10 @@ def test_switching_operator_bowl_to_lemon_ends_at_lemon(
     paper_config_path: Path, space: str
 ) -> None:
     config = load_config(paper_config_path, [KINEMATIC, f'scene.space="{space}"'])
-    result = run_episode(config)
+    result = run_config(config)
     s = result.summary
-    assert s["success"] and s["reached"] == "lemon"
-    assert s["final_belief"]["lemon"] >= 0.9
+    assert s.success and s.reached == "lemon"
+    assert s.final_belief["lemon"] >= 0.9
     early = result.records[config.operator.switch_step - 1]
     assert max(early.belief, key=early.belief.__getitem__) == "bowl"
 
@@ -34,8 +34,8 @@ def test_silent_operator_is_taken_to_the_default_goal(
     config = load_config(
         paper_config_path, [KINEMATIC, 'operator.kind="silent"', f'planner.kind="{planner}"']
     )
-    s = run_episode(config).summary
-    assert s["reached"] == "bowl" and s["success"] and s["user_inputs"] == 0
+    s = run_config(config).summary
+    assert s.reached == "bowl" and s.success and s.user_inputs == 0
 
 
 def test_silent_operator_with_teleop_goes_nowhere(paper_config_path: Path) -> None:
@@ -43,8 +43,8 @@ def test_silent_operator_with_teleop_goes_nowhere(paper_config_path: Path) -> No
         paper_config_path,
         [KINEMATIC, 'operator.kind="silent"', 'planner.kind="teleop"', "episode.max_steps=30"],
     )
-    s = run_episode(config).summary
-    assert s["reached"] is None and not s["success"] and s["steps"] == 30
+    s = run_config(config).summary
+    assert s.reached is None and not s.success and s.steps == 30
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -61,12 +61,12 @@ def test_inconsistent_operator_keeps_belief_broad_and_robot_uncommitted(
             f"episode.seed={seed}",
         ],
     )
-    result = run_episode(config)
+    result = run_config(config)
     # Random keys make up 70 % of the command, so over 150 steps they can drift the arm onto an
     # object by chance (seed 1 does at 1000 and 5000 simulations, not at 2000 or 10 000); an
     # uncommitted robot does not get there early.
-    assert result.summary["reached"] is None or result.summary["steps"] >= 100
-    assert result.summary["mean_entropy_bits"] >= 1.3  # of log2(3) = 1.585 at most
+    assert result.summary.reached is None or result.summary.steps >= 100
+    assert result.summary.mean_entropy_bits >= 1.3  # of log2(3) = 1.585 at most
     assert max(max(r.belief.values()) for r in result.records) < 0.8
 
 

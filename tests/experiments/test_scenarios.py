@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sapomdp.autonomy.config import Backend, OperatorKind, Space
+from sapomdp.autonomy.config import ArmKind, OperatorKind, Space
 from sapomdp.autonomy.geometry import goal_points
 from sapomdp.errors import UserError
 from sapomdp.experiments.scenarios import (
@@ -49,7 +49,7 @@ def test_paper_scenario_is_the_paper_config_on_the_kinematic_arm(
     paper = load_config(paper_config_path, ['episode.backend="kinematic"'])
     assert load_scenario("paper") == paper
     for name in available_scenarios():
-        assert load_scenario(name).episode.backend is Backend.KINEMATIC, name
+        assert load_scenario(name).episode.backend is ArmKind.KINEMATIC, name
 
 
 @pytest.mark.parametrize("n", [5, 10, 20])

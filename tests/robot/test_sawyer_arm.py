@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sapomdp.autonomy.arm import ArmBackend, RenderableArm
 from sapomdp.errors import UserError
-from sapomdp.robot.base import ArmBackend, RenderableArm
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 from sapomdp.robot.video import belief_tint
 

@@ -9,8 +9,8 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.episode import run_episode
 from sapomdp.autonomy.geometry import goal_points
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 from sapomdp.robot.video import EpisodeVideoWriter, VideoObserver
@@ -27,11 +27,11 @@ def _final_distance(
     observers: tuple[VideoObserver, ...] = (),
 ) -> tuple[float, dict[str, object]]:
     config = load_config(config_path, ["episode.backend=robosuite", *overrides])
-    result = run_episode(config, out, arm=arm, observers=observers)
+    result = run_config(config, out, arm=arm, observers=observers)
     goals = goal_points(config)
     final = np.array(result.records[-1].ee_position)
     index = config.object_names.index(goal)
-    return float(np.linalg.norm(final - goals[index])), result.summary
+    return float(np.linalg.norm(final - goals[index])), result.summary.to_json()
 
 
 def test_switching_operator_ends_at_the_lemon(

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
+from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.episode import run_episode
 from sapomdp.cli import main
 from sapomdp.ros._rospy import load_ros
 from sapomdp.ros.bag import BagFormat, export_bag, load_episode
@@ -31,7 +31,7 @@ def _read(path: Path) -> dict[str, list[tuple[int, object]]]:
 def real_run(tmp_path: Path) -> Path:
     """A real episode from the core's runner (hindsight planner, seconds)."""
     config = load_config(None, ["planner.kind=hindsight", "episode.max_steps=40"])
-    run_episode(config, tmp_path / "run")
+    run_config(config, tmp_path / "run")
     return tmp_path / "run"
 
 

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 
+from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.episode import run_episode
 from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import make_policy
@@ -201,6 +201,6 @@ def test_make_policy_uses_the_compiled_backend_by_default() -> None:
 
 def test_episodes_are_identical_on_both_backends() -> None:
     common = ["planner.budget_simulations=150", "episode.max_steps=8"]
-    numba = run_episode(load_config(overrides=[*common, "planner.backend=numba"]))
-    python = run_episode(load_config(overrides=[*common, "planner.backend=python"]))
+    numba = run_config(load_config(overrides=[*common, "planner.backend=numba"]))
+    python = run_config(load_config(overrides=[*common, "planner.backend=python"]))
     assert [r.to_json() for r in numba.records] == [r.to_json() for r in python.records]

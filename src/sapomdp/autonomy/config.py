@@ -66,7 +66,7 @@ class Rollout(StrEnum):
     RANDOM = "random"
 
 
-class Backend(StrEnum):
+class ArmKind(StrEnum):
     KINEMATIC = "kinematic"
     ROBOSUITE = "robosuite"  #: robosuite's Sawyer in MuJoCo (sapomdp.robot.sawyer)
 
@@ -159,7 +159,7 @@ class ArbitrationConfig:
 class EpisodeConfig:
     max_steps: int = 300
     seed: int = 0
-    backend: Backend = Backend.ROBOSUITE
+    backend: ArmKind = ArmKind.ROBOSUITE
 
 
 @dataclass(frozen=True)

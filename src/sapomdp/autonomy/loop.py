@@ -8,65 +8,22 @@ operator input → arbitration with the planned robot action → arm → belief 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
+from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
 from sapomdp.autonomy.config import Likelihood, Prior, SAConfig
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.likelihood import IntentLikelihood, ProgressLikelihood, SeedLikelihood
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
 from sapomdp.core.policy import Policy
-from sapomdp.robot.base import ArmBackend
-
-
-@dataclass(frozen=True)
-class StepRecord:
-    """What happened in one control step. Positions in the workspace frame, m.
-
-    ``planning_ms`` is the time spent choosing the *next* action at the end of this step; it is
-    the only wall-clock field (kept out of ``episode.jsonl`` so runs are reproducible).
-    """
-
-    t: int
-    time_s: float
-    ee_position: tuple[float, float, float]
-    operator_input: str
-    operator_goal: str | None
-    robot_action: str
-    command: tuple[float, float, float]
-    belief: dict[str, float]
-    entropy_bits: float
-    cross_entropy_bits: float | None
-    reached: str | None
-    next_action: str
-    planning_ms: float
-    planner_info: dict[str, Any]
-
-    def to_json(self) -> dict[str, Any]:
-        """The deterministic part, one line of ``episode.jsonl``."""
-        return {
-            "t": self.t,
-            "time_s": round(self.time_s, 6),
-            "ee_position": [round(x, 9) for x in self.ee_position],
-            "operator_input": self.operator_input,
-            "operator_goal": self.operator_goal,
-            "robot_action": self.robot_action,
-            "command": [round(x, 9) for x in self.command],
-            "belief": {k: round(v, 12) for k, v in self.belief.items()},
-            "entropy_bits": round(self.entropy_bits, 12),
-            "cross_entropy_bits": (
-                None if self.cross_entropy_bits is None else round(self.cross_entropy_bits, 12)
-            ),
-            "reached": self.reached,
-            "next_action": self.next_action,
-        }
 
 
 def make_likelihood(config: SAConfig, model: SharedAutonomyPOMDP) -> IntentLikelihood:

@@ -9,13 +9,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
-from sapomdp.autonomy.config import Backend, SAConfig
-from sapomdp.autonomy.episode import StepObserver, make_arm, run_episode
-from sapomdp.autonomy.loop import StepRecord
+from sapomdp.assembly import make_arm, run_config
+from sapomdp.autonomy.arm import RenderableArm
+from sapomdp.autonomy.config import ArmKind, SAConfig
+from sapomdp.autonomy.episode import StepObserver
+from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
 from sapomdp.errors import UserError
 from sapomdp.experiments.episode_figures import write_episode_figures
-from sapomdp.robot.base import RenderableArm
 
 if TYPE_CHECKING:
     from sapomdp.robot.video import EpisodeVideoWriter
@@ -64,7 +65,7 @@ def _open_video(config: SAConfig, out_dir: Path) -> EpisodeVideoWriter | None:
 
     Opened before the arm: the OpenGL backend must be chosen before MuJoCo is imported.
     """
-    if config.episode.backend is not Backend.ROBOSUITE:
+    if config.episode.backend is not ArmKind.ROBOSUITE:
         return None
     from sapomdp.robot.video import open_episode_video
 
@@ -94,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
             from sapomdp.robot.video import VideoObserver
 
             observers.append(VideoObserver(cast(RenderableArm, arm), writer))
-        result = run_episode(
+        result = run_config(
             config,
             out_dir,
             arm=arm,
@@ -105,20 +106,16 @@ def run(args: argparse.Namespace) -> int:
         arm.close()
     if not args.quiet:
         print(file=sys.stderr)
-    write_episode_figures(result.records, out_dir, result.summary["true_goal"])
     s = result.summary
-    belief = ", ".join(f"{k} {v:.3f}" for k, v in s["final_belief"].items())
-    print(f"success: {str(s['success']).lower()}")
-    print(f"reached: {json.dumps(s['reached'])}  (true goal: {s['true_goal']})")
-    print(
-        f"steps: {s['steps']} ({s['time_s']:.1f} s simulated), operator inputs: {s['user_inputs']}"
-    )
+    write_episode_figures(result.records, out_dir, s.true_goal)
+    belief = ", ".join(f"{k} {v:.3f}" for k, v in s.final_belief.items())
+    print(f"success: {str(s.success).lower()}")
+    print(f"reached: {json.dumps(s.reached)}  (true goal: {s.true_goal})")
+    print(f"steps: {s.steps} ({s.time_s:.1f} s simulated), operator inputs: {s.user_inputs}")
     print(f"final belief: {belief}")
-    print(
-        f"mean entropy: {s['mean_entropy_bits']:.3f} bits, mean cross-entropy: "
-        f"{s['mean_cross_entropy_bits']:.3f} bits"
-    )
-    print(f"planning: {s['planning_ms_mean']:.1f} ms mean, {s['planning_ms_max']:.1f} ms max")
+    ce = "n/a" if s.mean_cross_entropy_bits is None else f"{s.mean_cross_entropy_bits:.3f}"
+    print(f"mean entropy: {s.mean_entropy_bits:.3f} bits, mean cross-entropy: {ce} bits")
+    print(f"planning: {s.planning_ms_mean:.1f} ms mean, {s.planning_ms_max:.1f} ms max")
     video = " and episode.mp4" if (out_dir / "episode.mp4").exists() else ""
     print(f"wrote {out_dir}/episode.jsonl, summary.json, figures{video}")
     return 0

@@ -18,7 +18,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from sapomdp.autonomy.episode import run_episode
+from sapomdp.assembly import run_config
 from sapomdp.errors import UserError
 from sapomdp.experiments.metrics import episode_curves, episode_metrics
 from sapomdp.experiments.spec import SweepTask
@@ -41,7 +41,7 @@ class TaskOutcome:
 
 def run_task(task: SweepTask) -> TaskOutcome:
     """Run one sweep episode (in a worker process) and compute its metrics and curves."""
-    result = run_episode(task.config)
+    result = run_config(task.config)
     return TaskOutcome(
         task.config_id,
         task.seed,

@@ -16,7 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from sapomdp.autonomy.loop import StepRecord
+from sapomdp.autonomy.run_directory import StepRecord
 
 FIGURES = ("belief.png", "entropy.png", "cross_entropy.png", "belief_over_time.png")
 

@@ -28,7 +28,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from sapomdp.autonomy.episode import EpisodeResult
-from sapomdp.autonomy.loop import StepRecord
+from sapomdp.autonomy.run_directory import StepRecord
 
 #: Belief probability treated as "the robot is sure" (time-to-confident, wrong commitments).
 CONFIDENT = 0.9
@@ -65,8 +65,8 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
     """The metric columns for one finished episode (``dt``: the model's step, s)."""
     records: Sequence[StepRecord] = result.records
     s = result.summary
-    true_goal = str(s["true_goal"])
-    reached = s["reached"]
+    true_goal = s.true_goal
+    reached = s.reached
     confident_t = next((r.t for r in records if r.belief.get(true_goal, 0.0) >= CONFIDENT), None)
     wrong_steps = 0
     for r in records:
@@ -74,24 +74,24 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
         if r.belief[top] >= CONFIDENT and r.operator_goal is not None and top != r.operator_goal:
             wrong_steps += 1
     wrong_reached = reached is not None and reached != true_goal
-    success = bool(s["success"])
+    success = s.success
     return {
         "success": success,
         "reached": reached if reached is not None else "",
         "true_goal": true_goal,
-        "steps": int(s["steps"]),
-        "time_to_goal_s": _round(s["time_s"]) if success else None,
-        "operator_inputs": int(s["user_inputs"]),
-        "mean_entropy_bits": _round(s["mean_entropy_bits"]),
-        "mean_cross_entropy_bits": _round(s["mean_cross_entropy_bits"]),
-        "final_cross_entropy_bits": _round(s["final_cross_entropy_bits"]),
+        "steps": int(s.steps),
+        "time_to_goal_s": _round(s.time_s) if success else None,
+        "operator_inputs": int(s.user_inputs),
+        "mean_entropy_bits": _round(s.mean_entropy_bits),
+        "mean_cross_entropy_bits": _round(s.mean_cross_entropy_bits),
+        "final_cross_entropy_bits": _round(s.final_cross_entropy_bits),
         "time_to_confident_s": None if confident_t is None else _round(confident_t * dt),
         "wrong_goal_reached": wrong_reached,
         "wrong_belief_steps": wrong_steps,
         "wrong_goal_commitment": wrong_reached or wrong_steps > 0,
-        "planning_ms_mean": _round(s["planning_ms_mean"], 4),
-        "planning_ms_max": _round(s["planning_ms_max"], 4),
-        "wall_time_s": _round(s["wall_time_s"], 3),
+        "planning_ms_mean": _round(s.planning_ms_mean, 4),
+        "planning_ms_max": _round(s.planning_ms_max, 4),
+        "wall_time_s": _round(s.wall_time_s, 3),
     }
 
 

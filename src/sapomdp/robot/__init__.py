@@ -1,1 +1,1 @@
-"""Arm backends behind one protocol (:class:`sapomdp.robot.base.ArmBackend`)."""
+"""Arm backends behind one protocol (:class:`sapomdp.autonomy.arm.ArmBackend`)."""

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from sapomdp.robot.base import Vec3
+from sapomdp.autonomy.arm import Vec3
 
 
 def _vec3(value: ArrayLike, what: str) -> Vec3:

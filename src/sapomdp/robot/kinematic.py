@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sapomdp.robot.base import Vec3
+from sapomdp.autonomy.arm import Vec3
 
 
 @dataclass

@@ -1,4 +1,4 @@
-"""A simulated Sawyer behind the :class:`~sapomdp.robot.base.ArmBackend` protocol (robosuite).
+"""A simulated Sawyer behind the :class:`~sapomdp.autonomy.arm.ArmBackend` protocol (robosuite).
 
 robosuite provides the Sawyer model and meshes, the Rethink gripper and the operational-space
 controller (OSC, position only, inside robosuite's ``BASIC`` composite controller). The scene —
@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sapomdp.autonomy.arm import Vec3
 from sapomdp.errors import UserError
-from sapomdp.robot.base import Vec3
 from sapomdp.robot.frames import WorkspaceFrame
 
 if TYPE_CHECKING:
@@ -74,8 +74,8 @@ class CameraView:
 
 
 class RobosuiteSawyerArm:
-    """robosuite's Sawyer as an :class:`~sapomdp.robot.base.ArmBackend` and
-    :class:`~sapomdp.robot.base.RenderableArm`.
+    """robosuite's Sawyer as an :class:`~sapomdp.autonomy.arm.ArmBackend` and
+    :class:`~sapomdp.autonomy.arm.RenderableArm`.
 
     Args:
         objects: object name → object centre in the workspace frame, m (must lie over the table).

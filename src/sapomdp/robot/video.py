@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sapomdp.robot.base import RenderableArm
+from sapomdp.autonomy.arm import RenderableArm
 from sapomdp.robot.gl_backend import select_gl_backend
 
 #: Tint of an object the belief gives probability 0, and of one it gives probability 1 (RGBA).

@@ -8,13 +8,13 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from sapomdp.autonomy.arm import Vec3 as Array3
 from sapomdp.errors import UserError
-from sapomdp.robot.base import Vec3 as Array3
 from sapomdp.ros.bridge import Vec3
 
 
 class ExternalArm:
-    """An :class:`~sapomdp.robot.base.ArmBackend` over topics: commands out, poses in.
+    """An :class:`~sapomdp.autonomy.arm.ArmBackend` over topics: commands out, poses in.
 
     ``apply`` publishes the displacement as a velocity (``displacement / dt``, m/s, workspace
     frame) and waits up to ``settle_s`` for a pose newer than the command; it returns the newest

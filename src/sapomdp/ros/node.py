@@ -40,10 +40,8 @@ import time
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
+from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.errors import UserError
-from sapomdp.robot.base import ArmBackend
 from sapomdp.ros._rospy import RosModules, load_ros
 from sapomdp.ros.bridge import (
     MalformedTwist,
@@ -68,21 +66,15 @@ if TYPE_CHECKING:
 
 
 def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
-    """The shared-control loop the node runs: the SAPOMDP model of ``config``, its policy
-    (seeded with the first word of ``SeedSequence(config.episode.seed)``) and ``arm`` — or,
-    when ``arm`` is ``None``, the simulated arm ``config.episode.backend`` names. Building the
-    loop resets the arm (an :class:`ExternalArm` waits for its first pose)."""
-    from sapomdp.autonomy.episode import make_arm
+    """The shared-control loop the node runs, built by :func:`sapomdp.assembly.build` (the
+    same model, policy and planner stream as ``sapomdp demo`` for the same seed) on ``arm`` —
+    or, when ``arm`` is ``None``, the simulated arm ``config.episode.backend`` names. Building
+    the loop resets the arm (an :class:`ExternalArm` waits for its first pose)."""
+    from sapomdp.assembly import build
     from sapomdp.autonomy.loop import SharedControlLoop
-    from sapomdp.autonomy.model import SharedAutonomyPOMDP
-    from sapomdp.autonomy.planners import make_policy
 
-    model = SharedAutonomyPOMDP.from_config(config)
-    seed = int(np.random.SeedSequence(config.episode.seed).generate_state(1)[0])
-    policy, arbitration = make_policy(config, model, seed)
-    return SharedControlLoop(
-        config, model, make_arm(config) if arm is None else arm, policy, arbitration
-    )
+    run = build(config, arm=arm)
+    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
 
 
 class SapomdpNode:

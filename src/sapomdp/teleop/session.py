@@ -15,13 +15,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
+from sapomdp.assembly import build
+from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.loop import SharedControlLoop, StepRecord
-from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.autonomy.planners import ArbitrationMode, make_policy
+from sapomdp.autonomy.loop import SharedControlLoop
+from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
-from sapomdp.robot.base import ArmBackend
 from sapomdp.teleop.keymap import Action
 
 
@@ -50,7 +51,8 @@ class TeleopSession:
         arm: the arm (normally :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm`).
         out_dir: where ``episode.jsonl`` and ``summary.json`` go.
         hold_steps: control steps one key press keeps its direction active.
-        seed: planner seed.
+    The model, policy and planner stream come from :func:`sapomdp.assembly.build` (seeded by
+    ``config.episode.seed``, as in ``sapomdp demo``).
     """
 
     def __init__(
@@ -59,12 +61,12 @@ class TeleopSession:
         arm: ArmBackend,
         out_dir: Path,
         hold_steps: int = 3,
-        seed: int = 0,
     ) -> None:
         self.config = config
-        self.model = SharedAutonomyPOMDP.from_config(config)
-        policy, self._assisted_mode = make_policy(config, self.model, seed)
-        self.loop = SharedControlLoop(config, self.model, arm, policy, self._assisted_mode)
+        run = build(config, arm=arm)
+        self.model = run.model
+        self._assisted_mode = run.arbitration
+        self.loop = SharedControlLoop(config, self.model, arm, run.policy, run.arbitration)
         self.hold_steps = hold_steps
         self.input_names = self.model.observation_names()
         self.assistance = True

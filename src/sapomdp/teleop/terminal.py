@@ -63,7 +63,7 @@ def run_terminal_teleop(
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
 
     arm = RobosuiteSawyerArm.from_config(config)
-    session = TeleopSession(config, arm, out_dir, seed=config.episode.seed)
+    session = TeleopSession(config, arm, out_dir)
     print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
     try:
         with RawTerminal() as term:

@@ -100,7 +100,7 @@ def run_viewer_teleop(
         if action is not None:
             presses.push(action)
 
-    session = TeleopSession(config, arm, out_dir, hold_steps=hold_steps, seed=config.episode.seed)
+    session = TeleopSession(config, arm, out_dir, hold_steps=hold_steps)
     print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
     start = time.monotonic()
     try:

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from sapomdp.autonomy.config import Backend, SAConfig
+from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.experiments.bench.paper import PAPER, with_overrides
 
 
@@ -13,7 +13,7 @@ def test_paper_config_is_in_the_repository() -> None:
 
 def test_overrides_apply_to_the_paper_config(paper: SAConfig) -> None:
     cfg = with_overrides(paper, ["episode.backend=kinematic", "episode.seed=7"])
-    assert cfg.episode.backend is Backend.KINEMATIC
+    assert cfg.episode.backend is ArmKind.KINEMATIC
     assert cfg.episode.seed == 7
     assert cfg.scene == paper.scene
 

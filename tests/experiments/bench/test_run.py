@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from sapomdp.autonomy.config import Backend
+from sapomdp.autonomy.config import ArmKind
 from sapomdp.cli import main
 from sapomdp.experiments.bench.settings import QUICK
 
@@ -52,7 +52,7 @@ def test_bench_quick_writes_every_measurement(
         "closed-loop real-time factor",
     ]
     assert r["bench_wall_s"] >= sum(r["section_wall_s"].values())
-    assert set(r["real_time_factor"]) == {b.value for b in Backend}
+    assert set(r["real_time_factor"]) == {b.value for b in ArmKind}
     text = capsys.readouterr().out
     assert f"| SAPOMDP search depth, steps | {r['sapomdp_depth']} |" in text
     assert f"{r['tiger_sims_per_s']:,.0f}" in text

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from sapomdp.assembly import build
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.episode import make_arm
 from sapomdp.autonomy.geometry import distances
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.autonomy.operators import SimulatedOperator, make_operator
+from sapomdp.autonomy.operators import SimulatedOperator
 from sapomdp.experiments.bench.policy_factory import PolicyFactory
 
 
@@ -31,21 +31,15 @@ def _build_loop(
     config: SAConfig, factory: PolicyFactory
 ) -> tuple[SharedControlLoop, SimulatedOperator, np.random.Generator]:
     """The episode's loop (model, policy from ``factory``, arm), operator and operator
-    generator, seeded as :func:`~sapomdp.autonomy.episode.run_episode` seeds them. The caller
+    generator, built by :func:`sapomdp.assembly.build` (the streams of every run). The caller
     closes ``loop.arm``."""
-    seeds = np.random.SeedSequence(config.episode.seed).spawn(2)
-    operator_rng = np.random.default_rng(seeds[0])
-    planner_seed = int(seeds[1].generate_state(1)[0])
-    model = SharedAutonomyPOMDP.from_config(config)
-    policy, arbitration = factory(config, model, planner_seed)
-    operator = make_operator(config)
-    arm = make_arm(config)
+    run = build(config, policy_factory=factory)
     try:
-        loop = SharedControlLoop(config, model, arm, policy, arbitration)
+        loop = SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
     except BaseException:
-        arm.close()
+        run.close()
         raise
-    return loop, operator, operator_rng
+    return loop, run.operator, run.streams.operator_rng()
 
 
 def closed_loop_episode(config: SAConfig, factory: PolicyFactory) -> dict[str, float]:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from sapomdp.autonomy.config import Backend, SAConfig
-from sapomdp.autonomy.episode import make_arm, run_episode
+from sapomdp.assembly import make_arm, run_config
+from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.experiments.bench.paper import with_overrides
 
 
@@ -18,18 +18,18 @@ def real_time_factors(config: SAConfig) -> dict[str, dict[str, Any]]:
     ``success`` and ``planning_ms_mean`` (ms per step) of the measured run.
     """
     out: dict[str, dict[str, Any]] = {}
-    for backend in Backend:
+    for backend in ArmKind:
         cfg = with_overrides(config, [f"episode.backend={backend.value}"])
         arm = make_arm(cfg)
         try:
-            run_episode(cfg, arm=arm)
-            summary = run_episode(cfg, arm=arm).summary
+            run_config(cfg, arm=arm)
+            summary = run_config(cfg, arm=arm).summary
         finally:
             arm.close()
         out[backend.value] = {
-            "rtf": summary["real_time_factor"],
-            "steps": summary["steps"],
-            "success": summary["success"],
-            "planning_ms_mean": summary["planning_ms_mean"],
+            "rtf": summary.real_time_factor,
+            "steps": summary.steps,
+            "success": summary.success,
+            "planning_ms_mean": summary.planning_ms_mean,
         }
     return out

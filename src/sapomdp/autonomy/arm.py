@@ -1,4 +1,5 @@
-"""The arm backend protocol: what the shared-control loop needs from an arm.
+"""The arm protocols: what the shared-control loop (and its observers) need from an arm; the
+backends in :mod:`sapomdp.robot` implement them.
 
 All positions and displacements are in the **SAPOMDP workspace frame**, in metres (the paper's
 ``[0, 2] × [-1, 1] × [0, 2]`` box). A backend that simulates or drives a real arm converts to

@@ -1,0 +1,297 @@
+"""The run directory: what a run writes, and the one reader and writer of it.
+
+A run directory holds ``episode.jsonl`` (one deterministic JSON object per step, flushed as it
+is written, so an interrupted run keeps every finished step), ``timings.jsonl`` (wall-clock
+planning time per step, kept apart so ``episode.jsonl`` is reproducible), ``summary.json`` (an
+:class:`EpisodeSummary`, or a teleop session's list of them) and ``config.json`` (the exact
+configuration). Demo, sweeps, teleop, bag export and dataset export all go through here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from sapomdp.autonomy.config import SAConfig
+from sapomdp.errors import UserError
+
+EPISODE_FILE = "episode.jsonl"
+TIMINGS_FILE = "timings.jsonl"
+SUMMARY_FILE = "summary.json"
+CONFIG_FILE = "config.json"
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """What happened in one control step. Positions in the workspace frame, m.
+
+    ``planning_ms`` is the time spent choosing the *next* action at the end of this step; it is
+    the only wall-clock field (kept out of ``episode.jsonl`` so runs are reproducible).
+    """
+
+    t: int
+    time_s: float
+    ee_position: tuple[float, float, float]
+    operator_input: str
+    operator_goal: str | None
+    robot_action: str
+    command: tuple[float, float, float]
+    belief: dict[str, float]
+    entropy_bits: float
+    cross_entropy_bits: float | None
+    reached: str | None
+    next_action: str
+    planning_ms: float
+    planner_info: dict[str, Any]
+
+    def to_json(self) -> dict[str, Any]:
+        """The deterministic part, one line of ``episode.jsonl``."""
+        return {
+            "t": self.t,
+            "time_s": round(self.time_s, 6),
+            "ee_position": [round(x, 9) for x in self.ee_position],
+            "operator_input": self.operator_input,
+            "operator_goal": self.operator_goal,
+            "robot_action": self.robot_action,
+            "command": [round(x, 9) for x in self.command],
+            "belief": {k: round(v, 12) for k, v in self.belief.items()},
+            "entropy_bits": round(self.entropy_bits, 12),
+            "cross_entropy_bits": (
+                None if self.cross_entropy_bits is None else round(self.cross_entropy_bits, 12)
+            ),
+            "reached": self.reached,
+            "next_action": self.next_action,
+        }
+
+    @classmethod
+    def from_json(cls, line: Mapping[str, Any], where: str = "episode.jsonl") -> StepRecord:
+        """A step read back from ``episode.jsonl`` (``planning_ms`` 0, no planner info).
+
+        Raises:
+            UserError: a field is missing or of the wrong type (``where`` names the line).
+        """
+        try:
+            ee, command = line["ee_position"], line["command"]
+            ce = line["cross_entropy_bits"]
+            return cls(
+                t=int(line["t"]),
+                time_s=float(line["time_s"]),
+                ee_position=(float(ee[0]), float(ee[1]), float(ee[2])),
+                operator_input=str(line["operator_input"]),
+                operator_goal=line["operator_goal"],
+                robot_action=str(line["robot_action"]),
+                command=(float(command[0]), float(command[1]), float(command[2])),
+                belief={str(k): float(v) for k, v in line["belief"].items()},
+                entropy_bits=float(line["entropy_bits"]),
+                cross_entropy_bits=None if ce is None else float(ce),
+                reached=line["reached"],
+                next_action=str(line["next_action"]),
+                planning_ms=0.0,
+                planner_info={},
+            )
+        except KeyError as exc:
+            raise UserError(f"{where}: step has no {exc.args[0]!r}") from None
+        except (TypeError, ValueError, IndexError, AttributeError) as exc:
+            raise UserError(f"{where}: malformed step ({exc})") from None
+
+
+@dataclass(frozen=True)
+class EpisodeSummary:
+    """``summary.json`` of one episode.
+
+    Attributes:
+        success: the episode ended on the operator's (final) goal.
+        reached: the object reached, or ``None``.
+        true_goal: the operator's goal at the end.
+        steps, time_s: length in control steps and in simulated s.
+        wall_time_s, setup_s, real_time_factor: wall-clock s of the control steps, of the
+            reset and first plan; simulated / wall time (``None`` if no time passed).
+        user_inputs: steps with an operator input.
+        final_belief: the belief after the last step, object name → probability.
+        mean_entropy_bits, mean_cross_entropy_bits, final_cross_entropy_bits: bits.
+        planner, likelihood, operator, backend, space, seed: the configuration's choices.
+        planning_ms_mean, planning_ms_max: wall-clock planning time per decision, ms.
+        objects: name and position (workspace frame, m) of every object.
+    """
+
+    success: bool
+    reached: str | None
+    true_goal: str
+    steps: int
+    time_s: float
+    wall_time_s: float
+    setup_s: float
+    real_time_factor: float | None
+    user_inputs: int
+    final_belief: dict[str, float]
+    mean_entropy_bits: float
+    mean_cross_entropy_bits: float | None
+    final_cross_entropy_bits: float | None
+    planner: str
+    likelihood: str
+    operator: str
+    backend: str
+    space: str
+    seed: int
+    planning_ms_mean: float
+    planning_ms_max: float
+    objects: list[dict[str, Any]]
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, raw: Mapping[str, Any], where: str = SUMMARY_FILE) -> EpisodeSummary:
+        """Raises :class:`UserError` naming the first missing field."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        missing = [n for n in names if n not in raw]
+        if missing:
+            raise UserError(f"{where}: summary has no {missing[0]!r}")
+        return cls(**{n: raw[n] for n in names})
+
+
+def summarize(
+    config: SAConfig,
+    records: Sequence[StepRecord],
+    true_goal: str,
+    initial_planning_ms: float,
+    wall_s: float,
+    setup_s: float = 0.0,
+) -> EpisodeSummary:
+    """The summary of a finished (or interrupted) episode.
+
+    ``wall_s`` is the wall-clock time of the control steps (operator, planning, arm, belief,
+    recording); ``setup_s`` that of resetting the arm and planning the first action.
+    """
+    reached = records[-1].reached if records else None
+    planning = [initial_planning_ms] + [r.planning_ms for r in records[:-1]]
+    ce = [r.cross_entropy_bits for r in records if r.cross_entropy_bits is not None]
+    return EpisodeSummary(
+        success=reached == true_goal,
+        reached=reached,
+        true_goal=true_goal,
+        steps=len(records),
+        time_s=round(len(records) * config.model.dt, 6),
+        wall_time_s=round(wall_s, 3),
+        setup_s=round(setup_s, 3),
+        real_time_factor=round(len(records) * config.model.dt / wall_s, 3) if wall_s else None,
+        user_inputs=sum(r.operator_input != "none" for r in records),
+        final_belief=records[-1].belief if records else {},
+        mean_entropy_bits=float(np.mean([r.entropy_bits for r in records])) if records else 0.0,
+        mean_cross_entropy_bits=float(np.mean(ce)) if ce else None,
+        final_cross_entropy_bits=ce[-1] if ce else None,
+        planner=config.planner.kind.value,
+        likelihood=config.belief.likelihood.value,
+        operator=config.operator.kind.value,
+        backend=config.episode.backend.value,
+        space=config.scene.space.value,
+        seed=config.episode.seed,
+        planning_ms_mean=float(np.mean(planning)),
+        planning_ms_max=float(np.max(planning)),
+        objects=[{"name": o.name, "position": list(o.position)} for o in config.scene.objects],
+    )
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Enum):
+        return value.value
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, tuple | list):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def config_to_json(config: SAConfig) -> dict[str, Any]:
+    """The configuration as ``config.json`` holds it (enums as their values)."""
+    return dict(_jsonable(config))
+
+
+class RunWriter:
+    """Writes a run directory: ``config.json`` on opening, each step to ``episode.jsonl`` and
+    its timing to ``timings.jsonl`` (both flushed), ``summary.json`` at the end.
+
+    ``extra`` fields (e.g. a teleop session's ``episode`` index and ``assistance``) are added
+    to each step's line by :meth:`write_step`.
+    """
+
+    def __init__(self, out_dir: Path, config: SAConfig) -> None:
+        self.out_dir = out_dir
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / CONFIG_FILE).write_text(json.dumps(config_to_json(config), indent=2))
+        self._episode: IO[str] = (out_dir / EPISODE_FILE).open("w", encoding="utf-8")
+        self._timings: IO[str] = (out_dir / TIMINGS_FILE).open("w", encoding="utf-8")
+
+    def write_step(self, record: StepRecord, extra: Mapping[str, Any] | None = None) -> None:
+        line = record.to_json() if extra is None else {**extra, **record.to_json()}
+        self._episode.write(json.dumps(line) + "\n")
+        self._episode.flush()
+        timing: dict[str, Any] = {"t": record.t, "planning_ms": round(record.planning_ms, 4)}
+        if "simulations" in record.planner_info:
+            timing["simulations"] = record.planner_info["simulations"]
+        self._timings.write(json.dumps(timing) + "\n")
+        self._timings.flush()
+
+    def write_summary(self, summary: EpisodeSummary | Mapping[str, Any]) -> None:
+        raw = summary.to_json() if isinstance(summary, EpisodeSummary) else dict(summary)
+        (self.out_dir / SUMMARY_FILE).write_text(json.dumps(raw, indent=2) + "\n")
+
+    def close(self) -> None:
+        self._episode.close()
+        self._timings.close()
+
+
+def read_summary(run_dir: Path) -> dict[str, Any]:
+    """``summary.json`` as a JSON object.
+
+    Raises:
+        UserError: missing, unreadable or not an object (one line naming the file).
+    """
+    path = run_dir / SUMMARY_FILE
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise UserError(f"{run_dir} is not a run directory: {SUMMARY_FILE} is missing") from exc
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path}: cannot read JSON ({exc})") from exc
+    if not isinstance(summary, dict):
+        raise UserError(f"{path}: expected a JSON object")
+    return summary
+
+
+def read_step_lines(run_dir: Path) -> Iterator[tuple[str, dict[str, Any]]]:
+    """Each non-blank line of ``episode.jsonl`` as ``(file:line, object)``.
+
+    Raises:
+        UserError: missing or unreadable file, a line that is not a JSON object.
+    """
+    path = run_dir / EPISODE_FILE
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except FileNotFoundError as exc:
+        raise UserError(f"{path.parent} is not a run directory: {EPISODE_FILE} is missing") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path}: cannot read ({exc})") from exc
+    for lineno, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        where = f"{path}:{lineno}"
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise UserError(f"{where}: not JSON ({exc.msg})") from exc
+        if not isinstance(record, dict):
+            raise UserError(f"{where}: expected a JSON object per line")
+        yield where, record
+
+
+def read_steps(run_dir: Path) -> list[StepRecord]:
+    """``episode.jsonl`` as :class:`StepRecord` s (validated line by line)."""
+    return [StepRecord.from_json(line, where) for where, line in read_step_lines(run_dir)]
