@@ -73,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
     if args.runs < 1 or args.max_steps < 1:
         raise UserError("--runs and --max-steps must be at least 1")
     model = read_pomdp(args.model)
+    if not isinstance(model, TabularPOMDP):
+        raise UserError(f"{args.model}: sparse models are not supported by {NAME} yet")
     policy = _policy(model, args)
     belief: CategoricalBelief = model.initial_belief()
     result = evaluate(

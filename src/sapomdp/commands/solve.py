@@ -59,6 +59,8 @@ def _solve(model: TabularPOMDP, args: argparse.Namespace) -> AlphaVectorPolicy:
 
 def run(args: argparse.Namespace) -> int:
     model = read_pomdp(args.model)
+    if not isinstance(model, TabularPOMDP):
+        raise UserError(f"{args.model}: sparse models are not supported by {NAME} yet")
     policy = _solve(model, args)
     stats = policy.stats
     assert stats is not None  # every offline solver here reports its bounds

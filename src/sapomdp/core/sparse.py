@@ -327,3 +327,7 @@ class SparseUpdater:
         posterior = predicted * self.model.observation_column(action, observation)
         with np.errstate(divide="ignore"):
             return CategoricalBelief(np.log(posterior))
+
+
+#: Either tabular form; readers return one, solvers accept both.
+TabularModel = TabularPOMDP | SparseTabularPOMDP

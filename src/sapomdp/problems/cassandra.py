@@ -18,9 +18,14 @@ colons is free; later lines override earlier ones; unspecified entries are zero;
 negates the rewards. Numbers may be written ``1``, ``0.5``, ``.5``, ``5.``, ``1e-3``; rewards may
 carry a sign. Every problem raises :class:`PomdpParseError` with a line and column.
 
-The reader keeps rewards as ``R[a, s, s', o]`` while parsing and reduces them to the expected
-``R[a, s]`` of :class:`~sapomdp.core.tabular.TabularPOMDP`; the writer writes that reduced form, so
-read → write → read gives the same model.
+Models with ``A·S·S·O`` up to :data:`MAX_DENSE_ENTRIES` are read densely: rewards are kept as
+``R[a, s, s', o]`` while parsing and reduced to the expected ``R[a, s]`` of
+:class:`~sapomdp.core.tabular.TabularPOMDP`. Larger ones (or any, with ``sparse=True``) are read
+into a :class:`~sapomdp.core.sparse.SparseTabularPOMDP`: T and O rows are stored sparsely and the
+R lines are replayed over the non-zero ``(s', o)`` of each ``(a, s)`` only
+(:mod:`sapomdp.problems.cassandra_sparse`), so no ``(a, s, s', o)`` array is ever built. The writer
+writes dense models as full matrices and sparse ones as one line per non-zero entry, both with the
+reduced ``R[a, s]``, so read → write → read gives the same model.
 """
 
 from __future__ import annotations
@@ -34,8 +39,16 @@ from pathlib import Path
 import numpy as np
 
 from sapomdp.core.belief import FloatArray
+from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularModelError, TabularPOMDP
 from sapomdp.errors import UserError
+from sapomdp.problems.cassandra_sparse import (
+    MAX_SPARSE_ENTRIES,
+    RewardStatements,
+    RowTable,
+    TooLargeError,
+    expected_rewards,
+)
 
 #: Largest ``A·S·S·O`` the dense reader accepts (the reward table is kept per (s, s', o) while
 #: reading): 2**24 entries = 128 MiB of float64.
@@ -115,8 +128,9 @@ def tokenize(text: str, source: str = "<string>") -> Iterator[Token]:
 
 
 class _Parser:
-    def __init__(self, text: str, source: str) -> None:
+    def __init__(self, text: str, source: str, sparse: bool | None = None) -> None:
         self.source = source
+        self.sparse = sparse
         self.tokens = list(tokenize(text, source))
         self.pos = 0
         self.discount: float | None = None
@@ -165,7 +179,7 @@ class _Parser:
         return value
 
     # --- preamble ----------------------------------------------------------------------------
-    def parse(self) -> TabularPOMDP:
+    def parse(self) -> TabularModel:
         while self.peek().text in _PREAMBLE and self.peek(1).kind is Kind.COLON:
             self.preamble_item()
         for what in ("states", "actions", "observations"):
@@ -174,17 +188,32 @@ class _Parser:
         if self.discount is None:
             raise self.error(self.peek(), "expected 'discount:' in the preamble before this")
         n_a, n_s, n_o = self.counts["actions"], self.counts["states"], self.counts["observations"]
-        if n_a * n_s * n_s * n_o > MAX_DENSE_ENTRIES:
+        too_big = n_a * n_s * n_s * n_o > MAX_DENSE_ENTRIES
+        if self.sparse is False and too_big:
             raise self.error(
                 self.peek(), f"model too large for the dense reader ({n_a}·{n_s}²·{n_o} entries)"
             )
+        if max(n_a * n_s, n_s * n_o) > MAX_SPARSE_ENTRIES:
+            raise self.error(
+                self.peek(),
+                f"model too large for the sparse reader ({n_a} actions, {n_s} states, "
+                f"{n_o} observations)",
+            )
+        self.sparse = too_big if self.sparse is None else self.sparse
         self.start = np.full(n_s, 1.0 / n_s)
         self.start_line = 0
         if self.at_keyword("start"):
             self.start_spec()
-        self.T = np.zeros((n_a, n_s, n_s))
-        self.O = np.zeros((n_a, n_s, n_o))
-        self.R = np.zeros((n_a, n_s, n_s, n_o))
+        self.T: FloatArray | RowTable
+        self.O: FloatArray | RowTable
+        self.R: FloatArray | RewardStatements
+        if self.sparse:
+            self.T, self.O = RowTable(n_a, n_s, n_s), RowTable(n_a, n_s, n_o)
+            self.R = RewardStatements()
+        else:
+            self.T = np.zeros((n_a, n_s, n_s))
+            self.O = np.zeros((n_a, n_s, n_o))
+            self.R = np.zeros((n_a, n_s, n_s, n_o))
         self.t_line = np.zeros((n_a, n_s), dtype=int)
         self.o_line = np.zeros((n_a, n_s), dtype=int)
         while self.peek().kind is not Kind.END:
@@ -295,12 +324,15 @@ class _Parser:
         self.expect(Kind.COLON, "':' after " + tok.text)
         line = tok.line
         a = self.index("actions", star=True)
-        if tok.text == "T":
-            self.trans_spec(a, line)
-        elif tok.text == "O":
-            self.obs_spec(a, line)
-        else:
-            self.reward_spec(a)
+        try:
+            if tok.text == "T":
+                self.trans_spec(a, line)
+            elif tok.text == "O":
+                self.obs_spec(a, line)
+            else:
+                self.reward_spec(a)
+        except TooLargeError as exc:
+            raise self.error(tok, str(exc)) from exc
 
     def matrix(self, rows: int, cols: int, what: str, prob: bool) -> FloatArray:
         out = np.empty((rows, cols))
@@ -326,7 +358,10 @@ class _Parser:
             if word == "uniform":
                 self.T[a] = 1.0 / n_s
             elif word == "identity":
-                self.T[a] = np.eye(n_s)
+                if isinstance(self.T, RowTable):
+                    self.T.identity(a)
+                else:
+                    self.T[a] = np.eye(n_s)
             else:
                 self.T[a] = self.matrix(n_s, n_s, "T matrix", prob=True)
             self.t_line[a] = line
@@ -354,7 +389,10 @@ class _Parser:
             elif word == "identity":
                 if n_o != n_s:
                     raise self.error(self.tokens[self.pos - 1], "identity O needs |O| = |S|")
-                self.O[a] = np.eye(n_s)
+                if isinstance(self.O, RowTable):
+                    self.O.identity(a)
+                else:
+                    self.O[a] = np.eye(n_s)
             else:
                 self.O[a] = self.matrix(n_s, n_o, "O matrix", prob=True)
             self.o_line[a] = line
@@ -384,23 +422,38 @@ class _Parser:
         self.R[a, s, s2, o] = self.number("a reward value")
 
     # --- model -------------------------------------------------------------------------------
-    def build(self) -> TabularPOMDP:
+    def build(self) -> TabularModel:
         assert self.discount is not None
-        reward = np.einsum("ast,ato,asto->as", self.T, self.O, self.R)
+        labels = {
+            "state_labels": self.names["states"],
+            "action_labels": self.names["actions"],
+            "observation_labels": self.names["observations"],
+        }
         try:
+            if isinstance(self.T, RowTable):
+                assert isinstance(self.O, RowTable) and isinstance(self.R, RewardStatements)
+                t, o = self.T.matrices(), self.O.matrices()
+                try:
+                    reward = expected_rewards(self.R, t, o, self.counts["states"])
+                except TooLargeError as exc:
+                    raise self.error(self.peek(), str(exc)) from exc
+                return SparseTabularPOMDP.from_matrices(
+                    t, o, -reward if self.cost else reward, self.discount, self.start, **labels
+                )
+            assert isinstance(self.O, np.ndarray) and isinstance(self.R, np.ndarray)
+            reward = np.einsum("ast,ato,asto->as", self.T, self.O, self.R)
             return TabularPOMDP.from_arrays(
                 self.T,
                 self.O,
                 -reward if self.cost else reward,
                 self.discount,
                 self.start,
-                state_labels=self.names["states"],
-                action_labels=self.names["actions"],
-                observation_labels=self.names["observations"],
+                **labels,
             )
         except TabularModelError as exc:
             lines = {"T": self.t_line, "O": self.o_line}.get(exc.table)
-            line = int(lines[exc.index]) if lines is not None else self.start_line
+            row = len(exc.index) == 2
+            line = int(lines[exc.index]) if lines is not None and row else self.start_line
             where = f"line {line}" if line else "never specified"
             end = self.peek()
             raise PomdpParseError(
@@ -408,18 +461,21 @@ class _Parser:
             ) from exc
 
 
-def parse_pomdp(text: str, source: str = "<string>") -> TabularPOMDP:
-    """Parse the text of a ``.pomdp`` file; ``source`` names it in error messages."""
-    return _Parser(text, source).parse()
+def parse_pomdp(text: str, source: str = "<string>", sparse: bool | None = None) -> TabularModel:
+    """Parse the text of a ``.pomdp`` file; ``source`` names it in error messages. ``sparse``:
+    ``None`` reads densely up to :data:`MAX_DENSE_ENTRIES` and sparsely above; ``True`` or
+    ``False`` forces the form (a dense read of a too-large model is refused)."""
+    return _Parser(text, source, sparse).parse()
 
 
-def read_pomdp(path: str | Path) -> TabularPOMDP:
-    """Read a ``.pomdp`` file. Missing or undecodable files raise :class:`UserError`."""
+def read_pomdp(path: str | Path, sparse: bool | None = None) -> TabularModel:
+    """Read a ``.pomdp`` file (``sparse`` as in :func:`parse_pomdp`). Missing or undecodable
+    files raise :class:`UserError`."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise UserError(f"cannot read {path}: {exc}") from exc
-    return parse_pomdp(text, str(path))
+    return parse_pomdp(text, str(path), sparse)
 
 
 def _names_or_count(labels: tuple[str, ...]) -> str:
@@ -434,12 +490,8 @@ def _row(values: FloatArray) -> str:
     return " ".join(repr(float(v)) for v in values)
 
 
-def format_pomdp(model: TabularPOMDP) -> str:
-    """The model as ``.pomdp`` text: full T and O matrices per action and one ``R: a : s : * : *``
-    line per non-zero expected reward. Floats are written with ``repr``, so reading the text back
-    gives bit-identical arrays. Labels that are not valid identifiers are replaced by counts;
-    terminal flags have no representation in the format and are dropped."""
-    lines = [
+def _preamble(model: TabularModel) -> list[str]:
+    return [
         f"discount: {model.discount!r}",
         "values: reward",
         f"states: {_names_or_count(model.state_labels)}",
@@ -448,19 +500,64 @@ def format_pomdp(model: TabularPOMDP) -> str:
         f"start: {_row(model.initial)}",
         "",
     ]
-    for a in range(model.n_actions):
-        lines.append(f"T: {a}")
-        lines.extend(_row(row) for row in model.T[a])
+
+
+def _sparse_tables(model: SparseTabularPOMDP) -> list[str]:
+    """``T: a identity`` or one ``T: a : s : s' p`` line per non-zero; ``O: a : * : o p`` when
+    every row of ``O[a]`` is the same, else one ``O: a : s' : o p`` line per non-zero."""
+    lines: list[str] = []
+    n_s = model.n_states
+    for a, t in enumerate(model.T):
+        if t.nnz == n_s and np.array_equal(t.indices, np.arange(n_s)) and (t.data == 1.0).all():
+            lines.append(f"T: {a} identity")
+            continue
+        rows = np.repeat(np.arange(n_s), np.diff(t.indptr))
+        lines.extend(
+            f"T: {a} : {s} : {s2} {p!r}"
+            for s, s2, p in zip(rows.tolist(), t.indices.tolist(), t.data.tolist(), strict=True)
+        )
+    for a, o in enumerate(model.O):
+        k = int(o.indptr[1])
+        if o.nnz == k * n_s:
+            idx, val = o.indices.reshape(n_s, k), o.data.reshape(n_s, k)
+            if (idx == idx[0]).all() and (val == val[0]).all():
+                lines.extend(
+                    f"O: {a} : * : {j} {p!r}"
+                    for j, p in zip(idx[0].tolist(), val[0].tolist(), strict=True)
+                )
+                continue
+        rows = np.repeat(np.arange(n_s), np.diff(o.indptr))
+        lines.extend(
+            f"O: {a} : {s2} : {j} {p!r}"
+            for s2, j, p in zip(rows.tolist(), o.indices.tolist(), o.data.tolist(), strict=True)
+        )
+    return lines
+
+
+def format_pomdp(model: TabularModel) -> str:
+    """The model as ``.pomdp`` text and one ``R: a : s : * : *`` line per non-zero expected
+    reward. A dense model gets full T and O matrices per action; a sparse one one line per non-zero
+    entry (``identity`` and ``*`` where a whole matrix allows). Floats are written with ``repr``, so
+    reading the text back gives bit-identical arrays. Labels that are not valid identifiers are
+    replaced by counts; terminal flags have no representation in the format and are dropped."""
+    lines = _preamble(model)
+    if isinstance(model, SparseTabularPOMDP):
+        lines.extend(_sparse_tables(model))
         lines.append("")
-    for a in range(model.n_actions):
-        lines.append(f"O: {a}")
-        lines.extend(_row(row) for row in model.O[a])
-        lines.append("")
+    else:
+        for a in range(model.n_actions):
+            lines.append(f"T: {a}")
+            lines.extend(_row(row) for row in model.T[a])
+            lines.append("")
+        for a in range(model.n_actions):
+            lines.append(f"O: {a}")
+            lines.extend(_row(row) for row in model.O[a])
+            lines.append("")
     for a, s in zip(*np.nonzero(model.R), strict=True):
         lines.append(f"R: {a} : {s} : * : * {model.R[a, s]!r}")
     return "\n".join(lines) + "\n"
 
 
-def write_pomdp(model: TabularPOMDP, path: str | Path) -> None:
+def write_pomdp(model: TabularModel, path: str | Path) -> None:
     """Write ``model`` to ``path`` in the ``.pomdp`` format (see :func:`format_pomdp`)."""
     Path(path).write_text(format_pomdp(model), encoding="utf-8")
