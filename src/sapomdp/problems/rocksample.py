@@ -31,10 +31,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from sapomdp.core.belief import CategoricalBelief, FloatArray
 from sapomdp.core.pomdp import Step
+from sapomdp.core.sparse import SparseTabularPOMDP
 from sapomdp.core.tabular import TabularPOMDP
 
 IntArray = NDArray[np.int64]
@@ -189,6 +191,27 @@ class RockSample:
         return TabularPOMDP.from_arrays(
             T,
             self.O,
+            self.R,
+            self.discount,
+            self.initial_distribution(),
+            terminal=terminal,
+            action_labels=self.action_names(),
+            observation_labels=OBSERVATION_NAMES,
+        )
+
+    def to_sparse(self) -> SparseTabularPOMDP:
+        """The model as a :class:`SparseTabularPOMDP` (one non-zero per T row), any size."""
+        n_a, n_s = self.n_actions, self.n_states
+        cols = np.arange(n_s)
+        T = [
+            sp.csr_matrix((np.ones(n_s), (cols, self.next_state[a])), shape=(n_s, n_s))
+            for a in range(n_a)
+        ]
+        terminal = np.zeros(n_s, dtype=bool)
+        terminal[-1] = True
+        return SparseTabularPOMDP.from_matrices(
+            T,
+            [sp.csr_matrix(self.O[a]) for a in range(n_a)],
             self.R,
             self.discount,
             self.initial_distribution(),

@@ -14,8 +14,9 @@ from typing import Protocol
 import numpy as np
 
 from sapomdp.core.belief import FloatArray
-from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.errors import UserError
+from sapomdp.solvers import sparse_bounds
 from sapomdp.solvers.alpha import IntArray
 
 
@@ -55,10 +56,12 @@ def mdp_q_values(model: SupportsMDP, tolerance: float, max_iterations: int) -> F
     return q
 
 
-def fast_informed_bound(model: TabularPOMDP, q_init: FloatArray, deadline: float) -> FloatArray:
+def fast_informed_bound(model: TabularModel, q_init: FloatArray, deadline: float) -> FloatArray:
     """Fast informed bound (Hauskrecht 2000), ``Q(a,s) = R(a,s) + γ Σ_o max_a' Σ_s' T O Q(a',s')``,
     iterated from an upper bound ``q_init`` (so every iterate is an upper bound) until it moves
     less than 1e-6 or ``deadline`` (``time.perf_counter()`` seconds) passes."""
+    if isinstance(model, SparseTabularPOMDP):
+        return sparse_bounds.fast_informed_bound(model, q_init, deadline)
     n_a, n_s, n_o = model.O.shape
     to = (model.T[:, None, :, :] * model.O.transpose(0, 2, 1)[:, :, None, :]).reshape(-1, n_s)
     q = q_init
@@ -72,11 +75,13 @@ def fast_informed_bound(model: TabularPOMDP, q_init: FloatArray, deadline: float
     return q
 
 
-def blind_lower_bound(model: TabularPOMDP) -> FloatArray:
+def blind_lower_bound(model: TabularModel) -> FloatArray:
     """Values of the blind policies "always do ``a``": ``α_a = (I − γ T_a)⁻¹ R_a``, shape (A, S).
 
     Each is the exact value of a real policy, hence a lower bound, and the set is uniformly
     improvable, so point-based backups from it never lower the bound."""
+    if isinstance(model, SparseTabularPOMDP):
+        return sparse_bounds.blind_lower_bound(model)
     eye = np.eye(model.n_states)
     return np.stack(
         [
@@ -86,9 +91,11 @@ def blind_lower_bound(model: TabularPOMDP) -> FloatArray:
     )
 
 
-def successors(model: TabularPOMDP, beliefs: FloatArray) -> tuple[FloatArray, FloatArray]:
+def successors(model: TabularModel, beliefs: FloatArray) -> tuple[FloatArray, FloatArray]:
     """For beliefs ``(n, S)``: ``P[n, a, o] = Pr(o | b, a)`` and the updated beliefs
     ``B[n, a, o, :]`` (zero rows where ``P = 0``)."""
+    if isinstance(model, SparseTabularPOMDP):
+        return sparse_bounds.successors(model, beliefs)
     pred = np.matmul(beliefs[None, :, :], model.T).transpose(1, 0, 2)  # (n, a, s')
     joint = pred[:, :, None, :] * model.O.transpose(0, 2, 1)[None]  # (n, a, o, s')
     p_obs = joint.sum(axis=3)
@@ -97,14 +104,17 @@ def successors(model: TabularPOMDP, beliefs: FloatArray) -> tuple[FloatArray, Fl
 
 
 def backup(
-    model: TabularPOMDP, alphas: FloatArray, beliefs: FloatArray
+    model: TabularModel, alphas: FloatArray, beliefs: FloatArray
 ) -> tuple[FloatArray, IntArray, FloatArray]:
     """Point-based Bellman backup of the alpha set ``(K, S)`` at each belief ``(n, S)``.
 
     For each action, the best vector per observation is chosen by projecting the belief forward
     (``(b T_a) ∘ O_a[:, o] · α_k``), so the cost is O(A·n·(O·S·K + S²)). Returns the new vectors
-    ``(n, S)``, their actions ``(n,)`` and their values at the beliefs ``(n,)``.
+    ``(n, S)``, their actions ``(n,)`` and their values at the beliefs ``(n,)``. Sparse models
+    use :func:`sapomdp.solvers.sparse_bounds.backup`.
     """
+    if isinstance(model, SparseTabularPOMDP):
+        return sparse_bounds.backup(model, alphas, beliefs)
     n_a, n_s, _ = model.O.shape
     n = beliefs.shape[0]
     best_vec = np.empty((n, n_s))
@@ -126,36 +136,59 @@ class SawtoothUpperBound:
     """Upper bound ``U(b) = min(b·v, min_i b·v + (u_i − b_i·v) · min_{s: b_i(s)>0} b(s)/b_i(s))``
     from corner values ``v`` (S,) and interior points ``(b_i, u_i)`` (Hauskrecht 2000; HSVI).
 
-    Points are stored sparsely, as their support padded to a common length ``L``, so evaluating
-    ``n`` beliefs against ``m`` points costs O(n·m·L) rather than O(n·m·S). Values only decrease:
+    Points are stored sparsely, as their supports concatenated (CSR-like: ``_idx``, ``_inv`` =
+    ``1/b_i(s)``, ``_prob`` and row starts), so evaluating ``n`` beliefs against ``m`` points costs
+    O(n·Σ_i |supp b_i|) rather than O(n·m·S) or O(n·m·max support). Values only decrease:
     :meth:`add` keeps a new point only if it tightens the bound."""
 
     def __init__(self, corners: FloatArray) -> None:
         self.corners = np.array(corners, dtype=np.float64)
-        self.values = np.empty(0)
-        self._pad = corners.size  # index of an extra +inf column; padded entries point there
-        self._idx = np.empty((0, 0), dtype=np.int64)  # (m, L) support indices
-        self._prob = np.empty((0, 0))  # (m, L) b_i(s) on the support, 0 in padding
+        self._values = np.empty(0)
+        self._idx = np.empty(0, dtype=np.int64)  # support indices of every point, concatenated
+        self._prob = np.empty(0)  # b_i(s) on the supports
+        self._inv = np.empty(0)  # 1 / b_i(s)
+        self._starts = np.empty(0, dtype=np.int64)  # where each point's support begins
+        self._pending: list[tuple[IntArray, FloatArray, float]] = []
         self._index: dict[bytes, int] = {}
 
     @property
     def n_points(self) -> int:
-        return int(self.values.size)
+        return int(self._values.size) + len(self._pending)
+
+    @property
+    def values(self) -> FloatArray:
+        """``u_i`` of the interior points, in the order they were added."""
+        self._flush()
+        return self._values
+
+    def _flush(self) -> None:
+        if not self._pending:
+            return
+        self._starts = np.concatenate(
+            [
+                self._starts,
+                self._idx.size + np.cumsum([0] + [p[0].size for p in self._pending])[:-1],
+            ]
+        )
+        self._idx = np.concatenate([self._idx, *(p[0] for p in self._pending)])
+        self._prob = np.concatenate([self._prob, *(p[1] for p in self._pending)])
+        self._inv = 1.0 / self._prob
+        self._values = np.append(self._values, [p[2] for p in self._pending])
+        self._pending = []
 
     def value(self, beliefs: FloatArray) -> FloatArray:
         """``U`` at each row of ``beliefs`` (n, S)."""
+        self._flush()
         base = beliefs @ self.corners
-        if self.n_points == 0:
+        if self._values.size == 0:
             return base
-        corners = np.append(self.corners, 0.0)
-        excess = self.values - (self._prob * corners[self._idx]).sum(axis=1)  # (m,) ≤ 0
-        with np.errstate(divide="ignore"):
-            inverse = np.where(self._prob > 0, 1.0 / self._prob, 1.0)
-        padded = np.hstack([beliefs, np.full((beliefs.shape[0], 1), np.inf)])
+        weighted = self._prob * self.corners[self._idx]
+        excess = self._values - np.add.reduceat(weighted, self._starts)  # (m,) ≤ 0
         out = base.copy()
         chunk = max(1, 2**22 // self._idx.size)
         for lo in range(0, beliefs.shape[0], chunk):
-            ratio = (padded[lo : lo + chunk][:, self._idx] * inverse[None]).min(axis=2)
+            gathered = beliefs[lo : lo + chunk][:, self._idx] * self._inv[None]
+            ratio = np.minimum.reduceat(gathered, self._starts, axis=1)  # (n, m)
             interp = base[lo : lo + chunk, None] + ratio * excess[None, :]
             out[lo : lo + chunk] = np.minimum(out[lo : lo + chunk], interp.min(axis=1))
         return out
@@ -166,25 +199,20 @@ class SawtoothUpperBound:
         if belief[corner] >= 1.0 - 1e-12:
             self.corners[corner] = min(self.corners[corner], value)
         elif (i := self._index.get(belief.tobytes())) is not None:
-            self.values[i] = min(self.values[i], value)
+            self._flush()
+            self._values[i] = min(self._values[i], value)
         elif value < float(self.value(belief[None])[0]) - 1e-12:
             self._index[belief.tobytes()] = self.n_points
             support = np.flatnonzero(belief > 0)
-            width = max(self._idx.shape[1], support.size)
-            grow = width - self._idx.shape[1]
-            self._idx = np.pad(self._idx, ((0, 0), (0, grow)), constant_values=self._pad)
-            self._prob = np.pad(self._prob, ((0, 0), (0, grow)))
-            row_idx = np.full(width, self._pad)
-            row_idx[: support.size] = support
-            row_prob = np.zeros(width)
-            row_prob[: support.size] = belief[support]
-            self._idx = np.vstack([self._idx, row_idx])
-            self._prob = np.vstack([self._prob, row_prob])
-            self.values = np.append(self.values, value)
+            self._pending.append((support, belief[support], value))
 
-    def q_values(self, model: TabularPOMDP, beliefs: FloatArray) -> FloatArray:
-        """One-step lookahead ``Q_U(b, a) = b·R_a + γ Σ_o P(o|b,a) U(b_ao)``, shape (n, A)."""
+    def q_values(self, model: TabularModel, beliefs: FloatArray) -> FloatArray:
+        """One-step lookahead ``Q_U(b, a) = b·R_a + γ Σ_o P(o|b,a) U(b_ao)``, shape (n, A);
+        ``U`` is evaluated only at the successors with ``P > 0``."""
         p_obs, nxt = successors(model, beliefs)
         n, n_a, n_o, n_s = nxt.shape
-        future = self.value(nxt.reshape(-1, n_s)).reshape(n, n_a, n_o)
+        future = np.zeros(n * n_a * n_o)
+        live = np.flatnonzero(p_obs.ravel() > 0)
+        future[live] = self.value(nxt.reshape(-1, n_s)[live])
+        future = future.reshape(n, n_a, n_o)
         return beliefs @ model.R.T + model.discount * (p_obs * future).sum(axis=2)

@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import scipy.sparse as sp
 
-from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.solvers.alpha import AlphaVectorPolicy, BoundPoint, SolveStats
 from sapomdp.solvers.bounds import (
     SawtoothUpperBound,
@@ -48,7 +50,7 @@ class HSVISolver:
     max_depth: int = 200
     gap_fraction: float = 0.5
 
-    def solve(self, model: TabularPOMDP) -> AlphaVectorPolicy:
+    def solve(self, model: TabularModel) -> AlphaVectorPolicy:
         require_discounted(model.discount, "HSVI")
         start = time.perf_counter()
         deadline = start + self.max_time_s
@@ -57,7 +59,8 @@ class HSVISolver:
         actions = np.arange(model.n_actions)
         q_upper = mdp_q_values(model, 1e-6, 10_000)
         upper = SawtoothUpperBound(fast_informed_bound(model, q_upper, deadline).max(axis=0))
-        visited = [b0]
+        sparse = isinstance(model, SparseTabularPOMDP)  # keep visited beliefs as CSR rows
+        visited: list[Any] = [sp.csr_matrix(b0) if sparse else b0]
         pruned_at = alphas.shape[0]
         trace: list[BoundPoint] = []
         trials = 0
@@ -72,7 +75,10 @@ class HSVISolver:
                 p_obs, nxt = successors(model, b[None])
                 p_obs, nxt = p_obs[0], nxt[0]
                 n_a, n_o, n_s = nxt.shape
-                u_next = upper.value(nxt.reshape(-1, n_s)).reshape(n_a, n_o)
+                live = np.flatnonzero(p_obs.ravel() > 0)
+                u_next = np.zeros(n_a * n_o)
+                u_next[live] = upper.value(nxt.reshape(-1, n_s)[live])
+                u_next = u_next.reshape(n_a, n_o)
                 q_u = model.R @ b + gamma * (p_obs * u_next).sum(axis=1)
                 if q_u.max() - (alphas @ b).max() <= threshold:
                     break
@@ -87,9 +93,10 @@ class HSVISolver:
                 vec, act, _ = backup(model, alphas, b[None])
                 alphas, actions = np.vstack([alphas, vec]), np.append(actions, act)
                 upper.add(b, float(upper.q_values(model, b[None]).max()))
-            visited.extend(path[1:])
+            visited.extend(sp.csr_matrix(b) if sparse else b for b in path[1:])
             if alphas.shape[0] > 2 * pruned_at:
-                keep = np.unique((np.array(visited) @ alphas.T).argmax(axis=1))
+                points = sp.vstack(visited) if sparse else np.array(visited)
+                keep = np.unique(np.asarray(points @ alphas.T).argmax(axis=1))
                 alphas, actions = alphas[keep], actions[keep]
                 pruned_at = alphas.shape[0]
             trials += 1

@@ -26,7 +26,8 @@ from typing import Literal
 import numpy as np
 
 from sapomdp.core.belief import FloatArray
-from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
+from sapomdp.solvers import sparse_bounds
 from sapomdp.solvers.alpha import AlphaVectorPolicy, BoundPoint, IntArray, SolveStats
 from sapomdp.solvers.bounds import (
     SawtoothUpperBound,
@@ -66,7 +67,7 @@ class PBVISolver:
     max_beliefs: int = 1000
     seed: int = 0
 
-    def solve(self, model: TabularPOMDP) -> AlphaVectorPolicy:
+    def solve(self, model: TabularModel) -> AlphaVectorPolicy:
         require_discounted(model.discount, "PBVI")
         start = time.perf_counter()
         deadline = start + self.max_time_s
@@ -118,7 +119,7 @@ class PBVISolver:
 
     @staticmethod
     def _backup(
-        model: TabularPOMDP, alphas: FloatArray, actions: IntArray, beliefs: FloatArray
+        model: TabularModel, alphas: FloatArray, actions: IntArray, beliefs: FloatArray
     ) -> tuple[FloatArray, IntArray]:
         """Back up at every point of ``B`` and keep, of the new and the old vectors, those that are
         best at some point of ``B``: the value never drops at ``B`` (so at ``b0``)."""
@@ -130,43 +131,61 @@ class PBVISolver:
 
     @staticmethod
     def _improve_upper(
-        model: TabularPOMDP, upper: SawtoothUpperBound, beliefs: FloatArray, deadline: float
+        model: TabularModel, upper: SawtoothUpperBound, beliefs: FloatArray, deadline: float
     ) -> None:
         """A sawtooth backup sweep over the corners of the states that ``B`` or its one-step
         successors can occupy (the only corners ``U`` uses there) and ``B``, newest points first,
         in chunks, stopping at ``deadline`` (``time.perf_counter()`` seconds)."""
-        mass = beliefs.sum(axis=0)
-        reach = np.flatnonzero((mass > 0) | (mass @ model.T.sum(axis=0) > 0))
-        points = np.vstack([np.eye(model.n_states)[reach], beliefs[::-1]])
-        for lo in range(0, points.shape[0], 64):
-            chunk = points[lo : lo + 64]
+        if isinstance(model, SparseTabularPOMDP):
+            reach = sparse_bounds.reachable(model, beliefs)
+            size = min(64, sparse_bounds.chunk_size(model))
+        else:
+            mass = beliefs.sum(axis=0)
+            reach = np.flatnonzero((mass > 0) | (mass @ model.T.sum(axis=0) > 0))
+            size = 64
+        n_points = reach.size + beliefs.shape[0]
+        for lo in range(0, n_points, size):
+            hi = min(lo + size, n_points)
+            chunk = np.zeros((hi - lo, model.n_states))
+            corners = np.arange(lo, min(hi, reach.size))
+            chunk[corners - lo, reach[corners]] = 1.0
+            if hi > reach.size:
+                rest = max(lo, reach.size)
+                chunk[rest - lo :] = beliefs[::-1][rest - reach.size : hi - reach.size]
             for b, u in zip(chunk, upper.q_values(model, chunk).max(axis=1), strict=True):
                 upper.add(b, float(u))
             if time.perf_counter() >= deadline:
                 return
 
     def _expand(
-        self, model: TabularPOMDP, beliefs: FloatArray, alphas: FloatArray, rng: np.random.Generator
+        self, model: TabularModel, beliefs: FloatArray, alphas: FloatArray, rng: np.random.Generator
     ) -> FloatArray:
-        p_obs, nxt = successors(model, beliefs)
+        sparse = isinstance(model, SparseTabularPOMDP)
+        if not sparse:
+            p_obs, nxt = successors(model, beliefs)
         r_max = model.R.max() / (1.0 - model.discount)
         r_min = model.R.min() / (1.0 - model.discount)
         added: list[FloatArray] = []
         for i in range(beliefs.shape[0]):
             if beliefs.shape[0] + len(added) >= self.max_beliefs:
                 break
+            if sparse:  # one belief's successors at a time: (A, O, S) rather than (n, A, O, S)
+                p_one, nxt_one = successors(model, beliefs[i : i + 1])
+                p_i, nxt_i = p_one[0], nxt_one[0]
+            else:
+                p_i, nxt_i = p_obs[i], nxt[i]
             if self.expansion == "ger":
-                cands = nxt[i].reshape(-1, model.n_states)
+                cands = nxt_i.reshape(-1, model.n_states)
                 pool = np.vstack([beliefs, *added]) if added else beliefs
-                nearest = np.abs(cands[:, None, :] - pool[None]).sum(axis=2).argmin(axis=1)
+                nearest = _l1_to_nearest(cands, pool)[1]
                 base = pool[nearest]
                 alpha = alphas[(alphas @ base.T).argmax(axis=0)]
                 diff = cands - base
                 bound = np.where(diff >= 0, r_max - alpha, r_min - alpha)
                 err = (diff * bound).sum(axis=1).reshape(model.n_actions, model.n_observations)
-                err = np.where(p_obs[i] > 0, err, -np.inf)
-                a = int(np.argmax((np.where(p_obs[i] > 0, p_obs[i] * err, 0.0)).sum(axis=1)))
-                options = nxt[i, a, int(np.argmax(err[a]))][None]
+                err = np.where(p_i > 0, err, -np.inf)
+                a = int(np.argmax((np.where(p_i > 0, p_i * err, 0.0)).sum(axis=1)))
+                options = nxt_i[a, int(np.argmax(err[a]))][None]
             else:
                 acts = (
                     range(model.n_actions)
@@ -174,11 +193,27 @@ class PBVISolver:
                     else [rng.integers(model.n_actions)]
                 )
                 options = np.stack(
-                    [nxt[i, a, rng.choice(model.n_observations, p=p_obs[i, a])] for a in acts]
+                    [nxt_i[a, rng.choice(model.n_observations, p=p_i[a])] for a in acts]
                 )
             pool = np.vstack([beliefs, *added]) if added else beliefs
-            dist = np.abs(options[:, None, :] - pool[None]).sum(axis=2).min(axis=1)
+            dist = _l1_to_nearest(options, pool)[0]
             j = int(np.argmax(dist))
             if dist[j] > 1e-9:
                 added.append(options[j])
         return np.vstack([beliefs, *added]) if added else beliefs
+
+
+def _l1_to_nearest(options: FloatArray, pool: FloatArray) -> tuple[FloatArray, IntArray]:
+    """For each row of ``options`` (m, S), the L1 distance to the nearest row of ``pool`` (n, S)
+    and that row's index, computed on the option's support (``Σ_{supp} |x − y| + Σ_{not supp} y``),
+    so the cost is O(m·n·support) rather than O(m·n·S)."""
+    dist = np.empty(options.shape[0])
+    index = np.empty(options.shape[0], dtype=np.int64)
+    totals = pool.sum(axis=1)
+    for k, x in enumerate(options):
+        supp = np.flatnonzero(x)
+        near = pool[:, supp]
+        d = np.abs(near - x[supp]).sum(axis=1) + (totals - near.sum(axis=1))
+        index[k] = int(np.argmin(d))
+        dist[k] = d[index[k]]
+    return dist, index
