@@ -143,3 +143,23 @@ def test_evaluate_pomcp_on_tiger_earns_a_positive_return(
     result = json.loads(capsys.readouterr().out)
     assert result["policy"] == "pomcp" and result["runs"] == 12
     assert result["mean"] > 0  # a random policy loses about 30 per step
+
+
+def test_lookahead_execution_and_sparse_models(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    policy = tmp_path / "tiger.policy"
+    assert main(["solve", str(TIGER), "--time", "2", "--out", str(policy), "--json"]) == 0
+    lower = json.loads(capsys.readouterr().out)["lower"]
+    argv = ["evaluate", str(TIGER), "--policy", str(policy), "--runs", "300", "--json"]
+    assert main([*argv, "--execution", "lookahead"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["execution"] == "lookahead"
+    assert report["interval"][1] >= lower
+    assert main(["evaluate", str(TIGER), "--policy", "random", "--execution", "lookahead"]) == 2
+    assert "needs an alpha-vector policy" in capsys.readouterr().err
+    tag = TIGER.parent / "tag.pomdp"
+    assert main(["solve", str(tag), "--solver", "hsvi", "--time", "2", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["lower"] <= stats["upper"]
+    assert main(["evaluate", str(tag), "--policy", "qmdp", "--runs", "3", "--max-steps", "20"]) == 0

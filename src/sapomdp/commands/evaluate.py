@@ -1,6 +1,10 @@
 """``sapomdp evaluate FILE.pomdp --policy POLICY --runs N``: Monte Carlo evaluation of a policy
 (an APPL/SARSOP XML alpha-vector file, or a built-in: ``qmdp``, ``random``) with exact belief
-updates; prints the mean discounted return and its 95 % Student-t confidence interval."""
+updates; prints the mean discounted return and its 95 % Student-t confidence interval.
+
+Alpha-vector policies run as ``--execution best-vector`` (the action of the vector best at the
+belief) or ``--execution lookahead`` (one-step lookahead on the vectors, as APPL does). Sparse
+models (large ``.pomdp`` files) use the sparse exact updater."""
 
 from __future__ import annotations
 
@@ -14,11 +18,14 @@ import numpy as np
 
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.evaluate import evaluate
+from sapomdp.core.simulate import Updater
+from sapomdp.core.sparse import SparseTabularPOMDP, SparseUpdater, TabularModel
 from sapomdp.core.tabular import DiscreteUpdater, TabularPOMDP
 from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
-from sapomdp.solvers.alpha import read_policy
+from sapomdp.solvers.alpha import AlphaVectorPolicy, read_policy
 from sapomdp.solvers.baseline import RandomPolicy
+from sapomdp.solvers.lookahead import LookaheadPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
 from sapomdp.solvers.policy import Policy
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy
@@ -55,12 +62,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--runs", type=int, default=1000, metavar="N", help="episodes")
     parser.add_argument("--seed", type=int, default=0, help="run i uses default_rng([seed, i])")
     parser.add_argument("--max-steps", type=int, default=200, metavar="T", help="episode length")
+    parser.add_argument(
+        "--execution",
+        choices=("best-vector", "lookahead"),
+        default="best-vector",
+        help="how an alpha-vector policy (file or qmdp) acts: the best vector's action, or "
+        "one-step lookahead on the vectors (APPL's way; never below the solver's lower bound)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _policy(model: TabularPOMDP, args: argparse.Namespace) -> Policy[Any]:
+def _policy(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
+    policy = _vectors_or_builtin(model, args)
+    if args.execution == "lookahead":
+        if not isinstance(policy, AlphaVectorPolicy):
+            raise UserError(
+                f"--execution lookahead needs an alpha-vector policy, not {args.policy}"
+            )
+        return LookaheadPolicy(model, policy)
+    return policy
+
+
+def _vectors_or_builtin(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
     if args.policy in BUILTIN_POLICIES:
-        return BUILTIN_POLICIES[args.policy](model, args)
+        if args.policy == "pomcp" and not isinstance(model, TabularPOMDP):
+            raise UserError("--policy pomcp needs a dense model; this one was read sparsely")
+        return BUILTIN_POLICIES[args.policy](model, args)  # type: ignore[arg-type]
     if not Path(args.policy).is_file():
         raise UserError(
             f"--policy {args.policy}: no such policy file, and not one of: "
@@ -73,17 +100,17 @@ def run(args: argparse.Namespace) -> int:
     if args.runs < 1 or args.max_steps < 1:
         raise UserError("--runs and --max-steps must be at least 1")
     model = read_pomdp(args.model)
-    if not isinstance(model, TabularPOMDP):
-        raise UserError(f"{args.model}: sparse models are not supported by {NAME} yet")
     policy = _policy(model, args)
     belief: CategoricalBelief = model.initial_belief()
-    result = evaluate(
-        model, policy, DiscreteUpdater(model), belief, args.runs, args.seed, args.max_steps
+    updater: Updater[CategoricalBelief] = (
+        SparseUpdater(model) if isinstance(model, SparseTabularPOMDP) else DiscreteUpdater(model)
     )
+    result = evaluate(model, policy, updater, belief, args.runs, args.seed, args.max_steps)
     if args.json:
         report = {
             "model": str(args.model),
             "policy": args.policy,
+            "execution": args.execution,
             "mean": result.mean,
             "ci95": result.ci95,
             "interval": list(result.interval),

@@ -8,7 +8,7 @@ import json
 from enum import StrEnum
 from pathlib import Path
 
-from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.core.sparse import TabularModel
 from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import AlphaVectorPolicy, write_policy
@@ -41,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _solve(model: TabularPOMDP, args: argparse.Namespace) -> AlphaVectorPolicy:
+def _solve(model: TabularModel, args: argparse.Namespace) -> AlphaVectorPolicy:
     name = SolverName(args.solver)
     if args.time <= 0:
         raise UserError(f"--time must be positive, got {args.time}")
@@ -59,8 +59,6 @@ def _solve(model: TabularPOMDP, args: argparse.Namespace) -> AlphaVectorPolicy:
 
 def run(args: argparse.Namespace) -> int:
     model = read_pomdp(args.model)
-    if not isinstance(model, TabularPOMDP):
-        raise UserError(f"{args.model}: sparse models are not supported by {NAME} yet")
     policy = _solve(model, args)
     stats = policy.stats
     assert stats is not None  # every offline solver here reports its bounds
