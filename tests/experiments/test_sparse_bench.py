@@ -1,0 +1,13 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+from sapomdp.experiments.sparse_bench import sparse_solve_timing
+
+TAG = Path(__file__).parents[2] / "examples" / "problems" / "tag.pomdp"
+
+
+def test_tag_timing_reports_bounds() -> None:
+    out = sparse_solve_timing(TAG, "pbvi", budget_s=1.0)
+    assert out["sparse"] and out["states"] == 870 and out["read_s"] < 5
+    assert out["lower"] <= out["upper"] and out["table_bytes"] > 0
