@@ -1,12 +1,18 @@
-"""A point end effector: commanded displacements, speed-limited and clipped to the workspace."""
+"""A point end effector: commanded displacements, speed-limited and clipped to the workspace.
+
+It grasps symbolically (:class:`~sapomdp.robot.grasp.GraspingArm`): a grasp takes no control
+steps, holds the object and reports no lift height.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from sapomdp.robot.base import Vec3
+from sapomdp.robot.grasp import GraspOutcome, GraspStep
 
 
 @dataclass
@@ -23,6 +29,7 @@ class KinematicArm:
     workspace_high: Vec3
     max_step: float
     _ee: Vec3 = field(init=False, repr=False)
+    _grasp_outcome: GraspOutcome | None = field(init=False, repr=False, default=None)
 
     def __post_init__(self) -> None:
         self.workspace_low = np.asarray(self.workspace_low, dtype=np.float64)
@@ -32,6 +39,7 @@ class KinematicArm:
         self._ee = (self.workspace_low + self.workspace_high) / 2.0
 
     def reset(self, ee_start_ws: Vec3) -> Vec3:
+        self._grasp_outcome = None
         self._ee = np.clip(
             np.asarray(ee_start_ws, dtype=np.float64), self.workspace_low, self.workspace_high
         )
@@ -49,6 +57,25 @@ class KinematicArm:
             d = d * (self.max_step / length)
         self._ee = np.clip(self._ee + d, self.workspace_low, self.workspace_high)
         return self._ee.copy()
+
+    def grasp_steps(self, object_name: str) -> Iterator[GraspStep]:
+        """A symbolic grasp: no control steps; the outcome (held, no lift height) is ready once
+        the (empty) iterator is exhausted."""
+        return self._symbolic_grasp(object_name)
+
+    def _symbolic_grasp(self, object_name: str) -> Iterator[GraspStep]:
+        self._grasp_outcome = GraspOutcome(object_name, lift_height_m=None, held=True)
+        yield from ()
+
+    def grasp_outcome(self) -> GraspOutcome:
+        """The outcome of the last grasp.
+
+        Raises:
+            RuntimeError: no grasp has finished since the last reset.
+        """
+        if self._grasp_outcome is None:
+            raise RuntimeError("no finished grasp: exhaust grasp_steps() first")
+        return self._grasp_outcome
 
     def close(self) -> None:
         return None
