@@ -1,10 +1,22 @@
 """The three table objects of the paper's scene as robosuite objects: bowl, spoon, lemon.
 
 The bowl and the spoon are composite bodies built from MuJoCo primitives; the lemon is
-robosuite's own lemon model (``objects/lemon.xml``). All three are *static* (no joint): the
-shared-autonomy task only hovers above them, and fixed objects keep the goals where the POMDP
-believes they are. Every object's body origin is its centre, so an object whose centre is
-``half_height`` above the table top rests on the table. Sizes are in m.
+robosuite's own lemon model (``objects/lemon.xml``), scaled to a real lemon's size. Every object
+is a free body (a free joint) with a plausible real mass and friction, so the Sawyer's Rethink
+gripper can pick it up by friction alone (see :mod:`sapomdp.robot.sawyer_grasp`).
+
+Each object says where it rests and where it is grasped (:class:`GraspableObject`):
+
+* ``rest_height_m``: height of the body origin above the table top when the object rests, m;
+* ``grasp_point_obj``: where the gripper's grip site goes at the grasp pose, in the object frame
+  (body origin, axes of the body; m). The Rethink gripper points down and its fingers close
+  along the world y axis, so every grasp point faces a feature whose width along y lies within
+  the fingers' reach (1.3 cm fully closed .. 5.9 cm open between the pads). The pads reach
+  from 1.0 cm below the grip site up to 2.3 cm above it; the fingertips reach 1.4 cm below it.
+
+All sizes are in m, masses in kg. Frictions are MuJoCo's (sliding, torsional m, rolling m); the
+fingers' own collision geoms have friction 0 and MuJoCo takes the larger of the two, so an
+object's friction is the friction of its contact with the finger pads.
 
 This module imports robosuite at import time; import it only through
 :mod:`sapomdp.robot.sawyer_env` (which :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm` loads
@@ -14,48 +26,122 @@ lazily).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Protocol
 
 from sapomdp.robot.robosuite_runtime import import_robosuite
 
 import_robosuite()
 
-from robosuite.models.objects import CompositeObject, MujocoXMLObject  # noqa: E402
+from robosuite.models.objects import BoxObject, CompositeObject, MujocoXMLObject  # noqa: E402
 from robosuite.utils.mjcf_utils import add_to_dict, xml_path_completion  # noqa: E402
 
 #: Colours (RGBA) of the untinted objects.
 BOWL_RGBA = (0.93, 0.93, 0.88, 1.0)
 SPOON_RGBA = (0.72, 0.74, 0.78, 1.0)
+MARKER_RGBA = (0.6, 0.6, 0.6, 1.0)
 
-#: Half heights (m): centre height above the table top at which each object rests.
-BOWL_HALF_HEIGHT = 0.03
-SPOON_HALF_HEIGHT = 0.008
-LEMON_HALF_HEIGHT = 0.035  # robosuite's lemon: bottom_site at z = -0.035 m
+#: Contact friction (sliding, torsional m, rolling m) against the rubber finger pads and the
+#: table: glazed ceramic, stainless steel, lemon peel.
+BOWL_FRICTION = (0.7, 0.005, 0.0001)
+SPOON_FRICTION = (0.6, 0.005, 0.0001)
+LEMON_FRICTION = (0.9, 0.005, 0.0001)
+
+#: Masses, kg: a 17 cm wide-rimmed melamine/ceramic bowl, a steel serving spoon, a lemon.
+BOWL_MASS = 0.2
+SPOON_MASS = 0.04
+LEMON_MASS = 0.1
+
+#: Contact softness of the composite objects (MuJoCo solref: time constant s, damping ratio).
+_SOLREF = (0.01, 1.0)
+
+Point3 = tuple[float, float, float]
 
 
-def _add_geom(
-    args: dict[str, Any],
-    geom_type: str,
-    location: tuple[float, float, float],
-    quat: tuple[float, ...],
-    size: tuple[float, ...],
-    name: str,
-    rgba: tuple[float, float, float, float],
-) -> None:
-    """Append one visual+collision geom (default material and friction, condim 4) to ``args``,
-    the keyword lists robosuite's :class:`CompositeObject` takes."""
-    add_to_dict(
-        dic=args,
-        geom_types=geom_type,
-        geom_locations=location,
-        geom_quats=quat,
-        geom_sizes=size,
-        geom_names=name,
-        geom_rgbas=rgba,
-        geom_materials=None,
-        geom_frictions=None,
-        geom_condims=4,
-    )
+class GraspableObject(Protocol):
+    """What the scene and the grasp need to know about an object besides its MJCF."""
+
+    @property
+    def rest_height_m(self) -> float:
+        """Height of the body origin above the table top when the object rests on it, m."""
+        ...
+
+    @property
+    def grasp_point_obj(self) -> Point3:
+        """The grip site's position at the grasp pose, object frame, m."""
+        ...
+
+
+def _box_volume(half_sizes: tuple[float, ...]) -> float:
+    return 8.0 * half_sizes[0] * half_sizes[1] * half_sizes[2]
+
+
+class _Geoms:
+    """The keyword lists robosuite's :class:`CompositeObject` takes, and their total volume."""
+
+    def __init__(self, rgba: tuple[float, float, float, float], friction: Point3) -> None:
+        self.args: dict[str, Any] = {}
+        self.volume_m3 = 0.0
+        self._rgba = rgba
+        self._friction = friction
+
+    def add(
+        self,
+        geom_type: str,
+        location: Point3,
+        quat: tuple[float, ...],
+        size: tuple[float, ...],
+        name: str,
+        volume_m3: float,
+    ) -> None:
+        """Append one visual+collision geom (condim 4) of ``volume_m3`` (for its mass)."""
+        add_to_dict(
+            dic=self.args,
+            geom_types=geom_type,
+            geom_locations=location,
+            geom_quats=quat,
+            geom_sizes=size,
+            geom_names=name,
+            geom_rgbas=self._rgba,
+            geom_materials=None,
+            geom_frictions=self._friction,
+            geom_condims=4,
+        )
+        self.volume_m3 += volume_m3
+
+    def add_ring(
+        self,
+        name: str,
+        start_rz: tuple[float, float],
+        end_rz: tuple[float, float],
+        thickness: float,
+        panels: int,
+    ) -> None:
+        """A surface of revolution made of ``panels`` flat boxes: each panel's mid-plane runs
+        from radius/height ``start_rz`` to ``end_rz`` (m, object frame); a horizontal ring
+        (equal heights) is a flange. Panel 0 faces +x, so with ``panels`` a multiple of 4 one
+        panel faces +y squarely. Neighbouring panels overlap slightly at the outer edge."""
+        (r0, z0), (r1, z1) = start_rz, end_rz
+        tilt = math.atan2(r1 - r0, z1 - z0)  # from vertical, outwards
+        length = math.hypot(r1 - r0, z1 - z0)
+        mid_r, mid_z = (r0 + r1) / 2.0, (z0 + z1) / 2.0
+        half_w = 1.05 * math.pi * max(r0, r1) / panels
+        half_sizes = (thickness / 2.0, half_w, length / 2.0)
+        q_tilt = (math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0)
+        for i in range(panels):
+            phi = 2.0 * math.pi * i / panels
+            q_yaw = (math.cos(phi / 2), 0.0, 0.0, math.sin(phi / 2))
+            self.add(
+                "box",
+                (mid_r * math.cos(phi), mid_r * math.sin(phi), mid_z),
+                _quat_mul(q_yaw, q_tilt),
+                half_sizes,
+                f"{name}{i}",
+                _box_volume(half_sizes),
+            )
+
+    def density_for(self, mass_kg: float) -> float:
+        """The uniform density (kg/m³) that gives the geoms added so far ``mass_kg``."""
+        return mass_kg / self.volume_m3
 
 
 def _quat_mul(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
@@ -70,131 +156,236 @@ def _quat_mul(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float,
 
 
 class BowlObject(CompositeObject):
-    """A flared bowl: a disc base and a ring of panels tilted outwards (MuJoCo boxes).
+    """A wide-rimmed bowl: a foot disc, a flared lower wall, a steep upper wall and a flat rim
+    (flange), all rings of MuJoCo boxes.
+
+    The gripper takes it by the rim on its +y side, one finger inside the bowl against the
+    steep upper wall, the other outside against the rim's edge: the pinch is about 2.4 cm wide,
+    which the Rethink fingers (1.3 cm fully closed) squeeze with about 15 N.
 
     Args:
         name: object name (prefix of its geoms).
-        base_radius: radius of the flat bottom, m.
-        rim_radius: radius of the rim, m.
         height: outer height, m (the body origin is at half this height).
-        wall: wall thickness, m.
-        panels: number of wall panels.
+        foot_radius: radius of the flat foot, m.
+        shoulder_rz: where the flared lower wall meets the steep upper wall: radius and height
+            above the bottom, m.
+        wall_top_radius: radius of the upper wall's mid-plane at the rim, m.
+        rim_radius: outer radius of the flat rim, m.
+        wall: wall and rim thickness, m.
+        panels: boxes per ring (a multiple of 4).
+        mass: total mass, kg.
     """
 
     def __init__(
         self,
         name: str,
-        base_radius: float = 0.035,
-        rim_radius: float = 0.072,
-        height: float = 2 * BOWL_HALF_HEIGHT,
+        height: float = 0.06,
+        foot_radius: float = 0.04,
+        shoulder_rz: tuple[float, float] = (0.061, 0.035),
+        wall_top_radius: float = 0.064,
+        rim_radius: float = 0.085,
         wall: float = 0.004,
-        panels: int = 18,
+        panels: int = 24,
+        mass: float = BOWL_MASS,
         rgba: tuple[float, float, float, float] = BOWL_RGBA,
     ) -> None:
         half_h = height / 2.0
-        args: dict[str, Any] = {}
-        _add_geom(
-            args,
+        bottom = -half_h
+        rim_thickness = wall + 0.001
+        rim_z = half_h - rim_thickness / 2.0
+        geoms = _Geoms(rgba, BOWL_FRICTION)
+        foot_half = (foot_radius, wall / 2.0 + 0.0005)
+        geoms.add(
             "cylinder",
-            (0.0, 0.0, -half_h + wall / 2.0),
+            (0.0, 0.0, bottom + foot_half[1]),
             (1.0, 0.0, 0.0, 0.0),
-            (base_radius, wall / 2.0),
+            foot_half,
             "base",
-            rgba,
+            math.pi * foot_radius**2 * 2.0 * foot_half[1],
         )
-        spread = rim_radius - base_radius
-        rise = height - wall
-        tilt = math.atan2(spread, rise)  # from vertical, outwards
-        length = math.hypot(spread, rise)
-        mid_r = (base_radius + rim_radius) / 2.0
-        half_w = 1.15 * math.pi * mid_r / panels  # slight overlap closes the gaps
-        for i in range(panels):
-            phi = 2.0 * math.pi * i / panels
-            q_yaw = (math.cos(phi / 2), 0.0, 0.0, math.sin(phi / 2))
-            q_tilt = (math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0)
-            _add_geom(
-                args,
-                "box",
-                (
-                    mid_r * math.cos(phi),
-                    mid_r * math.sin(phi),
-                    -half_h + wall + rise / 2.0,
-                ),
-                _quat_mul(q_yaw, q_tilt),
-                (wall / 2.0, half_w, length / 2.0),
-                f"wall{i}",
-                rgba,
-            )
+        shoulder_r, shoulder_z = shoulder_rz
+        geoms.add_ring(
+            "lower",
+            (foot_radius, bottom + 2.0 * foot_half[1]),
+            (shoulder_r, bottom + shoulder_z),
+            wall,
+            panels,
+        )
+        geoms.add_ring(
+            "upper", (shoulder_r, bottom + shoulder_z), (wall_top_radius, rim_z), wall, panels
+        )
+        geoms.add_ring(
+            "rim", (wall_top_radius - wall / 2.0, rim_z), (rim_radius, rim_z), rim_thickness, panels
+        )
+        inner_wall_r = wall_top_radius - wall / 2.0
+        self._grasp_point: Point3 = (0.0, (inner_wall_r + rim_radius) / 2.0, half_h - 0.002)
+        self._rest_height = half_h
         super().__init__(
             name=name,
             total_size=[rim_radius, rim_radius, half_h],
             locations_relative_to_center=True,
-            joints=None,
+            joints="default",
             obj_types="all",
-            density=500.0,
-            **args,
+            density=geoms.density_for(mass),
+            solref=_SOLREF,
+            **geoms.args,
         )
+
+    @property
+    def rest_height_m(self) -> float:
+        return self._rest_height
+
+    @property
+    def grasp_point_obj(self) -> Point3:
+        """On the rim's +y side, halfway between the inner wall and the rim's edge, 2 mm below
+        the rim top (the pads then cover the top 1.2 cm of the wall and the whole rim edge)."""
+        return self._grasp_point
 
 
 class SpoonObject(CompositeObject):
-    """A spoon lying on the table along the x axis: a capsule handle and an ellipsoid bowl.
+    """A serving spoon lying face up along the x axis, head at +x: an ellipsoid head resting on
+    the table and a flat handle that rises from the table at its end to the neck.
+
+    The gripper takes it by the handle, ``grasp_from_neck`` behind the neck, where the handle
+    is about 1.4 cm above the table: the fingers close across the handle's width.
 
     Args:
         name: object name.
-        handle_length: length of the handle's cylindrical part, m.
-        head_half_sizes: ellipsoid half sizes of the spoon's bowl (x, y, z), m.
+        head_half_sizes: ellipsoid half sizes of the head (x, y, z), m.
+        handle_length: length of the handle, m.
+        handle_width: width of the handle (along y), m.
+        handle_thickness: thickness of the handle, m.
+        neck_height: height of the handle's mid-plane above the table where it joins the head,
+            m.
+        grasp_from_neck: distance along the handle from the neck to the grasp point, m.
+        mass: total mass, kg.
     """
 
     def __init__(
         self,
         name: str,
-        handle_length: float = 0.11,
-        handle_radius: float = 0.0045,
-        head_half_sizes: tuple[float, float, float] = (0.026, 0.018, SPOON_HALF_HEIGHT),
+        head_half_sizes: Point3 = (0.03, 0.021, 0.007),
+        handle_length: float = 0.14,
+        handle_width: float = 0.02,
+        handle_thickness: float = 0.003,
+        neck_height: float = 0.018,
+        grasp_from_neck: float = 0.03,
+        mass: float = SPOON_MASS,
         rgba: tuple[float, float, float, float] = SPOON_RGBA,
     ) -> None:
         hx, hy, hz = head_half_sizes
-        total_x = (handle_length + 2 * handle_radius + 2 * hx) / 2.0
-        args: dict[str, Any] = {}
-        # handle: capsule along x (rotate the capsule's z axis onto x), centred left of the head
-        handle_cx = -total_x + handle_radius + handle_length / 2.0
-        _add_geom(
-            args,
-            "capsule",
-            (handle_cx, 0.0, -hz + handle_radius),
-            (math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0),
-            (handle_radius, handle_length / 2.0),
-            "handle",
-            rgba,
-        )
-        _add_geom(
-            args,
+        half_t = handle_thickness / 2.0
+        # Coordinates first relative to the head centre's footprint on the table (z = 0 on the
+        # table); the handle end's bottom edge rests on the table.
+        neck = (-hx + 0.005, neck_height)
+        slope = math.asin((neck_height - half_t) / handle_length)  # first guess: cos = 1
+        slope = math.asin((neck_height - half_t * math.cos(slope)) / handle_length)
+        end = (neck[0] - handle_length * math.cos(slope), neck[1] - handle_length * math.sin(slope))
+        top = max(2.0 * hz, neck_height + half_t)
+        origin = ((end[0] + hx) / 2.0, top / 2.0)  # bounding-box centre
+        geoms = _Geoms(rgba, SPOON_FRICTION)
+        geoms.add(
             "ellipsoid",
-            (total_x - hx, 0.0, 0.0),
+            (-origin[0], 0.0, hz - origin[1]),
             (1.0, 0.0, 0.0, 0.0),
-            (hx, hy, hz),
+            head_half_sizes,
             "head",
-            rgba,
+            4.0 / 3.0 * math.pi * hx * hy * hz,
         )
+        handle_half = (handle_length / 2.0, handle_width / 2.0, half_t)
+        geoms.add(
+            "box",
+            ((neck[0] + end[0]) / 2.0 - origin[0], 0.0, (neck[1] + end[1]) / 2.0 - origin[1]),
+            # rotate about y by -slope: the handle's x axis rises toward the head
+            (math.cos(slope / 2.0), 0.0, -math.sin(slope / 2.0), 0.0),
+            handle_half,
+            "handle",
+            _box_volume(handle_half),
+        )
+        grasp_x = neck[0] - grasp_from_neck * math.cos(slope)
+        grasp_z = neck[1] - grasp_from_neck * math.sin(slope)
+        # The pads' lower edge 1.5 mm below the handle's edge; the fingertips 6 mm over the table.
+        self._grasp_point: Point3 = (grasp_x - origin[0], 0.0, grasp_z + 0.006 - origin[1])
+        self._rest_height = origin[1]
         super().__init__(
             name=name,
-            total_size=[total_x, hy, hz],
+            total_size=[(hx - end[0]) / 2.0, max(hy, handle_width / 2.0), top / 2.0],
             locations_relative_to_center=True,
-            joints=None,
+            joints="default",
             obj_types="all",
-            density=2000.0,
-            **args,
+            density=geoms.density_for(mass),
+            solref=_SOLREF,
+            **geoms.args,
         )
 
+    @property
+    def rest_height_m(self) -> float:
+        return self._rest_height
 
-class StaticLemonObject(MujocoXMLObject):
-    """robosuite's lemon model (``objects/lemon.xml``) without its free joint."""
+    @property
+    def grasp_point_obj(self) -> Point3:
+        """Over the handle's centre line, ``grasp_from_neck`` behind the neck, m."""
+        return self._grasp_point
 
-    def __init__(self, name: str) -> None:
+
+class LemonObject(MujocoXMLObject):
+    """robosuite's lemon model (``objects/lemon.xml``), scaled to a real lemon (8.1 cm long,
+    4.8 cm across), lying along x, with a real lemon's mass and peel friction.
+
+    Args:
+        name: object name.
+        scale: scale of robosuite's model (6.75 × 4.0 × 4.0 cm).
+        mass: mass, kg.
+    """
+
+    #: Half height of robosuite's unscaled lemon, m (its mesh spans ±0.02 m in z).
+    _HALF_HEIGHT = 0.02
+
+    def __init__(self, name: str, scale: float = 1.2, mass: float = LEMON_MASS) -> None:
         super().__init__(
             xml_path_completion("objects/lemon.xml"),
             name=name,
-            joints=None,
+            joints="default",
             obj_type="all",
             duplicate_collision_geoms=True,
+            scale=scale,
         )
+        for geom in self.get_obj().iter("geom"):
+            if geom.get("group") == "0":  # the collision geom (the visual copy is group 1)
+                geom.attrib.pop("density", None)
+                geom.set("mass", str(mass))
+                geom.set("friction", " ".join(str(f) for f in LEMON_FRICTION))
+        self._rest_height = self._HALF_HEIGHT * scale
+
+    @property
+    def rest_height_m(self) -> float:
+        return self._rest_height
+
+    @property
+    def grasp_point_obj(self) -> Point3:
+        """2 mm above the lemon's centre: the pads close on its widest part, the palm stays
+        clear of its top."""
+        return (0.0, 0.0, 0.002)
+
+
+class MarkerObject(BoxObject):
+    """A 4 cm grey cube for scene objects without a model, grasped across its middle."""
+
+    def __init__(self, name: str, half_size: float = 0.02) -> None:
+        super().__init__(
+            name=name,
+            size=[half_size] * 3,
+            rgba=list(MARKER_RGBA),
+            friction=list(BOWL_FRICTION),
+            density=500.0,
+            rng=None,
+        )
+        self._rest_height = half_size
+
+    @property
+    def rest_height_m(self) -> float:
+        return self._rest_height
+
+    @property
+    def grasp_point_obj(self) -> Point3:
+        return (0.0, 0.0, 0.0)
