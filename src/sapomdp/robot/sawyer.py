@@ -15,14 +15,19 @@ Control: one :meth:`RobosuiteSawyerArm.apply` is one control step of ``dt`` (``c
 ``apply(d)`` moves the target by ``d`` (clipped to the reachable box and kept within ``max_lead``
 of the achieved position so it cannot wind up when the arm is blocked), sends it to the OSC as an
 absolute world-frame goal, steps the physics and returns the *achieved* grip-site position.
-The gripper orientation is held fixed, pointing down. In ``"2d"`` mode the target height is
-pinned to the height of the last :meth:`reset`.
+The gripper orientation is held fixed, pointing down with the fingers closing along the world
+y axis. In ``"2d"`` mode the target height is pinned to the height of the last :meth:`reset`.
+
+Grasping (:class:`~sapomdp.robot.grasp.GraspingArm`): :meth:`RobosuiteSawyerArm.grasp_steps`
+runs :func:`~sapomdp.robot.sawyer_grasp.grasp_motion` — approach, descend, close the Rethink
+gripper, lift — as control steps of the same OSC. The objects are free bodies; :meth:`reset`
+reopens the gripper and puts them back where they started.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
@@ -33,6 +38,8 @@ from numpy.typing import ArrayLike, NDArray
 from sapomdp.errors import UserError
 from sapomdp.robot.base import Vec3
 from sapomdp.robot.frames import WorkspaceFrame
+from sapomdp.robot.grasp import GraspOutcome, GraspStep
+from sapomdp.robot.sawyer_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:
     from sapomdp.autonomy.config import SAConfig
@@ -43,6 +50,11 @@ SAWYER_TABLE_FRAME = WorkspaceFrame(origin_world=(-0.56, 0.0, 0.0))
 
 #: Table footprint and top in the world frame (robosuite's Lift table), m.
 _TABLE_HALF_X, _TABLE_HALF_Y, _TABLE_TOP_Z = 0.4, 0.4, 0.8
+#: How far the Rethink fingertips reach below the grip site, m (``rethink_gripper.xml``), and
+#: the gap kept between them and the table top while grasping, m.
+_FINGERTIP_BELOW_GRIP_SITE, _FINGERTIP_TABLE_GAP = 0.014, 0.002
+#: Fingers slower than this (m/s) have stopped closing.
+_FINGERS_STOPPED_SPEED = 0.005
 
 
 class MotionSpace(StrEnum):
@@ -92,6 +104,7 @@ class RobosuiteSawyerArm:
         camera: the view :meth:`render_frame` uses.
         kp: OSC stiffness (robosuite's default is 150; 300 is the top of its range and halves
             the tracking lag).
+        grasp: speeds and tolerances of :meth:`grasp_steps`.
     """
 
     def __init__(
@@ -107,6 +120,7 @@ class RobosuiteSawyerArm:
         render_size: tuple[int, int] = (480, 360),
         camera: CameraView | None = None,
         kp: float = 300.0,
+        grasp: GraspMotion | None = None,
     ) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise UserError(f"dt = {dt} must be a positive number of seconds")
@@ -125,6 +139,7 @@ class RobosuiteSawyerArm:
         self.max_lead = float(max_lead)
         self.render_size = render_size
         self.camera = camera if camera is not None else CameraView()
+        self.grasp_motion = grasp if grasp is not None else GraspMotion()
         self.objects_ws: dict[str, Vec3] = {
             name: np.asarray(pos, dtype=np.float64) for name, pos in objects.items()
         }
@@ -134,6 +149,8 @@ class RobosuiteSawyerArm:
         table_top_ws = self.frame.to_workspace((0.0, 0.0, _TABLE_TOP_Z))[2]
         self._target_low[2] = max(self._target_low[2], table_top_ws + self.table_clearance)
         self._target_high = self.workspace_high.copy()
+        self._grasp_low = self._target_low.copy()
+        self._grasp_low[2] = table_top_ws + _FINGERTIP_BELOW_GRIP_SITE + _FINGERTIP_TABLE_GAP
 
         self._env: SapomdpTableEnv = self._make_env(kp)
         self._renderer: Any = None
@@ -142,6 +159,8 @@ class RobosuiteSawyerArm:
         self._controller: Any = None
         self._reset_height_ws = 0.0
         self._base_rgba: dict[str, tuple[NDArray[np.float32], NDArray[np.float32]]] = {}
+        self._gripper_closed = False
+        self._grasp_outcome: GraspOutcome | None = None
         self._setup_handles()
 
     @classmethod
@@ -213,14 +232,47 @@ class RobosuiteSawyerArm:
 
     def _setup_handles(self) -> None:
         env = self._env
-        robot = env.robots[0]
-        self._gripper_dof = robot.gripper["right"].dof
-        site_name = robot.gripper["right"].important_sites["grip_site"]
-        self._grip_site = env.sim.model.site_name2id(site_name)
+        model = env.sim.model
+        self._gripper = env.robots[0].gripper["right"]
+        self._gripper_dof = self._gripper.dof
+        self._grip_site = model.site_name2id(self._gripper.important_sites["grip_site"])
         self._object_geoms: dict[str, list[int]] = {
-            name: [env.sim.model.geom_name2id(g) for g in obj.visual_geoms]
+            name: [model.geom_name2id(g) for g in obj.visual_geoms]
             for name, obj in env.scene_objects.items()
         }
+        self._object_bodies = {
+            name: model.body_name2id(obj.root_body) for name, obj in env.scene_objects.items()
+        }
+        self._object_contact_geoms = {
+            name: {model.geom_name2id(g) for g in obj.contact_geoms}
+            for name, obj in env.scene_objects.items()
+        }
+        self._finger_geoms = [
+            {model.geom_name2id(g) for g in self._gripper.important_geoms[side]}
+            for side in ("left_finger", "right_finger")
+        ]
+        self._table_geom = model.geom_name2id("table_collision")
+        self._setup_fingers()
+
+    def _setup_fingers(self) -> None:
+        """Finger joints and their open and closed positions: the ends of the range both the
+        joint and its position actuator reach, the open end being the one away from the other
+        finger (the finger body's offset in the gripper base)."""
+        m = self.mj_model
+        self._finger_qpos: list[int] = []
+        self._finger_qvel: list[int] = []
+        self._finger_open_closed: list[tuple[float, float]] = []
+        self._finger_joints: list[int] = []
+        for actuator in self._gripper.actuators:
+            a = self._env.sim.model.actuator_name2id(actuator)
+            j = int(m.actuator_trnid[a, 0])
+            lo = max(float(m.jnt_range[j, 0]), float(m.actuator_ctrlrange[a, 0]))
+            hi = min(float(m.jnt_range[j, 1]), float(m.actuator_ctrlrange[a, 1]))
+            outward = float(np.dot(m.jnt_axis[j], m.body_pos[m.jnt_bodyid[j]])) > 0.0
+            self._finger_joints.append(j)
+            self._finger_qpos.append(int(m.jnt_qposadr[j]))
+            self._finger_qvel.append(int(m.jnt_dofadr[j]))
+            self._finger_open_closed.append((hi, lo) if outward else (lo, hi))
 
     # ------------------------------------------------------------------ raw simulator access
 
@@ -263,7 +315,7 @@ class RobosuiteSawyerArm:
     def _control_step(self) -> None:
         action = np.zeros(3 + self._gripper_dof)
         action[:3] = self.frame.to_world(self._target_ws)
-        action[3:] = -1.0  # gripper open
+        action[3:] = 1.0 if self._gripper_closed else -1.0
         # The OSC's nullspace term pulls the joints toward ``initial_joint`` (the reset posture);
         # with 7 joints and a 6-D task that pull leaks into the task space as a steady-state
         # error of several cm and a tilted gripper away from the reset pose. Re-anchoring it at
@@ -275,8 +327,10 @@ class RobosuiteSawyerArm:
     def reset(self, ee_start_ws: Vec3) -> Vec3:
         """Reset the simulation and drive the grip site to ``ee_start_ws`` (m, workspace frame).
 
-        The target moves at most 2 cm per control step, then the arm settles; up to 100 steps.
-        Returns the achieved position.
+        The target moves at most 2 cm per control step, then the arm settles (within 1 mm, or
+        stopped within 2 mm: joint friction leaves up to about 1 mm of steady-state error in
+        parts of the workspace) with the fingers open and closing along y; up to 100 steps.
+        The objects are back at their start poses. Returns the achieved position.
 
         Raises:
             UserError: ``ee_start_ws`` is outside the reachable box or the arm cannot reach it.
@@ -290,11 +344,14 @@ class RobosuiteSawyerArm:
                 f"{self._target_low.round(3).tolist()}..{self._target_high.round(3).tolist()} m "
                 f"(workspace frame; at least {self.table_clearance} m above the table)"
             )
-        self._env.reset()
+        self._env.reset()  # also puts the objects back at their start poses
         # robosuite rebuilds the controllers on reset: fetch the new one, and make it update goals
         # from the previous goal so the initial (downward) orientation is held.
         self._controller = self._env.robots[0].part_controllers["right"]
         self._controller.set_goal_update_mode("desired")
+        self._align_fingers_with_y()
+        self._gripper_closed = False
+        self._grasp_outcome = None
         self._reset_height_ws = float(start[2])
         self._target_ws = self.ee_position()
         for _ in range(100):
@@ -303,13 +360,35 @@ class RobosuiteSawyerArm:
             self._target_ws = self._target_ws + (error if dist <= 0.02 else error * 0.02 / dist)
             self._control_step()
             achieved = self.ee_position()
-            speed = float(np.linalg.norm(self._controller.ref_pos_vel))
-            if dist == 0.0 and np.linalg.norm(achieved - start) < 1e-3 and speed < 5e-3:
+            off, speed = float(np.linalg.norm(achieved - start)), self.ee_speed()
+            settled = (off < 1e-3 and speed < 5e-3) or (off < 2e-3 and speed < 1e-4)
+            aligned = abs(self._finger_yaw_error()) < math.radians(0.5)
+            if dist == 0.0 and settled and aligned and self.gripper_closure() < 0.02:
                 return achieved
         raise UserError(
             f"the Sawyer could not reach ee_start {start.tolist()} m (got within "
             f"{np.linalg.norm(self.ee_position() - start):.3f} m); choose a point above the table"
         )
+
+    def _finger_yaw_error(self) -> float:
+        """Angle about the vertical from the fingers' closing axis to the world y axis, rad
+        (in [-π/2, π/2))."""
+        axis = np.asarray(self.mj_data.xaxis[self._finger_joints[0]])
+        yaw = math.atan2(float(axis[1]), float(axis[0]))
+        return (math.pi - yaw) % math.pi - math.pi / 2.0
+
+    def _align_fingers_with_y(self) -> None:
+        """Turn the OSC's held orientation about the vertical so the fingers close along the
+        world y axis (robosuite's reset posture has them about 10° off); the grip axis stays
+        pointing down."""
+        turn = self._finger_yaw_error()
+        c, s = math.cos(turn), math.sin(turn)
+        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        self._controller.goal_ori = rz @ np.asarray(self._controller.goal_ori)
+
+    def ee_speed(self) -> float:
+        """Speed of the grip site, m/s."""
+        return float(np.linalg.norm(self._controller.ref_pos_vel))
 
     def ee_position(self) -> Vec3:
         """The achieved grip-site position, workspace frame, m (read from the simulation)."""
@@ -331,6 +410,99 @@ class RobosuiteSawyerArm:
         self._target_ws = target
         self._control_step()
         return self.ee_position()
+
+    # ------------------------------------------------------------------ GraspingArm
+
+    def grasp_steps(self, object_name: str) -> Iterator[GraspStep]:
+        """Grasp ``object_name`` and lift it (:func:`~sapomdp.robot.sawyer_grasp.grasp_motion`
+        with :attr:`grasp_motion`); each ``next()`` runs one control step. The gripper stays
+        closed afterwards (until :meth:`reset`).
+
+        Raises:
+            KeyError: no object of that name.
+        """
+        if object_name not in self.objects_ws:
+            raise KeyError(f"no object {object_name!r}; objects: {sorted(self.objects_ws)}")
+        self._grasp_outcome = None
+        return self._run_grasp(object_name)
+
+    def _run_grasp(self, object_name: str) -> Generator[GraspStep, None, None]:
+        self._grasp_outcome = yield from grasp_motion(self, object_name, self.grasp_motion)
+
+    def grasp_outcome(self) -> GraspOutcome:
+        """The outcome of the last grasp (once its steps are exhausted).
+
+        Raises:
+            RuntimeError: no grasp has finished since the last reset.
+        """
+        if self._grasp_outcome is None:
+            raise RuntimeError("no finished grasp: exhaust grasp_steps() first")
+        return self._grasp_outcome
+
+    def step_to(self, target_ws: Vec3, *, close_gripper: bool) -> Vec3:
+        """One control step toward an absolute OSC target (m, workspace frame) with the gripper
+        commanded closed or open; returns the achieved grip-site position. For motion
+        primitives: the target is clipped to the workspace box and kept only so high above the
+        table that the fingertips clear it (not :attr:`table_clearance`), and ``"2d"`` mode does
+        not pin its height. robosuite moves the Rethink gripper's command 20 % of its range per
+        control step, so it takes 10 steps to close fully."""
+        self._target_ws = np.clip(
+            np.asarray(target_ws, dtype=np.float64), self._grasp_low, self._target_high
+        )
+        self._gripper_closed = close_gripper
+        self._control_step()
+        return self.ee_position()
+
+    def object_position_world(self, name: str) -> Vec3:
+        """The current position of object ``name``'s MuJoCo body, world frame, m."""
+        return np.array(self.mj_data.xpos[self._object_bodies[name]], dtype=np.float64)
+
+    def grasp_point_ws(self, name: str) -> Vec3:
+        """Where the grip site goes to grasp object ``name``: its ``grasp_point_obj`` on the
+        body's current position and heading (yaw), workspace frame, m."""
+        body = self._object_bodies[name]
+        xmat = np.asarray(self.mj_data.xmat[body]).reshape(3, 3)
+        yaw = math.atan2(float(xmat[1, 0]), float(xmat[0, 0]))
+        gx, gy, gz = self._env.scene_objects[name].grasp_point_obj
+        c, s = math.cos(yaw), math.sin(yaw)
+        offset = np.array([c * gx - s * gy, s * gx + c * gy, gz])
+        return self.frame.to_workspace(self.object_position_world(name) + offset)
+
+    def gripper_closure(self) -> float:
+        """How far the fingers have closed, mean over both: 0 = fully open .. 1 = fully closed
+        (at the joint limits)."""
+        qpos = self.mj_data.qpos
+        closures = [
+            (open_q - float(qpos[i])) / (open_q - closed_q)
+            for i, (open_q, closed_q) in zip(
+                self._finger_qpos, self._finger_open_closed, strict=True
+            )
+        ]
+        return float(np.clip(np.mean(closures), 0.0, 1.0))
+
+    def gripper_settled(self) -> bool:
+        """Whether the gripper command has reached its end (open or closed) and the fingers have
+        stopped moving."""
+        command_done = bool(np.all(np.abs(np.asarray(self._gripper.current_action)) >= 1.0))
+        speeds = np.abs(self.mj_data.qvel[self._finger_qvel])
+        return command_done and float(speeds.max()) < _FINGERS_STOPPED_SPEED
+
+    def holds(self, name: str) -> bool:
+        """Whether object ``name`` is in the gripper: in contact with both fingers and not with
+        the table."""
+        data = self.mj_data
+        pairs = {
+            (int(g1), int(g2))
+            for g1, g2 in zip(
+                data.contact.geom1[: data.ncon], data.contact.geom2[: data.ncon], strict=True
+            )
+        }
+        obj = self._object_contact_geoms[name]
+
+        def touches(others: set[int]) -> bool:
+            return any((a in obj and b in others) or (b in obj and a in others) for a, b in pairs)
+
+        return all(touches(f) for f in self._finger_geoms) and not touches({self._table_geom})
 
     def close(self) -> None:
         """Free the renderer and the simulation. Idempotent."""
