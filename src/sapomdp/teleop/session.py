@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.loop import SharedControlLoop, StepRecord
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode, make_policy
@@ -74,13 +75,20 @@ class TeleopSession:
         self.records: list[tuple[int, StepRecord]] = []
         self._held_input = 0
         self._held_left = 0
+        #: The last key action handled (``None`` before the first).
+        self.last_action: Action | None = None
+        #: Move presses since this episode's goal was reached (they cannot move the arm).
+        self.ignored_presses = 0
         self.out_dir = out_dir
         out_dir.mkdir(parents=True, exist_ok=True)
         self._jsonl: IO[str] = (out_dir / "episode.jsonl").open("w", encoding="utf-8")
 
     def handle(self, action: Action) -> None:
         """Apply one key press."""
-        if action.is_move:
+        self.last_action = action
+        if action.is_move and self.reached() is not None:
+            self.ignored_presses += 1
+        elif action.is_move:
             name = action.value
             if name in self.input_names:  # ±z keys do nothing in 2D
                 self._held_input = self.input_names.index(name)
@@ -94,6 +102,7 @@ class TeleopSession:
             self.loop.reset()
             self.episode += 1
             self._held_left = 0
+            self.ignored_presses = 0
         elif action is Action.HELP:
             self.show_help = not self.show_help
         elif action is Action.QUIT:
@@ -106,9 +115,23 @@ class TeleopSession:
         self._held_left -= 1
         return self._held_input
 
+    def reached(self) -> str | None:
+        """The object this episode ended at, or ``None`` while it runs."""
+        if self.records and self.records[-1][0] == self.episode:
+            return self.records[-1][1].reached
+        return None
+
+    def steps_in_episode(self) -> int:
+        """Control steps taken in the current episode."""
+        return sum(1 for ep, _ in self.records if ep == self.episode)
+
+    def ee_position(self) -> FloatArray:
+        """The end-effector position the belief uses, workspace frame, m."""
+        return self.loop.ee_position
+
     def step(self) -> StepRecord | None:
         """One control step, unless the goal of this episode was reached (then ``None``)."""
-        if self.records and self.records[-1][0] == self.episode and self.records[-1][1].reached:
+        if self.reached() is not None:
             return None
         record = self.loop.step(self.current_input())
         self.records.append((self.episode, record))
@@ -124,14 +147,6 @@ class TeleopSession:
     def entropy(self) -> float:
         probs = list(self.belief().values())
         return entropy_bits(CategoricalBelief.from_probs(probs))
-
-    def status_lines(self) -> list[str]:
-        mode = "assisted" if self.assistance else "direct teleop"
-        last = self.records[-1][1] if self.records else None
-        lines = [f"episode {self.episode}   {mode}"]
-        if last is not None and last.reached:
-            lines.append(f"reached {last.reached}; reset to start again")
-        return lines
 
     def close(self) -> dict[str, Any]:
         """Close ``episode.jsonl`` and write ``summary.json``; returns the summary."""

@@ -2,11 +2,14 @@
 
 The passive viewer (``mujoco.viewer.launch_passive``) shows the robosuite scene; its key
 callback pushes presses onto a queue; this thread runs one control step per ``dt`` (real time),
-tints each object by its belief (grey → green), and draws the belief per object (a label above
-each object), the entropy, the mode and (on request) the help generated from the key map as
-labels in the viewer's ``user_scn`` — all under ``viewer.lock()``. (``viewer.set_texts`` is not
-used: it blocks on the viewer's mutex while holding the GIL, and deadlocks against the key
-callback, which the viewer thread calls with that mutex held.)
+tints each object by its belief (grey → green) and redraws the overlay
+(:mod:`sapomdp.teleop.overlay`: belief, entropy, mode, last input, what happened, help) under
+``viewer.lock()``, then calls ``viewer.sync()`` — the viewer draws only what the last ``sync``
+copied, so the picture changes once per control step (10 frames/s at ``dt`` = 0.1 s) and again
+whenever a key or a window resize changes the overlay.
+
+The camera starts on the operator's view of the table (:mod:`sapomdp.teleop.framing`) and is
+fitted again whenever the window size changes; in between, the mouse moves it as usual.
 """
 
 from __future__ import annotations
@@ -17,13 +20,15 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
+from sapomdp.robot.sawyer import CameraView
 from sapomdp.robot.video import belief_tints
-from sapomdp.teleop.keymap import VIEWER_KEYMAP, Action, KeyMap
+from sapomdp.teleop.framing import OPERATOR_VIEW, apply_view, fitted_view
+from sapomdp.teleop.keymap import VIEWER_KEYMAP, KeyMap
+from sapomdp.teleop.overlay import draw_overlay, panel_lines
 from sapomdp.teleop.session import PressQueue, TeleopSession
+from sapomdp.teleop.status import session_status
 
 if TYPE_CHECKING:
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
@@ -38,41 +43,28 @@ def require_display() -> None:
         )
 
 
-def _add_label(scn: Any, pos_world: Any, text: str) -> None:
-    import mujoco
-
-    if scn.ngeom >= scn.maxgeom:
-        return
-    geom = scn.geoms[scn.ngeom]
-    mujoco.mjv_initGeom(
-        geom,
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=np.array([0.004, 0.0, 0.0]),
-        pos=np.asarray(pos_world, dtype=np.float64),
-        mat=np.eye(3).flatten(),
-        rgba=np.array([1.0, 1.0, 1.0, 0.6], dtype=np.float32),
-    )
-    geom.label = text[:99]
-    scn.ngeom += 1
+def _current_view(cam: Any) -> CameraView:
+    """The ``CameraView`` a free ``mujoco.MjvCamera`` is at now (the mouse may have moved it)."""
+    x, y, z = (float(v) for v in cam.lookat)
+    return CameraView((x, y, z), float(cam.distance), float(cam.azimuth), float(cam.elevation))
 
 
-def _draw_labels(scn: Any, arm: RobosuiteSawyerArm, session: TeleopSession, keymap: KeyMap) -> None:
-    """Belief per object (above each object), entropy and mode, and the help, as 3-D labels in
-    the viewer's ``user_scn`` (call under ``viewer.lock()``)."""
-    scn.ngeom = 0
+def _viewport_size(viewer: Any) -> tuple[int, int]:
+    """The 3-D area of the viewer window, (width, height) in framebuffer pixels."""
+    rect = viewer.viewport
+    return (0, 0) if rect is None else (int(rect.width), int(rect.height))
+
+
+def _redraw(viewer: Any, arm: RobosuiteSawyerArm, session: TeleopSession, keymap: KeyMap) -> None:
+    """Tints and overlay for the current state (call under ``viewer.lock()``)."""
     belief = session.belief()
-    for name, p in belief.items():
-        above = arm.objects_ws[name] + np.array([0.0, 0.0, 0.12])
-        _add_label(scn, arm.frame.to_world(above), f"{name}  {p:.2f}")
-    info = f"H(b) = {session.entropy():.2f} bits   " + "   ".join(session.status_lines())
-    _add_label(scn, arm.frame.to_world((0.55, -0.35, 1.25)), info)
-    if session.show_help:
-        for i, line in enumerate(keymap.help_lines()):
-            _add_label(scn, arm.frame.to_world((0.55, -0.35, 1.20 - 0.035 * i)), line)
-    else:
-        _add_label(
-            scn, arm.frame.to_world((0.55, -0.35, 1.20)), f"{keymap.keys_for(Action.HELP)[0]}: help"
-        )
+    arm.set_tints(belief_tints(belief))
+    lines = panel_lines(session_status(session, keymap), keymap, session.show_help)
+    labels = {name: (arm.frame.to_world(arm.objects_ws[name]), p) for name, p in belief.items()}
+    fovy = float(arm.mj_model.vis.global_.fovy)
+    draw_overlay(
+        viewer.user_scn, _current_view(viewer.cam), fovy, _viewport_size(viewer), lines, labels
+    )
 
 
 def run_viewer_teleop(
@@ -84,10 +76,10 @@ def run_viewer_teleop(
 ) -> dict[str, object]:
     """Run a session until quit, the window closes, or ``max_seconds`` (wall clock) pass.
 
-    Returns the session summary (also written to ``out_dir/summary.json``).
+    Prints the key help first and the frame rate the viewer was given at the end. Returns the
+    session summary (also written to ``out_dir/summary.json``).
     """
     require_display()
-    import mujoco
     import mujoco.viewer
 
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
@@ -102,32 +94,45 @@ def run_viewer_teleop(
 
     session = TeleopSession(config, arm, out_dir, hold_steps=hold_steps, seed=config.episode.seed)
     print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
-    start = time.monotonic()
+    dt = config.model.dt
+    frames = 0
+    start = shown_at = time.monotonic()
     try:
         with mujoco.viewer.launch_passive(
             arm.mj_model, arm.mj_data, key_callback=on_key, show_left_ui=False, show_right_ui=False
         ) as viewer:
             with viewer.lock():
                 viewer.opt.geomgroup[0] = 0  # hide robosuite's collision geoms (group 0)
-            next_tick = time.monotonic()
+            framed_for = (-1, -1)
+            next_tick = shown_at = time.monotonic()
             while viewer.is_running() and not session.quit_requested:
-                if max_seconds is not None and time.monotonic() - start > max_seconds:
+                now = time.monotonic()
+                if max_seconds is not None and now - start > max_seconds:
                     break
-                for action in presses.drain():
+                actions = presses.drain()
+                for action in actions:
                     session.handle(action)
-                with viewer.lock():  # the viewer thread reads model, data and user_scn
-                    record = session.step()
-                    belief = session.belief()
-                    arm.set_tints(belief_tints(belief))
-                    _draw_labels(viewer.user_scn, arm, session, keymap)
+                size = _viewport_size(viewer)
+                tick = now >= next_tick
+                if not (tick or actions or size != framed_for):
+                    time.sleep(min(0.02, max(0.0, next_tick - now)))
+                    continue
+                with viewer.lock():  # the viewer thread reads model, data, camera and user_scn
+                    if size != framed_for:
+                        apply_view(viewer.cam, fitted_view(OPERATOR_VIEW, *size))
+                        framed_for = size
+                    if tick:
+                        session.step()
+                    _redraw(viewer, arm, session, keymap)
                 viewer.sync()
-                if record is None:  # reached: idle until reset/quit
-                    time.sleep(config.model.dt)
-                next_tick += config.model.dt
-                time.sleep(max(0.0, next_tick - time.monotonic()))
-                if next_tick < time.monotonic() - 1.0:  # far behind (slow machine): resync
-                    next_tick = time.monotonic()
+                frames += 1
+                if tick:
+                    next_tick += dt
+                    if next_tick < time.monotonic() - 1.0:  # far behind (slow machine): resync
+                        next_tick = time.monotonic()
     finally:
+        shown_s = max(1e-9, time.monotonic() - shown_at)
         summary = session.close()
         arm.close()
+    print(f"viewer: {frames} frames in {shown_s:.1f} s ({frames / shown_s:.1f} frames/s)")
     return summary
