@@ -3,77 +3,20 @@
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from tests.teleop.conftest import teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
-
-REPO = Path(__file__).resolve().parents[2]
-
-
-def _free_display() -> int:
-    for n in range(90, 400):
-        if not Path(f"/tmp/.X{n}-lock").exists() and not Path(f"/tmp/.X11-unix/X{n}").exists():
-            return n
-    raise RuntimeError("no free X display number in 90..399")
-
-
-@pytest.fixture
-def xvfb() -> Iterator[str]:
-    n = _free_display()
-    proc = subprocess.Popen(
-        ["Xvfb", f":{n}", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    socket = Path(f"/tmp/.X11-unix/X{n}")
-    deadline = time.monotonic() + 20
-    while not socket.exists():
-        assert proc.poll() is None, "Xvfb exited"
-        assert time.monotonic() < deadline, "Xvfb did not start"
-        time.sleep(0.1)
-    yield f":{n}"
-    proc.terminate()
-    proc.wait(timeout=10)
-
-
-def _xdotool(display: str, *args: str) -> str:
-    out = subprocess.run(
-        ["xdotool", *args],
-        env={**os.environ, "DISPLAY": display},
-        capture_output=True,
-        text=True,
-        timeout=30,
-        check=False,
-    )
-    return out.stdout.strip()
-
-
-def _viewer_window(display: str, app: subprocess.Popen[str]) -> str:
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline:
-        assert app.poll() is None, f"teleop exited early: {app.communicate()}"
-        found = _xdotool(display, "search", "--name", "MuJoCo")
-        if found:
-            return found.splitlines()[0]
-        time.sleep(0.5)
-    raise AssertionError("the viewer window did not appear")
 
 
 def test_viewer_keys_steer_the_arm_and_the_belief(xvfb: str, tmp_path: Path) -> None:
     out = tmp_path / "session"
-    env = {
-        **os.environ,
-        "DISPLAY": xvfb,
-        "MUJOCO_GL": "glfw",
-        "PYTHONPATH": str(REPO / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""),
-    }
+    env = teleop_env(xvfb)
     app = subprocess.Popen(
         [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(out), "--max-seconds", "90"],
         env=env,
@@ -82,17 +25,17 @@ def test_viewer_keys_steer_the_arm_and_the_belief(xvfb: str, tmp_path: Path) -> 
         text=True,
     )
     try:
-        window = _viewer_window(xvfb, app)
-        _xdotool(xvfb, "windowfocus", "--sync", window)
+        window = viewer_window(xvfb, app)
+        xdotool(xvfb, "windowfocus", "--sync", window)
         time.sleep(1.0)
         # Steer toward the spoon: +y (Keypad 4) and down (Keypad 3), then quit (Keypad -).
         for _ in range(12):
-            _xdotool(xvfb, "key", "KP_4")
+            xdotool(xvfb, "key", "KP_4")
             time.sleep(0.25)
         for _ in range(4):
-            _xdotool(xvfb, "key", "KP_3")
+            xdotool(xvfb, "key", "KP_3")
             time.sleep(0.25)
-        _xdotool(xvfb, "key", "KP_Subtract")
+        xdotool(xvfb, "key", "KP_Subtract")
         _, stderr = app.communicate(timeout=60)
     finally:
         if app.poll() is None:

@@ -1,0 +1,189 @@
+"""What a person sees in the ``sapomdp teleop`` viewer under Xvfb: screenshots (xwd + ImageMagick)
+while xdotool presses keys, checked by pixel and read back with tesseract OCR."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from difflib import SequenceMatcher
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+from tests.teleop.conftest import screenshot, teleop_env, viewer_window, xdotool
+
+pytestmark = pytest.mark.slow
+
+
+def red_mask(rgb: NDArray[np.uint8]) -> NDArray[np.bool_]:
+    """Pixels of the Sawyer's red links (nothing else in the scene is saturated red)."""
+    r, g, b = (rgb[..., i].astype(np.int32) for i in range(3))
+    return (r > 110) & (r > 2 * g + 20) & (r > 2 * b + 20)
+
+
+def bbox(mask: NDArray[np.bool_]) -> tuple[int, int, int, int]:
+    """(top, bottom, left, right) of the true pixels, inclusive."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    return int(rows[0]), int(rows[-1]), int(cols[0]), int(cols[-1])
+
+
+def ocr(image: Path, crop: str, work: Path) -> str:
+    """Text tesseract reads in the ``crop`` (ImageMagick geometry) of ``image``: enlarged 4×,
+    made black on white (the labels are white on black) at two thresholds, thickened a little;
+    the two readings joined (the label font is small: each threshold misreads some letters)."""
+    readings = []
+    for threshold in ("50%", "75%"):
+        prepared = work / f"{image.stem}-ocr-{threshold[:2]}.png"
+        subprocess.run(
+            [
+                "convert",
+                str(image),
+                "-crop",
+                crop,
+                "+repage",
+                "-colorspace",
+                "Gray",
+                "-resize",
+                "400%",
+                "-threshold",
+                threshold,
+                "-negate",
+                "-morphology",
+                "Erode",
+                "Disk:1",
+                str(prepared),
+            ],
+            check=True,
+            timeout=60,
+        )
+        out = subprocess.run(
+            ["tesseract", str(prepared), "-", "--psm", "6"],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=60,
+        )
+        readings.append(out.stdout.lower())
+    return "\n".join(readings)
+
+
+PANEL_WORDS = ("bowl", "spoon", "lemon", "bits", "assisted", "input")
+
+
+def reads(word: str, text: str) -> bool:
+    """``word`` is among the OCR ``text``'s words, allowing one or two misread letters (the
+    label font is about 9 px high: tesseract reads "m" as "rn", "o" as "a" now and then)."""
+    tokens = re.findall(r"[a-z]+", text)
+    return any(SequenceMatcher(None, word, token).ratio() >= 0.7 for token in tokens)
+
+
+def assert_arm_in_frame(rgb: NDArray[np.uint8]) -> tuple[int, int, int, int]:
+    """The arm's red links cover a fair part of the picture and do not run off its edges."""
+    mask = red_mask(rgb)
+    h, w = mask.shape
+    assert mask.mean() > 0.005, f"only {mask.mean():.2%} of the picture is arm-red"
+    top, bottom, left, right = bbox(mask)
+    assert top > 0 and left > 0 and bottom < h - 1 and right < w - 1, (top, bottom, left, right)
+    return top, bottom, left, right
+
+
+def shot_when(
+    display: str,
+    window: str,
+    path: Path,
+    ready: Callable[[NDArray[np.uint8]], bool],
+    timeout_s: float = 30.0,
+) -> NDArray[np.uint8]:
+    """Screenshots of ``window`` until one satisfies ``ready`` (the machine may be busy: the
+    viewer draws what the last sync copied, a little later); fails after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        rgb = screenshot(display, window, path)
+        if ready(rgb):
+            return rgb
+        assert time.monotonic() < deadline, f"{path.name}: the picture never got ready"
+        time.sleep(0.3)
+
+
+def framed(rgb: NDArray[np.uint8]) -> bool:
+    """The arm is in the picture (the operator's view, not MuJoCo's default camera)."""
+    return bool(red_mask(rgb).mean() > 0.005)
+
+
+def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
+    xvfb: str, tmp_path: Path
+) -> None:
+    out = tmp_path / "session"
+    app = subprocess.Popen(
+        [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(out), "--max-seconds", "90"],
+        env=teleop_env(xvfb),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        window = viewer_window(xvfb, app, name="MuJoCo :")  # titled once the model is loaded
+        xdotool(xvfb, "windowfocus", "--sync", window)
+        before = shot_when(xvfb, window, tmp_path / "before.png", framed)
+        for _ in range(8):  # +y, toward the spoon
+            xdotool(xvfb, "key", "KP_4")
+            time.sleep(0.2)
+        panel = ""
+
+        def shows_panel(rgb: NDArray[np.uint8]) -> bool:
+            nonlocal panel
+            h, w = rgb.shape[:2]
+            panel = ocr(tmp_path / "after.png", f"{w * 3 // 4}x{h // 2}+0+0", tmp_path)
+            return all(reads(word, panel) for word in PANEL_WORDS)
+
+        after = shot_when(xvfb, window, tmp_path / "after.png", shows_panel)
+        xdotool(xvfb, "key", "KP_Divide")  # help on
+        w = after.shape[1]
+        help_text = ""
+
+        def shows_help(rgb: NDArray[np.uint8]) -> bool:
+            nonlocal help_text
+            # the left third: clear of the white table top behind the longer help lines
+            help_text = ocr(tmp_path / "help.png", f"{w // 3}x{rgb.shape[0]}+0+0", tmp_path)
+            return all(reads(w, help_text) for w in ("reset", "hide", "help", "quit", "summary"))
+
+        shot_when(xvfb, window, tmp_path / "help.png", shows_help)
+        xdotool(xvfb, "windowsize", "--sync", window, "480", "640")  # narrow, portrait
+        narrow = shot_when(
+            xvfb, window, tmp_path / "narrow.png", lambda rgb: rgb.shape[:2] == (640, 480)
+        )
+        xdotool(xvfb, "key", "KP_Subtract")
+        stdout, stderr = app.communicate(timeout=60)
+    finally:
+        if app.poll() is None:
+            app.kill()
+            app.communicate()
+    assert app.returncode == 0, stderr
+
+    # The arm is in frame, and the picture changed where it moved (not all over).
+    box = assert_arm_in_frame(before)
+    assert_arm_in_frame(after)
+    changed = (np.abs(before.astype(np.int32) - after.astype(np.int32)).max(axis=2)) > 40
+    assert 0.002 < changed.mean() < 0.3, f"{changed.mean():.2%} of the pixels changed"
+    arm_region = np.zeros_like(changed)
+    arm_region[box[0] : box[1] + 1, box[2] : box[3] + 1] = True
+    assert (changed & arm_region).sum() > 0.3 * (changed & ~arm_region).sum()
+
+    # The overlay was machine-readable (belief per object, entropy in bits, mode, last input:
+    # shot_when waited for it) and showed the last key.
+    assert reads("keypad", panel), panel
+    assert reads("toward", help_text), help_text
+
+    # Resized to a narrow window, the camera is fitted again: the arm stays in frame.
+    assert narrow.shape[:2] == (640, 480)
+    assert_arm_in_frame(narrow)
+    assert reads("bits", ocr(tmp_path / "narrow.png", "480x320+0+0", tmp_path))
+
+    # The picture kept up with the 10 Hz control loop.
+    rate = re.search(r"viewer: \d+ frames in [\d.]+ s \(([\d.]+) frames/s\)", stdout)
+    assert rate is not None, stdout
+    assert float(rate.group(1)) >= 10.0
