@@ -27,6 +27,11 @@ def test_paper_toml_holds_table_one_and_matches_the_defaults(paper_config_path: 
 
 BAD = [
     (["model.gamma=0.9"], "unknown key model.gamma"),
+    (["planner.budget_simulations=100000000000"], "must be in [1, 1000000]"),
+    (["planner.max_depth=100000"], "planner.max_depth = 100000 must be in [1, 10000]"),
+    (["planner.pbvi_resolution=0.0001"], "planner.pbvi_resolution = 0.0001 must be >= 0.005 m"),
+    (["planner.pbvi_beliefs=1000000"], "planner.pbvi_beliefs = 1000000 must be in [1, 10000]"),
+    (["episode.max_steps=10000000"], "episode.max_steps = 10000000 must be in [1, 1000000]"),
     (["nosuch.key=1"], "unknown section 'nosuch'"),
     (['model.discount="high"'], "model.discount = 'high' must be a number"),
     (["planner.max_depth=2.5"], "planner.max_depth = 2.5 must be an integer"),

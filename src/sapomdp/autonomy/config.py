@@ -284,6 +284,18 @@ def load_config(path: str | Path | None = None, overrides: Sequence[str] = ()) -
 # Semantic validation.
 
 
+#: Upper bounds on sizes that would otherwise exhaust memory or time (one-line errors).
+MAX_SIMULATIONS = 1_000_000  # POMCP tree: ~250 B per node for 3 objects in 3D
+MAX_DEPTH = 10_000
+MAX_SECONDS = 3600.0
+MIN_PBVI_RESOLUTION = 0.005  # m; the grid's cell count grows with its cube
+MAX_PBVI_MARGIN = 0.5  # m
+MAX_PBVI_BELIEFS = 10_000
+MAX_OBJECTS = 10_000  # belief updates are measured up to 10 000 goals
+MAX_EPISODE_STEPS = 1_000_000
+MAX_SEED = 2**63 - 1
+
+
 def _require(ok: bool, message: str) -> None:
     if not ok:
         raise UserError(message)
@@ -299,6 +311,10 @@ def validate(config: SAConfig) -> None:
     )
     _require(not s.obstacles, "scene.obstacles: static obstacles are not supported; use []")
     _require(len(s.objects) > 0, "scene.objects is empty; give at least one [[scene.objects]]")
+    _require(
+        len(s.objects) <= MAX_OBJECTS,
+        f"scene.objects: {len(s.objects)} objects; at most {MAX_OBJECTS} are supported",
+    )
     names = [obj.name for obj in s.objects]
     dupes = sorted({n for n in names if names.count(n) > 1})
     _require(not dupes, f"scene.objects: duplicate object name {dupes[:1]}; names must be unique")
@@ -355,21 +371,45 @@ def validate(config: SAConfig) -> None:
         f"operator.press_probability = {o.press_probability} must be in [0, 1]",
     )
     _require(o.rationality > 0, f"operator.rationality = {o.rationality} must be > 0 m")
-    _require(p.max_depth >= 1, f"planner.max_depth = {p.max_depth} must be >= 1")
     _require(
-        p.budget_simulations >= 1,
-        f"planner.budget_simulations = {p.budget_simulations} must be >= 1",
+        1 <= p.max_depth <= MAX_DEPTH,
+        f"planner.max_depth = {p.max_depth} must be in [1, {MAX_DEPTH}] steps",
     )
-    _require(p.budget_seconds >= 0, f"planner.budget_seconds = {p.budget_seconds} must be >= 0 s")
+    _require(
+        1 <= p.budget_simulations <= MAX_SIMULATIONS,
+        f"planner.budget_simulations = {p.budget_simulations} must be in [1, {MAX_SIMULATIONS}] "
+        "(the search tree grows by a node per simulation)",
+    )
+    _require(
+        0 <= p.budget_seconds <= MAX_SECONDS,
+        f"planner.budget_seconds = {p.budget_seconds} must be in [0, {MAX_SECONDS}] s",
+    )
     _require(
         p.exploration_constant >= 0,
         f"planner.exploration_constant = {p.exploration_constant} must be >= 0",
     )
-    _require(p.pbvi_resolution > 0, f"planner.pbvi_resolution = {p.pbvi_resolution} must be > 0")
-    _require(p.pbvi_margin >= 0, f"planner.pbvi_margin = {p.pbvi_margin} must be >= 0 m")
-    _require(p.pbvi_beliefs >= 1, f"planner.pbvi_beliefs = {p.pbvi_beliefs} must be >= 1")
-    _require(p.pbvi_time_s > 0, f"planner.pbvi_time_s = {p.pbvi_time_s} must be > 0 s")
+    _require(
+        p.pbvi_resolution >= MIN_PBVI_RESOLUTION,
+        f"planner.pbvi_resolution = {p.pbvi_resolution} must be >= {MIN_PBVI_RESOLUTION} m",
+    )
+    _require(
+        0 <= p.pbvi_margin <= MAX_PBVI_MARGIN,
+        f"planner.pbvi_margin = {p.pbvi_margin} must be in [0, {MAX_PBVI_MARGIN}] m",
+    )
+    _require(
+        1 <= p.pbvi_beliefs <= MAX_PBVI_BELIEFS,
+        f"planner.pbvi_beliefs = {p.pbvi_beliefs} must be in [1, {MAX_PBVI_BELIEFS}]",
+    )
+    _require(
+        0 < p.pbvi_time_s <= MAX_SECONDS,
+        f"planner.pbvi_time_s = {p.pbvi_time_s} must be in (0, {MAX_SECONDS}] s",
+    )
     w = config.arbitration.weight
     _require(0 <= w <= 1, f"arbitration.weight = {w} must be in [0, 1]")
-    _require(config.episode.max_steps >= 1, "episode.max_steps must be >= 1")
-    _require(config.episode.seed >= 0, f"episode.seed = {config.episode.seed} must be >= 0")
+    steps = config.episode.max_steps
+    _require(
+        1 <= steps <= MAX_EPISODE_STEPS,
+        f"episode.max_steps = {steps} must be in [1, {MAX_EPISODE_STEPS}]",
+    )
+    seed = config.episode.seed
+    _require(0 <= seed <= MAX_SEED, f"episode.seed = {seed} must be in [0, 2**63 - 1]")

@@ -1,0 +1,83 @@
+"""The layers point down only: a module may import its own layer and the ones below it.
+
+core (protocols, beliefs, metrics, simulate; pure NumPy) < solvers < problems < autonomy <
+robot < assembly (the composition root) < teleop, ros, experiments, envs < commands < cli.
+``errors`` and ``resources`` sit below everything. Imports inside functions and under
+``TYPE_CHECKING`` count too: a lazy import is still a dependency.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "sapomdp"
+
+LAYERS: dict[str, int] = {
+    "errors": 0,
+    "resources": 0,
+    "core": 1,
+    "solvers": 2,
+    "problems": 3,
+    "autonomy": 4,
+    "robot": 5,
+    "assembly": 6,
+    "teleop": 7,
+    "ros": 7,
+    "experiments": 7,
+    "envs": 7,
+    "commands": 8,
+    "cli": 9,
+    "__main__": 9,
+    "__init__": 9,
+}
+
+#: third-party packages core may not import (it stays pure NumPy / SciPy)
+CORE_FORBIDDEN = ("numba", "mujoco", "robosuite", "matplotlib", "rospy")
+
+
+def _unit(module: str) -> str:
+    """``sapomdp.autonomy.loop`` -> ``autonomy``."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def _imports(path: Path) -> list[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.extend(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.append(node.module)
+            if node.module == "sapomdp":  # from sapomdp import x: a module, or __init__'s name
+                out.extend(
+                    f"sapomdp.{a.name}" if a.name in LAYERS else "sapomdp" for a in node.names
+                )
+    return out
+
+
+def _modules() -> list[Path]:
+    return sorted(p for p in SRC.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def test_every_top_level_unit_has_a_layer() -> None:
+    units = {p.relative_to(SRC).parts[0].removesuffix(".py") for p in _modules()}
+    assert units <= set(LAYERS), f"give these a layer: {sorted(units - set(LAYERS))}"
+
+
+@pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
+def test_imports_point_down(path: Path) -> None:
+    own = path.relative_to(SRC).parts[0].removesuffix(".py")
+    upward = [
+        m for m in _imports(path) if m.startswith("sapomdp.") and LAYERS[_unit(m)] > LAYERS[own]
+    ]
+    assert not upward, f"{path.relative_to(SRC)} ({own}) imports a layer above it: {upward}"
+
+
+@pytest.mark.parametrize("path", sorted((SRC / "core").rglob("*.py")), ids=lambda p: p.name)
+def test_core_needs_no_simulator_or_compiler(path: Path) -> None:
+    bad = [m for m in _imports(path) if m.split(".")[0] in CORE_FORBIDDEN]
+    assert not bad, f"core/{path.name} imports {bad}"
