@@ -1,0 +1,68 @@
+"""Installed from a wheel, outside the checkout, sapomdp finds its shipped configs: the README's
+`sapomdp sweep configs/sweeps/example.toml` and `sapomdp demo` work from any directory."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+import sysconfig
+import venv
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A fresh virtual environment with sapomdp's wheel installed (no checkout on its path);
+    its dependencies come from this environment's site-packages through a .pth file, so the
+    test needs no network."""
+    root = tmp_path_factory.mktemp("wheel")
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(root), str(REPO)],
+        check=True,
+    )
+    (wheel,) = root.glob("sapomdp-*.whl")
+    env_dir = root / "venv"
+    venv.create(env_dir, with_pip=False)
+    site = env_dir / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"
+    site = site / "site-packages"
+    (site / "dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    subprocess.run(
+        [sys.executable, "-m", "pip", "--python", str(env_dir / "bin" / "python"), "install",
+         "--no-deps", "-q", str(wheel)],
+        check=True,
+    )  # fmt: skip
+    return env_dir
+
+
+@pytest.mark.slow
+def test_the_wheel_runs_a_shipped_sweep_from_outside_the_checkout(
+    installed: Path, tmp_path: Path
+) -> None:
+    python = installed / "bin" / "python"
+    where = subprocess.run(
+        [str(python), "-c", "import sapomdp; print(sapomdp.__file__)"],
+        cwd=tmp_path, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert str(installed) in where.stdout and str(REPO / "src") not in where.stdout
+    out = tmp_path / "example.csv"
+    done = subprocess.run(
+        [str(installed / "bin" / "sapomdp"), "sweep", "configs/sweeps/example.toml", "--out",
+         str(out), "--workers", "1", "--quiet"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 24  # 4 planners x 2 likelihoods x 3 seeds
+    assert {r["planner.kind"] for r in rows} == {"pomcp", "hindsight", "blend", "teleop"}
+    named = subprocess.run(
+        [str(installed / "bin" / "sapomdp"), "demo", "--config", "clutter", "--backend",
+         "kinematic", "--no-video", "--quiet", "--out", str(tmp_path / "run")],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert named.returncode == 0, named.stderr
+    assert (tmp_path / "run" / "episode.jsonl").is_file()
