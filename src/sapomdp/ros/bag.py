@@ -15,7 +15,6 @@ time minus the episode's duration, i.e. roughly when the episode was recorded.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -25,6 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from sapomdp.autonomy.run_directory import (
+    EPISODE_FILE,
+    SUMMARY_FILE,
+    read_step_lines,
+    read_summary,
+)
 from sapomdp.errors import UserError
 from sapomdp.ros.bridge import (
     DEFAULT_FRAME_ID,
@@ -39,9 +44,6 @@ from sapomdp.ros.bridge import (
     step_messages,
     topic_name,
 )
-
-EPISODE_FILE = "episode.jsonl"
-SUMMARY_FILE = "summary.json"
 
 #: Control period assumed when an episode has a single step and its summary gives no ``dt`` (s).
 FALLBACK_DT_S = 0.1
@@ -89,39 +91,6 @@ def _number(
     return float(value)
 
 
-def _read_summary(run_dir: Path) -> dict[str, Any]:
-    path = run_dir / SUMMARY_FILE
-    try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError as exc:
-        raise UserError(f"{run_dir} is not a run directory: {SUMMARY_FILE} is missing") from exc
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read JSON ({exc})") from exc
-    if not isinstance(summary, dict):
-        raise UserError(f"{path}: expected a JSON object")
-    return summary
-
-
-def _read_records(path: Path) -> Iterator[tuple[str, dict[str, Any]]]:
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except FileNotFoundError as exc:
-        raise UserError(f"{path.parent} is not a run directory: {EPISODE_FILE} is missing") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read ({exc})") from exc
-    for lineno, line in enumerate(lines, start=1):
-        if not line.strip():
-            continue
-        where = f"{path}:{lineno}"
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise UserError(f"{where}: not JSON ({exc.msg})") from exc
-        if not isinstance(record, dict):
-            raise UserError(f"{where}: expected a JSON object per line")
-        yield where, record
-
-
 def load_episode(run_dir: str | Path) -> Episode:
     """Read and validate a run directory.
 
@@ -131,7 +100,7 @@ def load_episode(run_dir: str | Path) -> Episode:
     run = Path(run_dir)
     if not run.is_dir():
         raise UserError(f"{run} is not a directory (expected a run directory from `sapomdp demo`)")
-    summary = _read_summary(run)
+    summary = read_summary(run)
     objects = summary.get("objects")
     if not isinstance(objects, list) or not objects:
         raise UserError(f"{run / SUMMARY_FILE}: 'objects' must be a non-empty list")
@@ -149,7 +118,7 @@ def load_episode(run_dir: str | Path) -> Episode:
     if true_goal is not None and true_goal not in names:
         raise UserError(f"{run / SUMMARY_FILE}: true_goal {true_goal!r} is not one of {names}")
 
-    raw: list[tuple[str, dict[str, Any]]] = list(_read_records(run / EPISODE_FILE))
+    raw: list[tuple[str, dict[str, Any]]] = list(read_step_lines(run))
     if not raw:
         raise UserError(f"{run / EPISODE_FILE}: no steps recorded")
     summary_dt = summary.get("dt")

@@ -9,11 +9,10 @@ first, and one after every reset) is appended to ``episode.jsonl`` with an ``"ep
 
 from __future__ import annotations
 
-import json
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 from sapomdp.assembly import build
 from sapomdp.autonomy.arm import ArmBackend
@@ -21,7 +20,7 @@ from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.planners import ArbitrationMode
-from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.autonomy.run_directory import RunWriter, StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
 from sapomdp.teleop.keymap import Action
@@ -83,7 +82,7 @@ class TeleopSession:
         self.ignored_presses = 0
         self.out_dir = out_dir
         out_dir.mkdir(parents=True, exist_ok=True)
-        self._jsonl: IO[str] = (out_dir / "episode.jsonl").open("w", encoding="utf-8")
+        self._writer = RunWriter(out_dir, config)
 
     def handle(self, action: Action) -> None:
         """Apply one key press."""
@@ -137,10 +136,7 @@ class TeleopSession:
             return None
         record = self.loop.step(self.current_input())
         self.records.append((self.episode, record))
-        line: dict[str, Any] = {"episode": self.episode, **record.to_json()}
-        line["assistance"] = self.assistance
-        self._jsonl.write(json.dumps(line) + "\n")
-        self._jsonl.flush()
+        self._writer.write_step(record, {"episode": self.episode, "assistance": self.assistance})
         return record
 
     def belief(self) -> dict[str, float]:
@@ -152,7 +148,7 @@ class TeleopSession:
 
     def close(self) -> dict[str, Any]:
         """Close ``episode.jsonl`` and write ``summary.json``; returns the summary."""
-        self._jsonl.close()
+        self._writer.close()
         episodes: dict[int, list[StepRecord]] = {}
         for ep, rec in self.records:
             episodes.setdefault(ep, []).append(rec)
@@ -173,5 +169,5 @@ class TeleopSession:
             "backend": "robosuite",
             "space": self.config.scene.space.value,
         }
-        (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        self._writer.write_summary(summary)
         return summary
