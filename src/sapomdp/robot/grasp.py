@@ -78,3 +78,14 @@ class GraspingArm(Protocol):
             RuntimeError: no grasp has finished since the last reset.
         """
         ...
+
+
+def finished(outcome: GraspOutcome | None) -> GraspOutcome:
+    """``outcome``, the result of the last grasp an arm ran.
+
+    Raises:
+        RuntimeError: ``None``: no grasp has finished since the last reset.
+    """
+    if outcome is None:
+        raise RuntimeError("no finished grasp: exhaust grasp_steps() first")
+    return outcome

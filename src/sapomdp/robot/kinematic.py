@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sapomdp.autonomy.arm import Vec3
-from sapomdp.robot.grasp import GraspOutcome, GraspStep
+from sapomdp.robot.grasp import GraspOutcome, GraspStep, finished
 
 
 @dataclass
@@ -73,9 +73,7 @@ class KinematicArm:
         Raises:
             RuntimeError: no grasp has finished since the last reset.
         """
-        if self._grasp_outcome is None:
-            raise RuntimeError("no finished grasp: exhaust grasp_steps() first")
-        return self._grasp_outcome
+        return finished(self._grasp_outcome)
 
     def close(self) -> None:
         return None

@@ -143,6 +143,18 @@ class _Geoms:
         """The uniform density (kg/m³) that gives the geoms added so far ``mass_kg``."""
         return mass_kg / self.volume_m3
 
+    def composite_args(self, mass_kg: float) -> dict[str, Any]:
+        """The :class:`CompositeObject` keywords of a free body made of these geoms, of
+        ``mass_kg`` in all, with the kitchen objects' contact stiffness."""
+        return {
+            "locations_relative_to_center": True,
+            "joints": "default",
+            "obj_types": "all",
+            "density": self.density_for(mass_kg),
+            "solref": _SOLREF,
+            **self.args,
+        }
+
 
 def _quat_mul(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
     aw, ax, ay, az = a
@@ -223,12 +235,7 @@ class BowlObject(CompositeObject):
         super().__init__(
             name=name,
             total_size=[rim_radius, rim_radius, half_h],
-            locations_relative_to_center=True,
-            joints="default",
-            obj_types="all",
-            density=geoms.density_for(mass),
-            solref=_SOLREF,
-            **geoms.args,
+            **geoms.composite_args(mass),
         )
 
     @property
@@ -310,12 +317,7 @@ class SpoonObject(CompositeObject):
         super().__init__(
             name=name,
             total_size=[(hx - end[0]) / 2.0, max(hy, handle_width / 2.0), top / 2.0],
-            locations_relative_to_center=True,
-            joints="default",
-            obj_types="all",
-            density=geoms.density_for(mass),
-            solref=_SOLREF,
-            **geoms.args,
+            **geoms.composite_args(mass),
         )
 
     @property

@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from sapomdp.autonomy.arm import Vec3
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
-from sapomdp.robot.grasp import GraspOutcome, GraspStep
+from sapomdp.robot.grasp import GraspOutcome, GraspStep, finished
 from sapomdp.robot.sawyer_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:
@@ -435,9 +435,7 @@ class RobosuiteSawyerArm:
         Raises:
             RuntimeError: no grasp has finished since the last reset.
         """
-        if self._grasp_outcome is None:
-            raise RuntimeError("no finished grasp: exhaust grasp_steps() first")
-        return self._grasp_outcome
+        return finished(self._grasp_outcome)
 
     def step_to(self, target_ws: Vec3, *, close_gripper: bool) -> Vec3:
         """One control step toward an absolute OSC target (m, workspace frame) with the gripper
