@@ -23,6 +23,11 @@ class ConfigKind(StrEnum):
     SWEEPS = "sweeps"
     STUDIES = "studies"
 
+    @property
+    def singular(self) -> str:
+        """``scenario``, ``sweep``, ``study``: for messages."""
+        return {"scenarios": "scenario", "sweeps": "sweep", "studies": "study"}[self.value]
+
 
 def shipped_configs() -> Path:
     """The shipped ``configs`` folder (a real directory: sapomdp is never run from a zip)."""
@@ -73,10 +78,10 @@ def resolve_config(
             shipped = shipped_configs().joinpath(*parts[1:])
             if shipped.is_file():
                 return shipped
-        raise UserError(f"{kind.value.rstrip('s')} file {p} does not exist")
+        raise UserError(f"{kind.singular} file {p} does not exist")
     for d in config_dirs(kind):
         candidate = d / f"{text}.toml"
         if candidate.is_file():
             return candidate
     known = ", ".join(available(kind)) or "none found"
-    raise UserError(f"unknown {kind.value.rstrip('s')} {text!r}; available: {known}")
+    raise UserError(f"unknown {kind.singular} {text!r}; available: {known}")

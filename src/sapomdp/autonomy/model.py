@@ -239,8 +239,6 @@ class SharedAutonomyPOMDP:
         params[cd.INPUT_TEMPERATURE] = self.input_temperature
         params[cd.ARBITRATION_WEIGHT] = self.arbitration_weight
         env = self.environment
-        if self.directions.shape[0] != self.n_actions:
-            raise ValueError(f"{self.directions.shape[0]} directions for {self.n_actions} actions")
         bounds = np.stack([env.workspace_low, env.workspace_high])
         return CompiledModel(
             "shared-autonomy",

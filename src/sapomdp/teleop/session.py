@@ -80,8 +80,6 @@ class TeleopSession:
         self.last_action: Action | None = None
         #: Move presses since this episode's goal was reached (they cannot move the arm).
         self.ignored_presses = 0
-        self.out_dir = out_dir
-        out_dir.mkdir(parents=True, exist_ok=True)
         self._writer = RunWriter(out_dir, config)
 
     def handle(self, action: Action) -> None:
