@@ -91,6 +91,20 @@ def assert_arm_in_frame(rgb: NDArray[np.uint8]) -> tuple[int, int, int, int]:
     return top, bottom, left, right
 
 
+def _drawn_at(height: int, width: int) -> Callable[[NDArray[np.uint8]], bool]:
+    """Ready once the window has this size *and* the session has redrawn at it. Right after a
+    resize X shows the old, smaller frame with the rest black (a band along the bottom), and
+    the viewer may draw one frame at the new size before the session has refitted the camera
+    and placed the panel again (no white panel text in the top-left corner: measured 0.2 % of
+    that corner's pixels then, 5.5 % once redrawn)."""
+
+    def ready(rgb: NDArray[np.uint8]) -> bool:
+        panel_text = (rgb[:200, :250] > 245).all(axis=2).mean()
+        return rgb.shape[:2] == (height, width) and bool(rgb[-8:].any()) and panel_text > 0.02
+
+    return ready
+
+
 def shot_when(
     display: str,
     window: str,
@@ -153,9 +167,7 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
 
         shot_when(xvfb, window, tmp_path / "help.png", shows_help)
         xdotool(xvfb, "windowsize", "--sync", window, "480", "640")  # narrow, portrait
-        narrow = shot_when(
-            xvfb, window, tmp_path / "narrow.png", lambda rgb: rgb.shape[:2] == (640, 480)
-        )
+        narrow = shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480))
         xdotool(xvfb, "key", "KP_Subtract")
         stdout, stderr = app.communicate(timeout=60)
     finally:
