@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sapomdp.autonomy.config import SAConfig, load_config
-from sapomdp.robot.grasp import GraspingArm, GraspPhase, GraspStep
+from sapomdp.autonomy.grasp import GraspingArm, GraspPhase, GraspStep
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 
 pytestmark = pytest.mark.slow

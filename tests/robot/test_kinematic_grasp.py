@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sapomdp.robot.grasp import GraspingArm, GraspOutcome
+from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
 from sapomdp.robot.kinematic import KinematicArm
 
 

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sapomdp.autonomy.geometry import FloatArray
-from sapomdp.autonomy.likelihood import IntentLikelihood
+from sapomdp.autonomy.likelihood import IntentLikelihood, grasp_request_log_likelihood
 from sapomdp.autonomy.model import SAState
 from sapomdp.core.belief import CategoricalBelief, log_normalize
 
@@ -104,13 +104,24 @@ class GoalBeliefUpdater:
     likelihood: IntentLikelihood
     switch_probability: float
     n_keys: int
+    #: the grasp request's input index (``None``: the model has none)
+    grasp_input: int | None = None
+    #: goal threshold of the grasp request's evidence, m (:func:`grasp_request_log_likelihood`)
+    grasp_threshold: float = 0.0
 
     def update(self, belief: GoalBelief, ee_after: FloatArray, operator_input: int) -> GoalBelief:
         """Belief after a step from ``belief.ee`` to the achieved ``ee_after`` (m) with the
-        operator's input index ``operator_input`` (0 = none)."""
-        loglik = self.likelihood.log_likelihood(
-            belief.ee, ee_after, operator_input, belief.positions
-        )
+        operator's input index ``operator_input`` (0 = none). A grasp request is evidence for
+        the object nearest the gripper (whatever the likelihood model); under the inconsistent
+        mode it counts as a random key."""
+        if operator_input == self.grasp_input:
+            loglik = grasp_request_log_likelihood(
+                belief.ee, belief.positions, self.grasp_threshold
+            )
+        else:
+            loglik = self.likelihood.log_likelihood(
+                belief.ee, ee_after, operator_input, belief.positions
+            )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
         joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_key)])
         joint = log_normalize(joint.ravel()).reshape(joint.shape)

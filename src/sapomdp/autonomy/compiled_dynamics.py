@@ -1,7 +1,8 @@
 """The SAPOMDP's generative step compiled for the numba POMCP kernel:
 :meth:`SharedAutonomyPOMDP.step <sapomdp.autonomy.model.SharedAutonomyPOMDP.step>` draw for
-draw (the operator's key, the arbitrated move clipped to the workspace, progress reward, reaching,
-the goal switch).
+draw (the operator's input, the grasp, or the arbitrated move clipped to the workspace with its
+progress reward, then the goal switch). The ``grasp`` action and request have the index
+``len(directions)``.
 
 ``data`` is a :class:`SAData`; the known state part ``x`` is the end-effector position, m.
 """
@@ -95,6 +96,8 @@ def _sa_input(
     """
     if np.random.random() >= params[INPUT_PROBABILITY]:
         return 0
+    if before <= params[REACH_RADIUS]:
+        return dirs.shape[0]  # at the goal: the grasp request
     step, temp = params[STEP_SIZE], params[INPUT_TEMPERATURE]
     n_keys = dirs.shape[0] - 1
     peak = -math.inf
@@ -130,42 +133,48 @@ def _step(
     Returns ``(next goal, observation, reward, terminal)``.
     """
     params, goals, dirs, bounds = data
+    grasp = dirs.shape[0]
     goal = goals[hidden]
     before = _dist(goal, ee)
     key = _sa_input(ee, goal, before, dirs, params, scratch)
+    if key == grasp or (action == grasp and key == 0):
+        target = _nearest_within(ee, goals, params[REACH_RADIUS])
+        if target >= 0:
+            ee_out[:] = ee
+            if target == hidden:
+                return hidden, key, params[GOAL_REWARD], True
+            return hidden, key, -params[WRONG_GOAL_PENALTY], True
+    move_key = 0 if key == grasp else key
+    move = 0 if action == grasp else action
     step, w = params[STEP_SIZE], params[ARBITRATION_WEIGHT]
     for j in range(3):
-        if key == 0:
-            command = step * dirs[action, j]
+        if move_key == 0:
+            command = step * dirs[move, j]
         else:
-            command = step * ((1.0 - w) * dirs[key, j] + w * dirs[action, j])
+            command = step * ((1.0 - w) * dirs[move_key, j] + w * dirs[move, j])
         ee_out[j] = min(max(ee[j] + command, bounds[0, j]), bounds[1, j])
     progress = before - _dist(goal, ee_out)
     reward = params[PROGRESS_REWARD] * progress - params[STEP_COST]
-    hit = _nearest_within(ee_out, goals, params[REACH_RADIUS])
-    if hit >= 0:
-        if hit == hidden:
-            reward += params[GOAL_REWARD]
-        else:
-            reward += -params[WRONG_GOAL_PENALTY]
     nxt = hidden
     n = goals.shape[0]
     if n > 1 and np.random.random() < params[SWITCH_PROBABILITY]:
         nxt = (hidden + 1 + int(np.random.random() * (n - 1))) % n
-    return nxt, key, reward, hit >= 0
+    return nxt, key, reward, False
 
 
 @njit(cache=True, error_model="numpy")
 def _rollout_action(data: Any, ee: NDArray[np.float64], hidden: int) -> int:
-    """Greedy toward the state's goal (``SharedAutonomyPOMDP.rollout_action``)."""
+    """``grasp`` at the state's goal, else greedy toward it
+    (``SharedAutonomyPOMDP.rollout_action``)."""
     params, goals, dirs, _ = data
+    if _dist(goals[hidden], ee) <= params[REACH_RADIUS]:
+        return dirs.shape[0]
     return _greedy(ee, goals[hidden], dirs, params[STEP_SIZE])
 
 
 @njit(cache=True, error_model="numpy")
 def _is_terminal(data: Any, ee: NDArray[np.float64]) -> bool:
-    params, goals, _, _ = data
-    return _nearest_within(ee, goals, params[REACH_RADIUS]) >= 0
+    return False  # episodes end with the grasp transition, never in a state
 
 
 register_dynamics(SAData, _step, _rollout_action, _is_terminal)

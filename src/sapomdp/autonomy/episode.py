@@ -48,9 +48,9 @@ def run_episode(
     observers: Sequence[StepObserver] = (),
     on_progress: Callable[[StepRecord], None] | None = None,
 ) -> EpisodeResult:
-    """Run the operator, planner and arm of ``run`` until an object is reached or
-    ``episode.max_steps``; record to ``out_dir`` if given. Same config (seed) → same records.
-    The arm stays open (the run owns it)."""
+    """Run the operator, planner and arm of ``run`` until an object is grasped (the grasp
+    motion's steps included) or ``episode.max_steps``; record to ``out_dir`` if given. Same
+    config (seed) → same records. The arm stays open (the run owns it)."""
     config, operator = run.config, run.operator
     operator_rng = run.streams.operator_rng()
     writer = None if out_dir is None else RunWriter(out_dir, config)
@@ -58,28 +58,36 @@ def run_episode(
     if writer is not None:
         sinks.insert(0, _RecorderObserver(writer))
     records: list[StepRecord] = []
+    decisions = 0  # control steps with an operator input (the grasp motion's are not)
     setup_start = time.perf_counter()
     try:
         loop = SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
-        initial_planning_ms = loop.last_planning_ms
-        start = time.perf_counter()
-        setup_s = start - setup_start
-        for t in range(config.episode.max_steps):
-            operator_input = operator.act(t, loop.ee_position, operator_rng)
-            record = loop.step(operator_input, true_goal=operator.goal_at(t))
+
+        def emit(record: StepRecord) -> None:
             records.append(record)
             for sink in sinks:
                 sink.on_step(record, loop)
             if on_progress is not None:
                 on_progress(record)
-            if record.reached is not None:
+
+        initial_planning_ms = loop.last_planning_ms
+        start = time.perf_counter()
+        setup_s = start - setup_start
+        for t in range(config.episode.max_steps):
+            operator_input = operator.act(t, loop.ee_position, operator_rng)
+            emit(loop.step(operator_input, true_goal=operator.goal_at(t)))
+            decisions = t + 1
+            if loop.finished:
+                for grasp_record in loop.grasp_records(operator.goal_at(t)):
+                    emit(grasp_record)
                 break
     finally:
         for sink in sinks:
             sink.close()
-    true_goal = config.object_names[operator.goal_at(len(records))]
+    true_goal = config.object_names[operator.goal_at(decisions)]
+    lift = None if loop.grasp_result is None else loop.grasp_result.lift_height_m
     summary = summarize(
-        config, records, true_goal, initial_planning_ms, time.perf_counter() - start, setup_s
+        config, records, true_goal, initial_planning_ms, time.perf_counter() - start, setup_s, lift
     )
     if writer is not None:
         writer.write_summary(summary)

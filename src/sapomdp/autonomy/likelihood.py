@@ -11,6 +11,10 @@ update (:meth:`CategoricalBelief.updated`) never produces NaN or loses a goal fo
   ``log P(u | g) = −β⁻¹ (c(u) + V_g(x + s u) − V_g(x)) − log Z_g(x)``, ``V_g`` the straight-line
   cost-to-go, ``c(u) = s`` the step length, ``Z_g`` summing over every key.
 
+A grasp request (:func:`grasp_request_log_likelihood`) is strong evidence for the object
+nearest the gripper: ``log P(grasp | g) = 0`` for that object and ``log GRASP_MISTAKE`` for the
+others, when an object is within the goal threshold; out of reach it carries none.
+
 Steps where the operator presses nothing carry no evidence about the goal under either model
 (``P(none | g)`` is the same for every goal): the motion on such steps is the robot's own and
 would otherwise confirm whatever the robot already believed.
@@ -23,7 +27,7 @@ from typing import Protocol
 
 import numpy as np
 
-from sapomdp.autonomy.geometry import FloatArray
+from sapomdp.autonomy.geometry import FloatArray, reached_index
 
 #: goals per block: the (K, block) temporaries stay small (under glibc's 128 KiB mmap
 #: threshold) and cache-resident, instead of fresh page-faulted arrays on every update
@@ -84,6 +88,22 @@ def key_log_prob(
     for lo in range(0, len(goals), _BLOCK):
         hi = lo + _BLOCK
         out[lo:hi] = _key_log_probs_block(ee, goals[lo:hi], dirs, step, temperature)[key - 1]
+    return out
+
+
+#: Probability that an operator requests a grasp over an object that is not their goal.
+GRASP_MISTAKE = 1e-3
+
+
+def grasp_request_log_likelihood(ee: FloatArray, goals: FloatArray, threshold: float) -> FloatArray:
+    """``log P(grasp request | g)`` for every goal (N,): 0 for the goal point nearest ``ee`` if
+    it lies within ``threshold`` m, ``log GRASP_MISTAKE`` for the others; all 0 (no
+    evidence) when no goal point is within reach."""
+    out = np.zeros(len(goals))
+    nearest = reached_index(np.asarray(ee), np.asarray(goals), threshold)
+    if nearest is not None:
+        out[:] = np.log(GRASP_MISTAKE)
+        out[nearest] = 0.0
     return out
 
 

@@ -6,16 +6,21 @@ object), the number of goals, the discount and the time step.
 
 - State ``(ee, g)``: end-effector position (observed, workspace frame, m) and the operator's goal
   index ``g`` (hidden).
-- Actions: ``stay`` or a step of ``step_size`` m along ±x, ±y (±z in 3D).
-- Observations: the operator's keyboard input, ``none`` or one of the directions. The planner's
-  operator model presses with ``input_probability`` and picks keys by noisy-rational progress
-  toward ``g`` (the same model as :class:`~sapomdp.autonomy.likelihood.ProgressLikelihood`).
-- Transition: the commanded displacement (robot action arbitrated with the input) applied and
-  clipped to the workspace; ``g`` persists, switching to another goal with
-  ``goal_switch_probability``.
-- Reward: ``progress_reward`` per m of progress toward ``g`` minus ``step_cost``;
-  ``+goal_reward`` on reaching ``g`` within ``goal_threshold``, ``−wrong_goal_penalty`` on
-  reaching another object; both terminal.
+- Actions: ``stay``, a step of ``step_size`` m along ±x, ±y (±z in 3D), or ``grasp``.
+- Observations: the operator's input: ``none``, one of the directions, or ``grasp`` (a grasp
+  request). The planner's operator model presses with ``input_probability``: ``grasp`` when the
+  end effector is within ``goal_threshold`` of ``g``'s goal point, otherwise a key chosen by
+  noisy-rational progress toward ``g`` (the same model as
+  :class:`~sapomdp.autonomy.likelihood.ProgressLikelihood`).
+- Grasping (the commit decision): a grasp happens when the operator requests it, or when the
+  robot's action is ``grasp`` and the operator presses nothing, provided the end effector is
+  within ``goal_threshold`` of an object's goal point (the nearest such object is grasped);
+  it is terminal and pays ``+goal_reward`` if that object is ``g``, ``−wrong_goal_penalty``
+  otherwise. Out of reach a grasp (request or action) does nothing: the robot stays.
+- Transition otherwise: the commanded displacement (robot action arbitrated with the input)
+  applied and clipped to the workspace; passing near or hovering over an object ends nothing.
+  ``g`` persists, switching to another goal with ``goal_switch_probability``.
+- Reward otherwise: ``progress_reward`` per m of progress toward ``g`` minus ``step_cost``.
 """
 
 from __future__ import annotations
@@ -42,6 +47,10 @@ from sapomdp.autonomy.geometry import (
 from sapomdp.autonomy.likelihood import key_log_probs
 from sapomdp.core.pomdp import Step
 from sapomdp.solvers.compiled_model import CompiledModel
+
+
+#: The name of the ``grasp`` action and of the operator's grasp request.
+GRASP = "grasp"
 
 
 class SAState(NamedTuple):
@@ -158,10 +167,17 @@ class SharedAutonomyPOMDP:
 
     @property
     def n_actions(self) -> int:
-        return len(self.directions)
+        """The motions and ``grasp``."""
+        return len(self.directions) + 1
 
     @property
     def n_observations(self) -> int:
+        """``none``, the keys and the grasp request."""
+        return len(self.directions) + 1
+
+    @property
+    def grasp(self) -> int:
+        """The index of the ``grasp`` action and of the operator's grasp request (the last)."""
         return len(self.directions)
 
     @property
@@ -169,13 +185,25 @@ class SharedAutonomyPOMDP:
         return len(self.goal_names)
 
     def action_names(self) -> Sequence[str]:
-        return self._action_names
+        return (*self._action_names, GRASP)
 
     def observation_names(self) -> Sequence[str]:
-        return self._input_names
+        return (*self._input_names, GRASP)
 
     def is_terminal(self, state: SAState) -> bool:
-        return self.reached(state.ee) is not None
+        """No state is terminal: an episode ends with the grasp *transition*."""
+        return False
+
+    def at_goal(self, ee: FloatArray, goal: int) -> bool:
+        """``ee`` is within the threshold of goal ``goal``'s point."""
+        d = float(distances(ee, self.environment.goals[goal]))
+        return d <= self.goal_threshold + REACH_TOLERANCE
+
+    def grasp_outcome(self, ee: FloatArray, action: int, operator_input: int) -> int | None:
+        """The object grasped this step, or ``None``: a grasp requested by the operator, or the
+        robot's ``grasp`` while the operator presses nothing, and an object within reach."""
+        wants = operator_input == self.grasp or (action == self.grasp and operator_input == 0)
+        return self.reached(ee) if wants else None
 
     def reached(self, ee: FloatArray) -> int | None:
         """Index of the goal whose point lies within the threshold of ``ee``, or ``None``."""
@@ -185,6 +213,8 @@ class SharedAutonomyPOMDP:
         """Draw the operator's input from the planner's operator model."""
         if rng.random() >= self.input_probability:
             return 0
+        if self.at_goal(ee, goal):
+            return self.grasp
         logp = key_log_probs(
             ee,
             self.environment.goals[goal : goal + 1],
@@ -195,11 +225,13 @@ class SharedAutonomyPOMDP:
         return 1 + int(rng.choice(len(logp), p=np.exp(logp)))
 
     def move(self, ee: FloatArray, action: int, operator_input: int) -> FloatArray:
-        """Next end-effector position after arbitrating ``action`` with ``operator_input``."""
+        """Next end-effector position after arbitrating ``action`` with ``operator_input`` when
+        nothing is grasped (a ``grasp`` that did not happen counts as ``stay`` / ``none``)."""
+        key = 0 if operator_input == self.grasp else operator_input
         command = fixed_blend(
-            self.directions[operator_input],
-            self.directions[action],
-            operator_input != 0,
+            self.directions[key],
+            self.directions[0 if action == self.grasp else action],
+            key != 0,
             self.arbitration_weight,
             self.step_size,
         )
@@ -209,19 +241,21 @@ class SharedAutonomyPOMDP:
     def step(self, state: SAState, action: int, rng: np.random.Generator) -> Step[SAState]:
         ee, goal = state
         operator_input = self.sample_input(ee, goal, rng)
+        grasped = self.grasp_outcome(ee, action, operator_input)
+        if grasped is not None:
+            rw = self.rewards
+            reward = rw.goal_reward if grasped == goal else -rw.wrong_goal_penalty
+            return Step(state, operator_input, reward, True)
         next_ee = self.move(ee, action, operator_input)
         goal_pt = self.environment.goals[goal]
         # distances() sums the squares in a fixed order, which the compiled kernel reproduces
         progress = float(distances(ee, goal_pt) - distances(next_ee, goal_pt))
         reward = self.rewards.progress_reward * progress - self.rewards.step_cost
-        hit = self.reached(next_ee)
-        if hit is not None:
-            reward += self.rewards.goal_reward if hit == goal else -self.rewards.wrong_goal_penalty
         next_goal = goal
         n = self.n_goals
         if n > 1 and rng.random() < self.goal_switch_probability:
             next_goal = int((goal + 1 + rng.integers(n - 1)) % n)
-        return Step(SAState(next_ee, next_goal), operator_input, reward, hit is not None)
+        return Step(SAState(next_ee, next_goal), operator_input, reward, False)
 
     def compiled_model(self) -> CompiledModel:
         """This model as arrays for the compiled POMCP backend (same step, same draws)."""
@@ -253,32 +287,42 @@ class SharedAutonomyPOMDP:
         )
 
     def rollout_action(self, state: SAState, rng: np.random.Generator) -> int:
-        """Greedy: the step that brings the end effector closest to the state's goal."""
+        """Greedy: ``grasp`` at the state's goal, else the step that brings the end effector
+        closest to it."""
+        if self.at_goal(state.ee, state.goal):
+            return self.grasp
         return self.greedy_action(state.ee, state.goal)
 
     def goal_q_values(self, ee: FloatArray) -> FloatArray:
         """``Q_g(ee, a)`` of each known-goal problem, for every goal and action, shape (N, A).
 
-        In the problem where the goal is known to be ``g`` only ``g`` ends the episode (other
-        objects are just places), as in hindsight optimisation (Javdani et al. 2015). One exact
-        step (progress reward, step cost, ``+goal_reward`` on reaching ``g``) plus the value of
-        then heading straight to ``g``: ``V_g(x) = Σ_{t<n} γ^t (k·(d−θ)/n − c) + γ^(n−1)·R``
-        with ``n`` the axis steps still needed.
+        Hindsight optimisation (Javdani et al. 2015): in the problem where the goal is known to
+        be ``g``, a move is one exact step (progress reward, step cost) plus the value of then
+        heading straight to ``g`` and grasping it: ``V_g(x) = R`` within reach of ``g``, else
+        ``Σ_{t<n} γ^t (k·(d−θ)/n − c) + γ^n·R`` with ``n`` the axis steps still needed.
+        ``grasp`` pays ``R`` if ``g`` is the object within reach, ``−P`` if another one is, and
+        is a ``stay`` out of reach.
         """
         env, rw, gamma = self.environment, self.rewards, self._discount
         low, high = env.workspace_low, env.workspace_high
-        after = np.clip(ee + self.step_size * self.directions, low, high)  # (A, 3)
+        after = np.clip(ee + self.step_size * self.directions, low, high)  # (A−1, 3)
         d_now = np.sqrt(np.sum((env.goals - ee) ** 2, axis=1))  # (N,)
-        d_next = np.sqrt(np.sum((env.goals[:, None, :] - after[None]) ** 2, axis=2))  # (N, A)
+        d_next = np.sqrt(np.sum((env.goals[:, None, :] - after[None]) ** 2, axis=2))  # (N, A−1)
         hit = d_next <= self.goal_threshold + REACH_TOLERANCE
         reward = rw.progress_reward * (d_now[:, None] - d_next) - rw.step_cost
-        reward += np.where(hit, rw.goal_reward, 0.0)
         l1 = np.sum(np.abs(env.goals[:, None, :] - after[None]), axis=2)
         n = np.maximum(1.0, np.ceil(np.maximum(0.0, l1 - self.goal_threshold) / self.step_size))
         per_step = rw.progress_reward * np.maximum(0.0, d_next - self.goal_threshold) / n
         geometric = (1.0 - gamma**n) / (1.0 - gamma)
-        future = (per_step - rw.step_cost) * geometric + gamma ** (n - 1) * rw.goal_reward
-        return reward + np.where(hit, 0.0, gamma * future)
+        future = (per_step - rw.step_cost) * geometric + gamma**n * rw.goal_reward
+        moves = reward + gamma * np.where(hit, rw.goal_reward, future)
+        target = self.reached(ee)
+        if target is None:
+            grasp = moves[:, 0]
+        else:
+            grasp = np.full(self.n_goals, -rw.wrong_goal_penalty)
+            grasp[target] = rw.goal_reward
+        return np.column_stack([moves, grasp])
 
     def greedy_action(self, ee: FloatArray, goal: int) -> int:
         """The action whose step brings ``ee`` closest to goal ``goal``."""

@@ -4,11 +4,12 @@ Each operator has a *true goal* at every step (used for cross-entropy and succes
 input index (0 = none, else a direction of :func:`~sapomdp.autonomy.geometry.directions`).
 
 - ``silent`` never presses; its goal is the default goal, so the robot must get there alone.
-- ``rational`` presses with ``press_probability`` and picks keys noisily-rationally by progress
+- ``rational`` presses with ``press_probability``: ``grasp`` once the end effector is within
+  ``model.goal_threshold`` of its goal, otherwise a key picked noisily-rationally by progress
   toward its goal (Boltzmann with temperature ``rationality``, m).
 - ``switching`` is rational toward ``initial_goal`` until ``switch_step``, then toward ``goal``
   (the paper's bowl → lemon scenario); both are a :class:`RationalOperator`.
-- ``inconsistent`` presses random keys; the belief must stay broad.
+- ``inconsistent`` presses random motion keys (never ``grasp``); the belief must stay broad.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from sapomdp.autonomy.config import OperatorKind, SAConfig
-from sapomdp.autonomy.geometry import FloatArray, directions, goal_points
+from sapomdp.autonomy.geometry import FloatArray, directions, goal_points, reached_index
 from sapomdp.autonomy.likelihood import key_log_probs
 
 
@@ -58,6 +59,11 @@ class RationalOperator:
     step: float
     press_probability: float
     rationality: float
+    goal_threshold: float
+
+    @property
+    def grasp_input(self) -> int:
+        return len(self.directions)
 
     def goal_at(self, t: int) -> int:
         return self.initial_goal if t < self.switch_step else self.goal
@@ -66,6 +72,8 @@ class RationalOperator:
         if rng.random() >= self.press_probability:
             return 0
         goal = self.goal_at(t)
+        if reached_index(ee, self.goals[goal : goal + 1], self.goal_threshold) is not None:
+            return self.grasp_input
         logp = key_log_probs(
             ee, self.goals[goal : goal + 1], self.directions, self.step, self.rationality
         )[0]
@@ -114,4 +122,5 @@ def make_operator(config: SAConfig) -> SimulatedOperator:
         step,
         o.press_probability,
         o.rationality,
+        config.model.goal_threshold,
     )

@@ -34,6 +34,12 @@ class StepRecord:
 
     ``planning_ms`` is the time spent choosing the *next* action at the end of this step; it is
     the only wall-clock field (kept out of ``episode.jsonl`` so runs are reproducible).
+
+    ``reached`` is the object within the goal threshold (hovering ends nothing). ``grasp`` is
+    the object being grasped: set on the step that decided the grasp and on every control
+    step of the grasp motion, whose phase is ``grasp_phase`` (approach, descend, close, lift;
+    ``None`` on the deciding step). ``grasp_ignored``: the operator requested a grasp with no
+    object within reach.
     """
 
     t: int
@@ -50,6 +56,9 @@ class StepRecord:
     next_action: str
     planning_ms: float
     planner_info: dict[str, Any]
+    grasp: str | None = None
+    grasp_phase: str | None = None
+    grasp_ignored: bool = False
 
     def to_json(self) -> dict[str, Any]:
         """The deterministic part, one line of ``episode.jsonl``."""
@@ -68,6 +77,9 @@ class StepRecord:
             ),
             "reached": self.reached,
             "next_action": self.next_action,
+            "grasp": self.grasp,
+            "grasp_phase": self.grasp_phase,
+            "grasp_ignored": self.grasp_ignored,
         }
 
     @classmethod
@@ -95,6 +107,9 @@ class StepRecord:
                 next_action=str(line["next_action"]),
                 planning_ms=0.0,
                 planner_info={},
+                grasp=line.get("grasp"),
+                grasp_phase=line.get("grasp_phase"),
+                grasp_ignored=bool(line.get("grasp_ignored", False)),
             )
         except KeyError as exc:
             raise UserError(f"{where}: step has no {exc.args[0]!r}") from None
@@ -107,8 +122,14 @@ class EpisodeSummary:
     """``summary.json`` of one episode.
 
     Attributes:
-        success: the episode ended on the operator's (final) goal.
-        reached: the object reached, or ``None``.
+        success: the operator's final goal was grasped and (on an arm with physics) lifted at
+            least :data:`MIN_LIFT_M`.
+        grasped: the object grasped, or ``None`` (no grasp before ``episode.max_steps``).
+        lift_height_m: how far the grasped object rose above its rest, m; ``None`` without a
+            grasp or on an arm without physics.
+        wrong_grasp: an object other than the operator's final goal was grasped.
+        grasp_requests_ignored: the operator's grasp requests with no object within reach.
+        reached: the object within reach at the last step (hovering), or ``None``.
         true_goal: the operator's goal at the end.
         steps, time_s: length in control steps and in simulated s.
         wall_time_s, setup_s, real_time_factor: wall-clock s of the control steps, of the
@@ -122,6 +143,10 @@ class EpisodeSummary:
     """
 
     success: bool
+    grasped: str | None
+    lift_height_m: float | None
+    wrong_grasp: bool
+    grasp_requests_ignored: int
     reached: str | None
     true_goal: str
     steps: int
@@ -157,6 +182,10 @@ class EpisodeSummary:
         return cls(**{n: raw[n] for n in names})
 
 
+#: The least lift, m, for a grasp on an arm with physics to count as a success.
+MIN_LIFT_M = 0.05
+
+
 def summarize(
     config: SAConfig,
     records: Sequence[StepRecord],
@@ -164,17 +193,25 @@ def summarize(
     initial_planning_ms: float,
     wall_s: float,
     setup_s: float = 0.0,
+    lift_height_m: float | None = None,
 ) -> EpisodeSummary:
     """The summary of a finished (or interrupted) episode.
 
     ``wall_s`` is the wall-clock time of the control steps (operator, planning, arm, belief,
-    recording); ``setup_s`` that of resetting the arm and planning the first action.
+    recording); ``setup_s`` that of resetting the arm and planning the first action;
+    ``lift_height_m`` the grasped object's lift (``None`` without physics).
     """
     reached = records[-1].reached if records else None
+    grasped = next((r.grasp for r in records if r.grasp is not None), None)
+    lifted = lift_height_m is None or lift_height_m >= MIN_LIFT_M
     planning = [initial_planning_ms] + [r.planning_ms for r in records[:-1]]
     ce = [r.cross_entropy_bits for r in records if r.cross_entropy_bits is not None]
     return EpisodeSummary(
-        success=reached == true_goal,
+        success=grasped == true_goal and lifted,
+        grasped=grasped,
+        lift_height_m=None if lift_height_m is None else round(lift_height_m, 6),
+        wrong_grasp=grasped is not None and grasped != true_goal,
+        grasp_requests_ignored=sum(r.grasp_ignored for r in records),
         reached=reached,
         true_goal=true_goal,
         steps=len(records),

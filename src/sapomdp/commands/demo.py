@@ -110,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
     write_episode_figures(result.records, out_dir, s.true_goal)
     belief = ", ".join(f"{k} {v:.3f}" for k, v in s.final_belief.items())
     print(f"success: {str(s.success).lower()}")
-    print(f"reached: {json.dumps(s.reached)}  (true goal: {s.true_goal})")
+    lift = "" if s.lift_height_m is None else f", lifted {100 * s.lift_height_m:.1f} cm"
+    print(f"grasped: {json.dumps(s.grasped)}  (true goal: {s.true_goal}{lift})")
     print(f"steps: {s.steps} ({s.time_s:.1f} s simulated), operator inputs: {s.user_inputs}")
     print(f"final belief: {belief}")
     ce = "n/a" if s.mean_cross_entropy_bits is None else f"{s.mean_cross_entropy_bits:.3f}"

@@ -1,6 +1,6 @@
 """A point end effector: commanded displacements, speed-limited and clipped to the workspace.
 
-It grasps symbolically (:class:`~sapomdp.robot.grasp.GraspingArm`): a grasp takes no control
+It grasps symbolically (:class:`~sapomdp.autonomy.grasp.GraspingArm`): a grasp takes no control
 steps, holds the object and reports no lift height.
 """
 
@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sapomdp.autonomy.arm import Vec3
-from sapomdp.robot.grasp import GraspOutcome, GraspStep, finished
+from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
 
 
 @dataclass

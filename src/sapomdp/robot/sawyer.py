@@ -18,7 +18,7 @@ absolute world-frame goal, steps the physics and returns the *achieved* grip-sit
 The gripper orientation is held fixed, pointing down with the fingers closing along the world
 y axis. In ``"2d"`` mode the target height is pinned to the height of the last :meth:`reset`.
 
-Grasping (:class:`~sapomdp.robot.grasp.GraspingArm`): :meth:`RobosuiteSawyerArm.grasp_steps`
+Grasping (:class:`~sapomdp.autonomy.grasp.GraspingArm`): :meth:`RobosuiteSawyerArm.grasp_steps`
 runs :func:`~sapomdp.robot.sawyer_grasp.grasp_motion` — approach, descend, close the Rethink
 gripper, lift — as control steps of the same OSC. The objects are free bodies; :meth:`reset`
 reopens the gripper and puts them back where they started.
@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from sapomdp.autonomy.arm import Vec3
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
-from sapomdp.robot.grasp import GraspOutcome, GraspStep, finished
+from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
 from sapomdp.robot.sawyer_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:

@@ -1,7 +1,7 @@
 """The Sawyer's grasp primitive: approach, descend, close, lift, as 10 Hz OSC control steps.
 
 :func:`grasp_motion` drives a :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm` through the
-phases of :class:`~sapomdp.robot.grasp.GraspPhase` by moving the OSC target a bounded distance
+phases of :class:`~sapomdp.autonomy.grasp.GraspPhase` by moving the OSC target a bounded distance
 per control step, exactly as teleoperation does: no teleporting and no constraints, so whether
 the object comes up is decided by the contact physics alone. The grasp point is read from the
 object's current pose in MuJoCo (perfect perception) and the object's ``grasp_point_obj``. All
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sapomdp.autonomy.arm import Vec3
-from sapomdp.robot.grasp import GraspOutcome, GraspPhase, GraspStep
+from sapomdp.autonomy.grasp import GraspOutcome, GraspPhase, GraspStep
 
 if TYPE_CHECKING:
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
