@@ -47,22 +47,24 @@ def test_sparse_primitives_match_the_dense_ones(model: TabularPOMDP) -> None:
 @given(models)
 def test_solvers_give_the_same_bounds_on_both_forms(model: TabularPOMDP) -> None:
     sparse = SparseTabularPOMDP.from_dense(model)
-    # iteration budgets only (a time cap would stop the two forms at different iterations
-    # on a loaded machine); the forms sum in different orders, so compare relatively
-    solvers = (
-        PBVISolver(max_time_s=600, max_iterations=15),
-        HSVISolver(max_time_s=600, max_trials=15),
-    )
-    for solver in solvers:
+    # Iteration budgets only: a time cap would stop the two forms at different iterations on a
+    # loaded machine. The forms sum in different orders, so compare relatively.
+    pbvi = PBVISolver(max_time_s=600, max_iterations=15)
+    hsvi = HSVISolver(max_time_s=600, max_trials=15)
+    for solver in (pbvi, hsvi):
         dense_stats = solver.solve(model).stats
         sparse_stats = solver.solve(sparse).stats
         assert dense_stats is not None and sparse_stats is not None
+        assert dense_stats.lower is not None and dense_stats.upper is not None
         assert sparse_stats.lower is not None and sparse_stats.upper is not None
         assert sparse_stats.lower <= sparse_stats.upper + 1e-9
+        assert dense_stats.lower <= dense_stats.upper + 1e-9
         assert sparse_stats.lower == pytest.approx(dense_stats.lower, rel=1e-6, abs=1e-6)
-        # the sawtooth points are stored differently per form and can differ in the 6th digit
-        # (seen: 1.1281702 vs 1.1281722); both are valid upper bounds of the same lower bound
-        assert sparse_stats.upper == pytest.approx(dense_stats.upper, rel=1e-5, abs=1e-5)
+        if solver is hsvi:
+            assert sparse_stats.upper == pytest.approx(dense_stats.upper, rel=1e-6, abs=1e-6)
+        # PBVI refines its upper bound only while that has taken less time than the lower
+        # bound's backups, so its upper bound depends on each form's speed: valid (checked
+        # above) but not equal between the forms
     q_dense = QMDPSolver().solve(model, model.initial).stats
     q_sparse = QMDPSolver().solve(sparse, sparse.initial).stats
     assert q_dense is not None and q_sparse is not None

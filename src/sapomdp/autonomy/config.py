@@ -286,6 +286,7 @@ def load_config(path: str | Path | None = None, overrides: Sequence[str] = ()) -
 
 #: Upper bounds on sizes that would otherwise exhaust memory or time (one-line errors).
 MAX_SIMULATIONS = 1_000_000  # POMCP tree: ~250 B per node for 3 objects in 3D
+MAX_TIMED_SIMULATIONS = 1_000_000_000  # with a time budget, which then bounds the tree
 MAX_DEPTH = 10_000
 MAX_SECONDS = 3600.0
 MIN_PBVI_RESOLUTION = 0.005  # m; the grid's cell count grows with its cube
@@ -375,10 +376,13 @@ def validate(config: SAConfig) -> None:
         1 <= p.max_depth <= MAX_DEPTH,
         f"planner.max_depth = {p.max_depth} must be in [1, {MAX_DEPTH}] steps",
     )
+    # The tree grows by a node per simulation; a time budget caps it too.
+    most = MAX_SIMULATIONS if p.budget_seconds == 0 else MAX_TIMED_SIMULATIONS
     _require(
-        1 <= p.budget_simulations <= MAX_SIMULATIONS,
+        1 <= p.budget_simulations <= most,
         f"planner.budget_simulations = {p.budget_simulations} must be in [1, {MAX_SIMULATIONS}] "
-        "(the search tree grows by a node per simulation)",
+        f"(or up to {MAX_TIMED_SIMULATIONS} with planner.budget_seconds > 0): the search tree "
+        "grows by a node per simulation",
     )
     _require(
         0 <= p.budget_seconds <= MAX_SECONDS,
