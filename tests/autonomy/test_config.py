@@ -27,6 +27,12 @@ def test_paper_toml_holds_table_one_and_matches_the_defaults(paper_config_path: 
 
 BAD = [
     (["model.gamma=0.9"], "unknown key model.gamma"),
+    (
+        ['teleop.terminal_keys={grasp="w"}'],
+        "teleop.terminal_keys.grasp = 'w' is already the key of plus_x",
+    ),
+    (['teleop.terminal_keys={quit=""}'], "teleop.terminal_keys.quit = '' must be one printable"),
+    (["teleop.hold_steps=0"], "teleop.hold_steps = 0 must be in [1, 100]"),
     (["planner.budget_simulations=100000000000"], "must be in [1, 1000000]"),
     (["planner.max_depth=100000"], "planner.max_depth = 100000 must be in [1, 10000]"),
     (["planner.pbvi_resolution=0.0001"], "planner.pbvi_resolution = 0.0001 must be >= 0.005 m"),

@@ -21,21 +21,37 @@ def test_switching_operator_bowl_to_lemon_ends_at_lemon(
     config = load_config(paper_config_path, [KINEMATIC, f'scene.space="{space}"'])
     result = run_config(config)
     s = result.summary
-    assert s.success and s.reached == "lemon"
+    assert s.success and s.grasped == "lemon" and s.reached == "lemon"
+    assert result.records[-1].operator_input == "grasp"  # the operator asked for it
     assert s.final_belief["lemon"] >= 0.9
     early = result.records[config.operator.switch_step - 1]
     assert max(early.belief, key=early.belief.__getitem__) == "bowl"
 
 
-@pytest.mark.parametrize("planner", ["pomcp", "hindsight", "blend"])
-def test_silent_operator_is_taken_to_the_default_goal(
+def test_silent_operator_is_taken_to_the_default_goal_and_pomcp_grasps_it(
+    paper_config_path: Path,
+) -> None:
+    config = load_config(paper_config_path, [KINEMATIC, 'operator.kind="silent"'])
+    result = run_config(config)
+    s = result.summary
+    assert s.grasped == "bowl" and s.success and s.user_inputs == 0
+    assert result.records[-1].robot_action == "grasp"
+
+
+@pytest.mark.parametrize("planner", ["hindsight", "blend"])
+def test_silent_operator_baselines_hover_at_the_default_goal_without_committing(
     paper_config_path: Path, planner: str
 ) -> None:
+    # With no input the belief stays at the prior (bowl 0.6): below hindsight's break-even
+    # (grasp beats waiting once b·R − (1 − b)·P > γ·b·R, b > 0.77) and blend's 0.9.
     config = load_config(
-        paper_config_path, [KINEMATIC, 'operator.kind="silent"', f'planner.kind="{planner}"']
+        paper_config_path,
+        [KINEMATIC, 'operator.kind="silent"', f'planner.kind="{planner}"', "episode.max_steps=150"],
     )
-    s = run_config(config).summary
-    assert s.reached == "bowl" and s.success and s.user_inputs == 0
+    result = run_config(config)
+    s = result.summary
+    assert s.reached == "bowl" and s.grasped is None and not s.success and s.steps == 150
+    assert all(r.robot_action != "grasp" for r in result.records)
 
 
 def test_silent_operator_with_teleop_goes_nowhere(paper_config_path: Path) -> None:
@@ -111,7 +127,7 @@ def test_demo_writes_the_run_directory(tmp_path: Path, capsys: pytest.CaptureFix
     out = tmp_path / "run"
     assert main(["demo", "--out", str(out), "--quiet", "--backend", "kinematic"]) == 0
     printed = capsys.readouterr().out
-    assert "success: true" in printed and 'reached: "lemon"' in printed
+    assert "success: true" in printed and 'grasped: "lemon"' in printed
     for name in (
         "episode.jsonl",
         "summary.json",

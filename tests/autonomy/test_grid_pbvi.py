@@ -136,17 +136,32 @@ def _demo(tmp_path: Path, name: str, *extra: str) -> dict[str, object]:
     return summary
 
 
-def test_demo_pbvi_switching_operator_reaches_the_lemon(tmp_path: Path) -> None:
+def test_demo_pbvi_switching_operator_grasps_the_lemon(tmp_path: Path) -> None:
     s = _demo(tmp_path, "switching")
-    assert s["success"] and s["reached"] == "lemon"
+    assert s["success"] and s["grasped"] == "lemon"
 
 
-def test_demo_pbvi_silent_operator_is_taken_to_the_bowl(tmp_path: Path) -> None:
-    s = _demo(tmp_path, "silent", "--operator", "silent")
-    assert s["success"] and s["reached"] == "bowl" and s["user_inputs"] == 0
+CONFIDENT_PRIOR = ("--set", "model.default_goal_prior=0.95")
+
+
+def test_demo_pbvi_silent_operator_is_taken_to_the_bowl_and_pbvi_grasps_it(
+    tmp_path: Path,
+) -> None:
+    s = _demo(tmp_path, "silent", "--operator", "silent", *CONFIDENT_PRIOR)
+    assert s["success"] and s["grasped"] == "bowl" and s["user_inputs"] == 0
+
+
+def test_demo_pbvi_silent_operator_at_the_paper_prior_hovers_without_grasping(
+    tmp_path: Path,
+) -> None:
+    # b(bowl) = 0.6 never changes without input; in PBVI's model waiting for the operator's
+    # grasp request is worth more than grasping at 0.6 (0.6·R − 0.4·P = 2).
+    s = _demo(tmp_path, "silent", "--operator", "silent", "--set", "episode.max_steps=60")
+    assert s["reached"] == "bowl" and s["grasped"] is None and not s["success"]
 
 
 @pytest.mark.parametrize("operator,goal", [("switching", "lemon"), ("silent", "bowl")])
 def test_demo_pbvi_2d(tmp_path: Path, operator: str, goal: str) -> None:
-    s = _demo(tmp_path, operator, "--operator", operator, "--set", 'scene.space="2d"')
-    assert s["success"] and s["reached"] == goal
+    extra = CONFIDENT_PRIOR if operator == "silent" else ()
+    s = _demo(tmp_path, operator, "--operator", operator, "--set", 'scene.space="2d"', *extra)
+    assert s["success"] and s["grasped"] == goal

@@ -22,9 +22,10 @@ def test_from_objects_maps_objects_to_the_paper_tuple() -> None:
 @pytest.mark.parametrize("space", [Space.TWO_D, Space.THREE_D])
 def test_action_and_observation_spaces(space: Space) -> None:
     m = SharedAutonomyPOMDP.from_config(load_config(None, [f'scene.space="{space.value}"']))
-    n = 5 if space is Space.TWO_D else 7
-    assert m.n_actions == n and m.n_observations == n
+    n = 5 if space is Space.TWO_D else 7  # stay/none and the directions
+    assert m.n_actions == n + 1 and m.n_observations == n + 1  # and the grasp
     assert m.action_names()[0] == "stay" and m.observation_names()[0] == "none"
+    assert m.action_names()[m.grasp] == "grasp" == m.observation_names()[m.grasp]
     if space is Space.TWO_D:
         assert np.all(m.environment.goals[:, 2] == SAConfig().scene.ee_start[2])
 
@@ -45,20 +46,52 @@ def test_step_moves_clips_and_rewards_progress() -> None:
     assert np.all(corner <= [2.0, 1.0, 2.0])
 
 
-def test_reaching_goal_is_terminal_with_reward_and_wrong_goal_is_penalised() -> None:
+def test_reaching_a_goal_point_ends_nothing() -> None:
     m = SharedAutonomyPOMDP.from_config(SAConfig())
     rng = np.random.default_rng(0)
+    goal = m.environment.goals[0]
+    for g in range(m.n_goals):
+        for a in range(m.grasp):  # every motion, from on the goal point
+            step = m.step(SAState(goal.copy(), g), a, rng)
+            assert not step.terminal or step.observation == m.grasp  # only a grasp ends it
+    assert not m.is_terminal(SAState(goal.copy(), 0))
+
+
+def test_grasp_pays_the_goal_reward_on_the_goal_and_the_penalty_on_another() -> None:
+    m = SharedAutonomyPOMDP.from_config(SAConfig().replace())
+    m.input_probability = 0.0  # a silent operator: the robot's grasp decides
+    rng = np.random.default_rng(0)
     near = m.environment.goals[0] + [0.011, 0.0, 0.0]
-    wins = [m.step(SAState(near, 0), 2, rng) for _ in range(50)]
-    hits = [s for s in wins if s.terminal]
-    assert hits and all(s.reward > 5 for s in hits)
-    losses = [s for s in (m.step(SAState(near, 1), 2, rng) for _ in range(50)) if s.terminal]
-    assert losses and all(s.reward < -5 for s in losses)
+    win = m.step(SAState(near, 0), m.grasp, rng)
+    assert win.terminal and win.reward == m.rewards.goal_reward
+    loss = m.step(SAState(near, 1), m.grasp, rng)
+    assert loss.terminal and loss.reward == -m.rewards.wrong_goal_penalty
+    far = np.array(SAConfig().scene.ee_start)
+    stay = m.step(SAState(far, 0), m.grasp, rng)  # out of reach: a stay
+    assert not stay.terminal and np.array_equal(stay.next_state.ee, far)
+    assert stay.reward == pytest.approx(-m.rewards.step_cost)
+
+
+def test_the_planners_operator_requests_the_grasp_at_its_goal() -> None:
+    m = SharedAutonomyPOMDP.from_config(SAConfig())
+    m.input_probability = 1.0
+    rng = np.random.default_rng(0)
+    at_bowl = m.environment.goals[0].copy()
+    step = m.step(SAState(at_bowl, 0), 0, rng)
+    assert step.observation == m.grasp and step.terminal
+    assert step.reward == m.rewards.goal_reward
+    elsewhere = m.step(SAState(at_bowl, 2), 0, rng)  # goal lemon: a key, not a grasp
+    assert elsewhere.observation not in (0, m.grasp) and not elsewhere.terminal
 
 
 def test_goal_q_values_prefer_heading_to_the_goal() -> None:
     m = SharedAutonomyPOMDP.from_config(SAConfig())
     ee = np.array(SAConfig().scene.ee_start)
     q = m.goal_q_values(ee)
+    assert q.shape == (m.n_goals, m.n_actions)
     for g in range(m.n_goals):
         assert int(np.argmax(q[g])) == m.greedy_action(ee, g)
+    at_bowl = m.environment.goals[0].copy()
+    q = m.goal_q_values(at_bowl)
+    assert int(np.argmax(q[0])) == m.grasp  # known goal, within reach: grasp
+    assert q[1, m.grasp] == -m.rewards.wrong_goal_penalty

@@ -1,4 +1,5 @@
-"""Headless shared-autonomy episodes on the simulated Sawyer (the paper's scenario)."""
+"""Headless shared-autonomy episodes on the simulated Sawyer (the paper's scenario): the arm
+reaches the object, the grasp is decided in the loop, and the real physics picks it up."""
 
 from __future__ import annotations
 
@@ -11,58 +12,87 @@ import pytest
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
+from sapomdp.autonomy.episode import EpisodeResult
 from sapomdp.autonomy.geometry import goal_points
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 from sapomdp.robot.video import EpisodeVideoWriter, VideoObserver
 
 pytestmark = pytest.mark.slow
 
+PHASES = ["approach", "descend", "close", "lift"]
 
-def _final_distance(
+
+def _episode(
     config_path: Path,
     overrides: list[str],
     arm: RobosuiteSawyerArm,
     out: Path,
-    goal: str,
     observers: tuple[VideoObserver, ...] = (),
-) -> tuple[float, dict[str, object]]:
+) -> EpisodeResult:
     config = load_config(config_path, ["episode.backend=robosuite", *overrides])
-    result = run_config(config, out, arm=arm, observers=observers)
-    goals = goal_points(config)
-    final = np.array(result.records[-1].ee_position)
-    index = config.object_names.index(goal)
-    return float(np.linalg.norm(final - goals[index])), result.summary.to_json()
+    return run_config(config, out, arm=arm, observers=observers)
 
 
-def test_switching_operator_ends_at_the_lemon(
+def _decision_distance(result: EpisodeResult, config_path: Path, goal: str) -> float:
+    """Distance (m) from the gripper to ``goal``'s goal point on the step that decided the
+    grasp."""
+    config = load_config(config_path)
+    decided = next(r for r in result.records if r.grasp is not None)
+    point = goal_points(config)[config.object_names.index(goal)]
+    return float(np.linalg.norm(np.array(decided.ee_position) - point))
+
+
+def test_switching_operator_grasps_and_lifts_the_lemon(
     sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path
 ) -> None:
     writer = EpisodeVideoWriter(tmp_path, fps=10.0)
-    distance, summary = _final_distance(
+    result = _episode(
         paper_config_path,
         ["operator.kind=switching"],
         sawyer,
         tmp_path,
-        "lemon",
         (VideoObserver(sawyer, writer),),
     )
-    assert summary["reached"] == "lemon" and summary["success"]
-    assert distance < 0.02
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["grasped"] == "lemon" and summary["success"]
+    assert summary["lift_height_m"] >= 0.05
     assert summary["backend"] == "robosuite"
+    assert _decision_distance(result, paper_config_path, "lemon") <= 0.02 + 1e-9
     steps = [json.loads(line) for line in (tmp_path / "episode.jsonl").read_text().splitlines()]
     assert len(steps) == summary["steps"]
+    phases = [s["grasp_phase"] for s in steps if s["grasp_phase"] is not None]
+    assert sorted(set(phases), key=PHASES.index) == PHASES  # every phase recorded, in order
+    assert phases == sorted(phases, key=PHASES.index)
     assert steps[-1]["belief"]["lemon"] > 0.9
-    # The video has one decodable frame per control step.
+    # The video has one decodable frame per control step, the grasp's included.
     frames = list(iio.imiter(tmp_path / "episode.mp4", plugin="FFMPEG"))
     assert len(frames) == summary["steps"] == writer.frames_written
     assert frames[0].shape == (240, 320, 3)
+    # The lift shows: the picture changes between the closed gripper and the end of the lift.
+    closed = max(i for i, s in enumerate(steps) if s["grasp_phase"] == "close")
+    assert np.abs(frames[-1].astype(int) - frames[closed].astype(int)).mean() > 0.5
 
 
-def test_silent_operator_ends_at_the_bowl(
+@pytest.mark.parametrize("goal", ["lemon", "bowl", "spoon"])
+def test_a_rational_operator_gets_each_object_grasped_and_lifted(
+    sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path, goal: str
+) -> None:
+    result = _episode(
+        paper_config_path,
+        ["operator.kind=rational", f'operator.goal="{goal}"', f'operator.initial_goal="{goal}"'],
+        sawyer,
+        tmp_path,
+    )
+    s = result.summary
+    assert s.grasped == goal and s.success and not s.wrong_grasp
+    assert s.lift_height_m is not None and s.lift_height_m >= 0.05
+
+
+def test_silent_operator_pomcp_grasps_the_bowl_itself(
     sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path
 ) -> None:
-    distance, summary = _final_distance(
-        paper_config_path, ["operator.kind=silent"], sawyer, tmp_path, "bowl"
-    )
-    assert summary["reached"] == "bowl" and summary["success"]
-    assert distance < 0.02
+    result = _episode(paper_config_path, ["operator.kind=silent"], sawyer, tmp_path)
+    s = result.summary
+    assert s.grasped == "bowl" and s.success and s.user_inputs == 0
+    assert s.lift_height_m is not None and s.lift_height_m >= 0.05
+    assert _decision_distance(result, paper_config_path, "bowl") <= 0.02 + 1e-9

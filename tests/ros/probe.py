@@ -33,6 +33,12 @@ def main() -> int:
         help="also play the external arm: start here (m), integrate /sapomdp/cmd_vel, publish "
         "PoseStamped on /sapomdp/ee_pose_in at 50 Hz",
     )
+    ap.add_argument(
+        "--grasp",
+        action="store_true",
+        help="once within 1.5 cm of the target, request the grasp on /sapomdp/grasp until the "
+        "node's operator_input says 'grasp'",
+    )
     args = ap.parse_args()
     target = [float(v) for v in args.target.split(",")]
     ros = load_ros()
@@ -47,6 +53,7 @@ def main() -> int:
         "marker_msgs": 0,
         "label": None,
         "ce": None,
+        "inputs": [],
     }
 
     def on_belief(msg: Any) -> None:
@@ -76,6 +83,14 @@ def main() -> int:
     rospy.Subscriber(topic_name(Topic.MARKERS), vm.MarkerArray, on_markers)
     rospy.Subscriber(topic_name(Topic.EE_POSE), gm.PoseStamped, on_pose)
     rospy.Subscriber(topic_name(Topic.CROSS_ENTROPY), sm.Float64, on_ce)
+
+    def on_input(msg: Any) -> None:
+        with lock:
+            if not state["inputs"] or state["inputs"][-1] != msg.data:
+                state["inputs"].append(msg.data)
+
+    rospy.Subscriber(topic_name(Topic.OPERATOR_INPUT), sm.String, on_input)
+    grasp_pub = rospy.Publisher("/sapomdp/grasp", sm.Empty, queue_size=1)
     pub = rospy.Publisher("/cmd_vel", gm.Twist, queue_size=10)
     if args.arm:
         arm = {"p": [float(v) for v in args.arm.split(",")], "v": [0.0, 0.0, 0.0], "cmds": 0}
@@ -112,8 +127,13 @@ def main() -> int:
     while time.monotonic() < deadline:
         with lock:
             ee, p, ok = state["ee"], state["p"], state["marker_msgs"] > 0
-        if ok and p >= args.threshold:
+            grasped = "grasp" in state["inputs"]
+        if ok and p >= args.threshold and (not args.grasp or grasped):
             break
+        if args.grasp and ee is not None and math.dist(ee, target) < 0.015:
+            grasp_pub.publish(sm.Empty())
+            time.sleep(0.05)
+            continue
         twist = gm.Twist()
         if ee is not None:
             delta = [t - e for t, e in zip(target, ee, strict=True)]

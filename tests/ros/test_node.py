@@ -48,6 +48,25 @@ def test_belief_moves_to_lemon_and_markers_arrive(ros_master: RosMaster, tmp_pat
         node.kill()
 
 
+def test_a_grasp_request_on_the_grasp_topic_grasps_the_lemon(
+    ros_master: RosMaster, tmp_path: Path
+) -> None:
+    # Direct teleop: only the operator's request can grasp.
+    node = NodeProcess(
+        ros_master, tmp_path / "node.log", "--true-goal", "lemon", "--set", "planner.kind=teleop"
+    )
+    try:
+        result = _probe(ros_master, "--grasp")
+        assert "grasp" in result["inputs"]
+        deadline = time.monotonic() + 10.0
+        while "grasped lemon" not in node.text() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert "grasped lemon" in node.text() and "new episode" in node.text(), node.text()
+        assert node.interrupt() == 0, node.text()
+    finally:
+        node.kill()
+
+
 def test_malformed_twists_are_dropped(ros_master: RosMaster, tmp_path: Path) -> None:
     node = NodeProcess(ros_master, tmp_path / "node.log", *NODE_ARGS)
     try:

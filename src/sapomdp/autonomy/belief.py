@@ -115,9 +115,7 @@ class GoalBeliefUpdater:
         the object nearest the gripper (whatever the likelihood model); under the inconsistent
         mode it counts as a random key."""
         if operator_input == self.grasp_input:
-            loglik = grasp_request_log_likelihood(
-                belief.ee, belief.positions, self.grasp_threshold
-            )
+            loglik = grasp_request_log_likelihood(belief.ee, belief.positions, self.grasp_threshold)
         else:
             loglik = self.likelihood.log_likelihood(
                 belief.ee, ee_after, operator_input, belief.positions

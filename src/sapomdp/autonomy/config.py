@@ -163,6 +163,29 @@ class EpisodeConfig:
 
 
 @dataclass(frozen=True)
+class TerminalKeys:
+    """The keys of ``sapomdp teleop --input terminal``, one character each (``" "`` = Space)."""
+
+    plus_x: str = "w"
+    minus_x: str = "s"
+    plus_y: str = "a"
+    minus_y: str = "d"
+    plus_z: str = "r"
+    minus_z: str = "f"
+    grasp: str = "g"
+    assistance: str = " "
+    reset: str = "x"
+    help: str = "h"
+    quit: str = "q"
+
+
+@dataclass(frozen=True)
+class TeleopConfig:
+    hold_steps: int = 3  #: control steps one key press keeps its direction active
+    terminal_keys: TerminalKeys = field(default_factory=TerminalKeys)
+
+
+@dataclass(frozen=True)
 class SAConfig:
     """A whole run. Sections match the TOML tables."""
 
@@ -173,6 +196,7 @@ class SAConfig:
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)
+    teleop: TeleopConfig = field(default_factory=TeleopConfig)
 
     @property
     def object_names(self) -> tuple[str, ...]:
@@ -410,6 +434,7 @@ def validate(config: SAConfig) -> None:
     )
     w = config.arbitration.weight
     _require(0 <= w <= 1, f"arbitration.weight = {w} must be in [0, 1]")
+    _validate_teleop(config.teleop)
     steps = config.episode.max_steps
     _require(
         1 <= steps <= MAX_EPISODE_STEPS,
@@ -417,3 +442,20 @@ def validate(config: SAConfig) -> None:
     )
     seed = config.episode.seed
     _require(0 <= seed <= MAX_SEED, f"episode.seed = {seed} must be in [0, 2**63 - 1]")
+
+
+def _validate_teleop(t: TeleopConfig) -> None:
+    _require(1 <= t.hold_steps <= 100, f"teleop.hold_steps = {t.hold_steps} must be in [1, 100]")
+    keys = dataclasses.asdict(t.terminal_keys)
+    for name, key in keys.items():
+        _require(
+            len(key) == 1 and key.isprintable(),
+            f"teleop.terminal_keys.{name} = {key!r} must be one printable character",
+        )
+    for name, key in keys.items():
+        first = next(n for n, k in keys.items() if k == key)
+        _require(
+            first == name,
+            f"teleop.terminal_keys.{name} = {key!r} is already the key of {first}; "
+            "every action needs its own key",
+        )

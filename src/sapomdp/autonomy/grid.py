@@ -19,18 +19,23 @@ Discretisation (:class:`WorkspaceGrid`, :func:`discretise`):
 - ``P(o | cell, goal)`` is the model's operator model (presses with ``input_probability``, keys
   by noisy-rational progress, :func:`~sapomdp.autonomy.likelihood.key_log_probs`);
 - the immediate reward is the model's progress reward and step cost for the continuous move from
-  the cell centre; a cell is *at goal g* (terminal) if its centre lies within
-  ``goal_threshold`` of ``g``, the continuous test at the centre (with ``resolution`` at most
-  ``2·goal_threshold/√D`` every goal has such a cell). It is an approximation: the grid treats
-  the whole cell as reached, and an interpolated step that puts weight on such a cell as
-  reaching with that probability, so the grid's reach region is a little larger than the
-  continuous one (by up to ``resolution·√D/2``). Entering it pays
-  ``+goal_reward`` if ``g`` is the operator's goal, ``−wrong_goal_penalty`` otherwise;
+  the cell centre; a cell is *at object j* if its centre lies within ``goal_threshold`` of
+  ``j``'s goal point, the continuous test at the centre (with ``resolution`` at most
+  ``2·goal_threshold/√D`` every goal has such a cell). Hovering there ends nothing;
+- the grasp: in a cell at object ``j``, the grasp request (``o = grasp``, which the operator
+  model sends there with ``input_probability`` when ``j`` is their goal) or the ``grasp``
+  action with no input moves to an absorbing *grasped-j* cell (one extra terminal cell per
+  object) whose arrival pays ``+goal_reward`` if ``j`` is the operator's goal and
+  ``−wrong_goal_penalty`` otherwise. Each cell has one extra successor slot for this (the
+  grasped cell of its object; the cell itself where no object is within reach, where a grasp
+  is a ``stay``);
 - the goal switches with the model's ``goal_switch_probability``.
 
 Acting (:class:`GridPBVIPolicy`): one exact step from the *continuous* end-effector position
-(continuous reach test, progress and reward as in the SAPOMDP), then the grid value function at
-the interpolated successors, at the loop's marginal goal belief.
+(continuous reach test for the grasp, progress and reward as in the SAPOMDP), then the grid
+value function at the interpolated successors, at the loop's marginal goal belief. So PBVI's
+grasp rule is its value function's: grasp when ``Σ_g b(g)·(±R)`` beats moving on or waiting
+for the operator's request.
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from sapomdp.autonomy.arbitration import fixed_blend
 from sapomdp.autonomy.config import Space
@@ -152,8 +158,9 @@ class WorkspaceGrid:
 def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> FloatArray:
     """``P(o | ee, g)`` of the model's operator model at each point (P, 3): shape (P, N, O).
 
-    ``o = 0`` (no key) has ``1 − input_probability``; key ``o`` has ``input_probability`` times
-    the noisy-rational progress probability (vectorised
+    ``o = 0`` (no key) has ``1 − input_probability``; within reach of ``g`` the grasp request
+    has ``input_probability``; elsewhere key ``o`` has ``input_probability`` times the
+    noisy-rational progress probability (vectorised
     :func:`~sapomdp.autonomy.likelihood.key_log_probs`)."""
     goals, dirs, step = model.environment.goals, model.directions, model.step_size
     pts = np.asarray(points, float)
@@ -165,17 +172,25 @@ def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> Floa
     keys = np.exp(utility)
     keys /= keys.sum(axis=2, keepdims=True)
     p = model.input_probability
+    at_goal = (before <= model.goal_threshold + REACH_TOLERANCE)[:, :, None]  # (P, N, 1)
     none = np.full((*keys.shape[:2], 1), 1.0 - p)
-    return np.concatenate([none, p * keys], axis=2)
+    return np.concatenate([none, np.where(at_goal, 0.0, p * keys), p * at_goal], axis=2)
 
 
 def commands(model: SharedAutonomyPOMDP) -> FloatArray:
-    """The arbitrated displacement (m) of every (action, input), shape (A, O, 3)."""
-    dirs = model.directions
+    """The arbitrated displacement (m) of every (action, input) when nothing is grasped (a
+    grasp action or request counts as ``stay`` / ``none``), shape (A, O, 3)."""
+    dirs = np.vstack([model.directions, np.zeros((1, 3))])  # the grasp index moves nothing
     return np.array(
         [
             [
-                fixed_blend(dirs[o], dirs[a], o != 0, model.arbitration_weight, model.step_size)
+                fixed_blend(
+                    dirs[o],
+                    dirs[a],
+                    o not in (0, model.grasp),
+                    model.arbitration_weight,
+                    model.step_size,
+                )
                 for o in range(model.n_observations)
             ]
             for a in range(model.n_actions)
@@ -183,20 +198,21 @@ def commands(model: SharedAutonomyPOMDP) -> FloatArray:
     )
 
 
-def goal_hits(
-    model: SharedAutonomyPOMDP, points: FloatArray, threshold: float
-) -> tuple[IntArray, FloatArray]:
-    """For each point (P, 3): the nearest goal within ``threshold`` m (−1 if none), and the
-    arrival reward per operator goal (P, N): ``+goal_reward`` for that goal, ``−penalty`` for the
-    others, 0 where no goal is hit."""
+def grasp_happens(model: SharedAutonomyPOMDP) -> NDArray[np.bool_]:
+    """``(A, O)``: where (action, input) grasp an object within reach
+    (:meth:`SharedAutonomyPOMDP.grasp_outcome`)."""
+    a, o = np.meshgrid(np.arange(model.n_actions), np.arange(model.n_observations), indexing="ij")
+    return (o == model.grasp) | ((a == model.grasp) & (o == 0))
+
+
+def within_reach(model: SharedAutonomyPOMDP, points: FloatArray) -> IntArray:
+    """For each point (P, 3): the nearest object whose goal point lies within
+    ``goal_threshold``, or −1 (the continuous reach test at every point)."""
     goals = model.environment.goals
     d = np.sqrt(np.sum((goals[None] - np.asarray(points, float)[:, None]) ** 2, axis=2))
     nearest = np.argmin(d, axis=1)
-    hit = np.where(d[np.arange(len(d)), nearest] <= threshold + REACH_TOLERANCE, nearest, -1)
-    rw = model.rewards
-    n = len(goals)
-    reward = np.where(np.arange(n)[None] == hit[:, None], rw.goal_reward, -rw.wrong_goal_penalty)
-    return hit.astype(np.int64), np.where((hit >= 0)[:, None], reward, 0.0)
+    close = d[np.arange(len(d)), nearest] <= model.goal_threshold + REACH_TOLERANCE
+    return np.where(close, nearest, -1).astype(np.int64)
 
 
 def progress_rewards(model: SharedAutonomyPOMDP, ee: FloatArray, after: FloatArray) -> FloatArray:
@@ -217,10 +233,13 @@ def goal_transition(n: int, switch_probability: float) -> FloatArray:
 
 
 def discretise(model: SharedAutonomyPOMDP, grid: WorkspaceGrid) -> GridMOMDP:
-    """The SAPOMDP on ``grid`` as a :class:`GridMOMDP` (see the module docstring)."""
+    """The SAPOMDP on ``grid`` as a :class:`GridMOMDP` (see the module docstring): the lattice's
+    cells, then one absorbing grasped cell per object."""
     centres = grid.centres()
+    n_cells, n_goals = grid.n_cells, model.n_goals
     n_a, n_o = model.n_actions, model.n_observations
     cmd = commands(model)  # (A, O, 3)
+    grasps = grasp_happens(model)  # (A, O)
     # Slots: the integer lattice offsets the interpolation of any command can reach.
     frac = cmd[:, :, : grid.dims] / grid.resolution
     base = np.floor(frac + 1e-12).astype(np.int64)
@@ -237,39 +256,52 @@ def discretise(model: SharedAutonomyPOMDP, grid: WorkspaceGrid) -> GridMOMDP:
                 key = tuple(int(v) for v in base[a, o] + c)
                 j = offsets.setdefault(key, len(offsets))
                 weights[(a, o, j)] = weights.get((a, o, j), 0.0) + w
-    slot_weights = np.zeros((n_a, n_o, len(offsets)))
+    grasp_slot = len(offsets)  # the grasped cell of the cell's object (the cell itself if none)
+    slot_weights = np.zeros((n_a, n_o, grasp_slot + 1))
     for (a, o, j), w in weights.items():
         slot_weights[a, o, j] = w
     slot_weights /= slot_weights.sum(axis=2, keepdims=True)
-    multi = np.stack(np.unravel_index(np.arange(grid.n_cells), grid.shape), axis=1)
+    slot_weights[grasps] = 0.0
+    slot_weights[grasps, grasp_slot] = 1.0
+    multi = np.stack(np.unravel_index(np.arange(n_cells), grid.shape), axis=1)
     top = np.array(grid.shape) - 1
-    successors = np.stack(
+    hit = within_reach(model, centres)
+    lattice = np.stack(
         [
             np.ravel_multi_index(tuple(np.clip(multi + np.array(off), 0, top).T), grid.shape)
             for off in offsets
-        ],
+        ]
+        + [np.where(hit >= 0, n_cells + hit, np.arange(n_cells))],
         axis=1,
     ).astype(np.int64)
+    grasped = np.repeat(n_cells + np.arange(n_goals)[:, None], grasp_slot + 1, axis=1)
     obs = operator_input_probs(model, centres)  # (C, N, O)
     low, high = grid.low, grid.high
     after = np.clip(centres[:, None, :] + cmd.reshape(1, -1, 3), low, high)  # (C, A·O, 3)
-    step_reward = progress_rewards(model, centres, after).reshape(
-        grid.n_cells, n_a, n_o, model.n_goals
-    )
+    step_reward = progress_rewards(model, centres, after).reshape(n_cells, n_a, n_o, n_goals)
+    step_reward[(hit >= 0)[:, None, None] & grasps[None]] = 0.0  # a grasp pays only its arrival
     rewards = np.einsum("caon,cno->cna", step_reward, obs)
-    hit, arrival = goal_hits(model, centres, model.goal_threshold)
+    no_input = np.zeros((n_goals, n_goals, n_o))
+    no_input[:, :, 0] = 1.0  # grasped cells are terminal: their observations are never used
     momdp = GridMOMDP(
-        successors=successors,
+        successors=np.vstack([lattice, grasped]),
         slot_weights=slot_weights,
-        obs_probs=obs,
-        rewards=rewards,
-        terminal=hit >= 0,
-        arrival=arrival,
-        hidden_transition=goal_transition(model.n_goals, model.goal_switch_probability),
+        obs_probs=np.concatenate([obs, no_input]),
+        rewards=np.concatenate([rewards, np.zeros((n_goals, n_goals, n_a))]),
+        terminal=np.concatenate([np.zeros(n_cells, bool), np.ones(n_goals, bool)]),
+        arrival=np.concatenate([np.zeros((n_cells, n_goals)), grasp_arrival(model)]),
+        hidden_transition=goal_transition(n_goals, model.goal_switch_probability),
         discount=model.discount,
     )
     momdp.validate()
     return momdp
+
+
+def grasp_arrival(model: SharedAutonomyPOMDP) -> FloatArray:
+    """``(N, N)``: the reward of grasping object ``j`` (row) when the operator's goal is ``g``
+    (column): ``+goal_reward`` on the diagonal, ``−wrong_goal_penalty`` elsewhere."""
+    rw, n = model.rewards, model.n_goals
+    return np.where(np.eye(n, dtype=bool), rw.goal_reward, -rw.wrong_goal_penalty)
 
 
 @dataclass(frozen=True)
@@ -310,9 +342,9 @@ class GridPBVIPolicy:
     """Acts on the loop's :class:`~sapomdp.autonomy.belief.GoalBelief` (its marginal over goals).
 
     ``Q(ee, b, a) = Σ_o [Σ_g b(g) P(o|ee,g) r(ee, a, o, g)] + Σ_o U(ee + cmd(a, o), b ∘ P(o|ee,·))``
-    where ``r`` is the SAPOMDP's reward of the continuous step (arrival reward if it reaches an
-    object, which ends the episode) and ``U`` the grid's arrival value interpolated at the
-    successor (0 after a continuous reach).
+    where ``r`` is the SAPOMDP's reward of the continuous step and ``U`` the grid's arrival
+    value interpolated at the successor; where ``(a, o)`` grasps the object within reach of
+    ``ee``, the term is that grasp's reward (``±R``) and nothing follows.
     """
 
     model: SharedAutonomyPOMDP
@@ -329,18 +361,19 @@ class GridPBVIPolicy:
         obs = operator_input_probs(m, ee[None])[0]  # (N, O)
         weights = goal_probs[:, None] * obs  # (N, O): b(g) P(o | ee, g)
         step = progress_rewards(m, ee[None], after.reshape(1, -1, 3))[0]  # (A·O, N)
-        flat_after = after.reshape(-1, 3)
-        hit, arrival = goal_hits(m, flat_after, m.goal_threshold)
-        idx, wts = self.grid.interpolate(flat_after)
+        idx, wts = self.grid.interpolate(after.reshape(-1, 3))
+        target = m.reached(ee)
+        grasps = grasp_happens(m) if target is not None else np.zeros((m.n_actions, 1), bool)
         n_a, n_o = m.n_actions, m.n_observations
         q = np.zeros(n_a)
         for o in range(n_o):
             u = self.values.arrival_values(weights[:, o])  # (C,)
             for a in range(n_a):
                 i = a * n_o + o
-                q[a] += weights[:, o] @ (step[i] + arrival[i])
-                if hit[i] < 0:
-                    q[a] += wts[i] @ u[idx[i]]
+                if target is not None and grasps[a, o]:
+                    q[a] += weights[:, o] @ grasp_arrival(m)[target]
+                else:
+                    q[a] += weights[:, o] @ step[i] + wts[i] @ u[idx[i]]
         return q
 
     def action(self, belief: GoalBeliefLike) -> int:

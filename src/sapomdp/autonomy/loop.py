@@ -22,9 +22,9 @@ import numpy as np
 from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
 from sapomdp.autonomy.config import Likelihood, Prior, SAConfig
 from sapomdp.autonomy.geometry import FloatArray
+from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
 from sapomdp.autonomy.likelihood import IntentLikelihood, ProgressLikelihood, SeedLikelihood
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode
@@ -79,7 +79,7 @@ class SharedControlLoop:
         self.updater = GoalBeliefUpdater(
             make_likelihood(config, model),
             config.model.goal_switch_probability,
-            n_keys=model.n_observations - 1,
+            n_keys=len(model.directions) - 1,
             grasp_input=model.grasp,
             grasp_threshold=model.goal_threshold,
         )

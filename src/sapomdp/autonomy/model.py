@@ -48,7 +48,6 @@ from sapomdp.autonomy.likelihood import key_log_probs
 from sapomdp.core.pomdp import Step
 from sapomdp.solvers.compiled_model import CompiledModel
 
-
 #: The name of the ``grasp`` action and of the operator's grasp request.
 GRASP = "grasp"
 
@@ -287,11 +286,14 @@ class SharedAutonomyPOMDP:
         )
 
     def rollout_action(self, state: SAState, rng: np.random.Generator) -> int:
-        """Greedy: ``grasp`` at the state's goal, else the step that brings the end effector
-        closest to it."""
-        if self.at_goal(state.ee, state.goal):
+        """:meth:`greedy_rollout_action` (no randomness)."""
+        return self.greedy_rollout_action(state.ee, state.goal)
+
+    def greedy_rollout_action(self, ee: FloatArray, goal: int) -> int:
+        """``grasp`` at goal ``goal``, else the step that brings ``ee`` closest to it."""
+        if self.at_goal(ee, goal):
             return self.grasp
-        return self.greedy_action(state.ee, state.goal)
+        return self.greedy_action(ee, goal)
 
     def goal_q_values(self, ee: FloatArray) -> FloatArray:
         """``Q_g(ee, a)`` of each known-goal problem, for every goal and action, shape (N, A).

@@ -40,24 +40,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--hold-steps",
         type=int,
-        default=3,
-        help="control steps one key press keeps moving (default 3 = 0.3 s)",
+        default=None,
+        help="control steps one key press keeps moving (teleop.hold_steps, default 3 = 0.3 s)",
     )
 
 
 def run(args: argparse.Namespace) -> int:
     source = InputSource(args.input)
-    config = config_from_args(args, ["episode.backend=robosuite"])
-    if args.hold_steps < 1:
-        raise UserError(f"--hold-steps {args.hold_steps} must be >= 1")
+    hold = [] if args.hold_steps is None else [f"teleop.hold_steps={args.hold_steps}"]
+    config = config_from_args(args, ["episode.backend=robosuite", *hold])
     out_dir = args.out or Path("runs") / ("teleop-" + dt.datetime.now().strftime("%Y%m%d-%H%M%S"))
     if source is InputSource.VIEWER:
         from sapomdp.teleop.viewer import require_display, run_viewer_teleop
 
         require_display()  # before loading MuJoCo: fail fast with one line
-        summary = run_viewer_teleop(
-            config, out_dir, max_seconds=args.max_seconds, hold_steps=args.hold_steps
-        )
+        summary = run_viewer_teleop(config, out_dir, max_seconds=args.max_seconds)
     else:
         from sapomdp.teleop.terminal import run_terminal_teleop
 

@@ -2,7 +2,10 @@
 
 Definitions (times in s of simulated time, ``t · model.dt``; empty when they do not apply):
 
-- ``success``: the episode ended on the operator's goal (its goal at the last step).
+- ``success``: the operator's goal (its goal at the last step) was grasped (and, on the Sawyer,
+  lifted at least 5 cm).
+- ``grasped``: the object grasped (empty: none before ``episode.max_steps``); ``reached``: the
+  object within reach at the last step.
 - ``time_to_goal_s``: the episode's duration if it succeeded, else empty.
 - ``steps``; ``operator_inputs``: steps on which the operator pressed a key.
 - ``mean_entropy_bits``: mean over steps of the goal belief's entropy.
@@ -12,11 +15,12 @@ Definitions (times in s of simulated time, ``t · model.dt``; empty when they do
   episode's true goal (the operator's goal at the last step, the one ``success`` is judged
   against), else empty. For the switching operator this can only happen after the switch if the
   belief sharpens on the final goal.
-- ``wrong_goal_reached``: the episode ended on an object that is not the true goal.
+- ``wrong_grasp``: an object other than the true goal was grasped.
+- ``grasp_requests_ignored``: grasp requests with no object within reach.
 - ``wrong_belief_steps``: steps on which the belief puts ≥ :data:`CONFIDENT` on an object other
   than the operator's goal *at that step*. After a goal switch the belief is often still
   confident in the old goal for a few steps: these count, and measure how long recovery takes.
-- ``wrong_goal_commitment``: ``wrong_goal_reached`` or ``wrong_belief_steps > 0``.
+- ``wrong_goal_commitment``: ``wrong_grasp`` or ``wrong_belief_steps > 0``.
 - ``planning_ms_mean``/``planning_ms_max``: wall-clock planning time per decision. These and
   ``wall_time_s`` are the only fields that depend on the machine; everything else is a function
   of the configuration and seed.
@@ -36,6 +40,7 @@ CONFIDENT = 0.9
 #: The metric columns of a results row, in order.
 METRIC_COLUMNS: tuple[str, ...] = (
     "success",
+    "grasped",
     "reached",
     "true_goal",
     "steps",
@@ -45,7 +50,8 @@ METRIC_COLUMNS: tuple[str, ...] = (
     "mean_cross_entropy_bits",
     "final_cross_entropy_bits",
     "time_to_confident_s",
-    "wrong_goal_reached",
+    "wrong_grasp",
+    "grasp_requests_ignored",
     "wrong_belief_steps",
     "wrong_goal_commitment",
     "planning_ms_mean",
@@ -73,10 +79,10 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
         top = max(r.belief, key=r.belief.__getitem__)
         if r.belief[top] >= CONFIDENT and r.operator_goal is not None and top != r.operator_goal:
             wrong_steps += 1
-    wrong_reached = reached is not None and reached != true_goal
     success = s.success
     return {
         "success": success,
+        "grasped": s.grasped if s.grasped is not None else "",
         "reached": reached if reached is not None else "",
         "true_goal": true_goal,
         "steps": int(s.steps),
@@ -86,9 +92,10 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
         "mean_cross_entropy_bits": _round(s.mean_cross_entropy_bits),
         "final_cross_entropy_bits": _round(s.final_cross_entropy_bits),
         "time_to_confident_s": None if confident_t is None else _round(confident_t * dt),
-        "wrong_goal_reached": wrong_reached,
+        "wrong_grasp": s.wrong_grasp,
+        "grasp_requests_ignored": s.grasp_requests_ignored,
         "wrong_belief_steps": wrong_steps,
-        "wrong_goal_commitment": wrong_reached or wrong_steps > 0,
+        "wrong_goal_commitment": s.wrong_grasp or wrong_steps > 0,
         "planning_ms_mean": _round(s.planning_ms_mean, 4),
         "planning_ms_max": _round(s.planning_ms_max, 4),
         "wall_time_s": _round(s.wall_time_s, 3),

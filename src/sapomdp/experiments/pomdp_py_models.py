@@ -101,7 +101,8 @@ class _GreedyRollout(pomdp_py.RolloutPolicy):
         self.actions = [IndexAction(i) for i in range(model.n_actions)]
 
     def rollout(self, state: SAStatePP, history: Any = None) -> IndexAction:
-        return self.actions[self.model.greedy_action(state.ee, state.goal)]
+        # the model's rollout (grasp at the goal, else greedy), as sapomdp's POMCP rolls out
+        return self.actions[self.model.greedy_rollout_action(state.ee, state.goal)]
 
     def sample(self, state: SAStatePP) -> IndexAction:
         return self.rollout(state)
@@ -110,12 +111,11 @@ class _GreedyRollout(pomdp_py.RolloutPolicy):
         return self.actions
 
 
-def particles(
-    belief: GoalBelief, n: int, rng: np.random.Generator, terminal: bool
-) -> pomdp_py.Particles:
-    """``n`` states drawn from the exact belief (the position is known; goals are sampled)."""
+def particles(belief: GoalBelief, n: int, rng: np.random.Generator) -> pomdp_py.Particles:
+    """``n`` states drawn from the exact belief (the position is known; goals are sampled;
+    no state is terminal: episodes end with the grasp transition)."""
     goals = rng.choice(len(belief.probs), size=n, p=belief.probs)
-    return pomdp_py.Particles([SAStatePP(belief.ee, int(g), terminal) for g in goals])
+    return pomdp_py.Particles([SAStatePP(belief.ee, int(g), False) for g in goals])
 
 
 class PomdpPyPOMCPPolicy:
@@ -172,8 +172,7 @@ class PomdpPyPOMCPPolicy:
         return self.action_info(belief)[0]
 
     def action_info(self, belief: GoalBelief) -> tuple[int, dict[str, Any]]:
-        terminal = self.model.reached(belief.ee) is not None
-        self.agent.set_belief(particles(belief, self.n_particles, self.rng, terminal), prior=True)
+        self.agent.set_belief(particles(belief, self.n_particles, self.rng), prior=True)
         self.agent.tree = None
         action = self.planner.plan(self.agent)
         return int(action.index), {"simulations": int(self.planner.last_num_sims)}

@@ -36,9 +36,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sapomdp.autonomy.arm import Vec3
+from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
-from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
 from sapomdp.robot.sawyer_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sapomdp.autonomy.arm import RenderableArm
+from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.robot.gl_backend import select_gl_backend
 
 #: Tint of an object the belief gives probability 0, and of one it gives probability 1 (RGBA).
@@ -161,9 +162,12 @@ class VideoObserver:
         self.arm = arm
         self.writer = writer
 
-    def on_step(self, record: Any, loop: Any) -> None:
-        """Render the state after ``record`` (a :class:`~sapomdp.autonomy.loop.StepRecord`)."""
-        header = f"t = {record.time_s:.1f} s   input: {record.operator_input}"
+    def on_step(self, record: StepRecord, loop: Any) -> None:
+        """Render the state after ``record``; during a grasp the header names its phase."""
+        if record.grasp_phase is not None:
+            header = f"t = {record.time_s:.1f} s   grasp {record.grasp}: {record.grasp_phase}"
+        else:
+            header = f"t = {record.time_s:.1f} s   input: {record.operator_input}"
         lines = belief_lines(record.belief, record.entropy_bits, header=header)
         self.writer.add(self.arm.render_frame(belief_tints(record.belief), lines))
 

@@ -34,7 +34,7 @@ from sapomdp.errors import UserError
 from sapomdp.ros.bridge import (
     DEFAULT_FRAME_ID,
     DEFAULT_NODE_NAME,
-    OPERATOR_INPUTS,
+    RECORDED_INPUTS,
     MarkerPayload,
     StepMessages,
     StepState,
@@ -155,9 +155,9 @@ def _step(
     if time_s < 0:
         raise UserError(f"{where}: 'time_s' must be non-negative, got {time_s}")
     op = rec.get("operator_input")
-    if op not in OPERATOR_INPUTS:
+    if op not in RECORDED_INPUTS:
         raise UserError(
-            f"{where}: 'operator_input' must be one of {list(OPERATOR_INPUTS)}, got {op!r}"
+            f"{where}: 'operator_input' must be one of {list(RECORDED_INPUTS)}, got {op!r}"
         )
     action = rec.get("robot_action")
     if not isinstance(action, str):

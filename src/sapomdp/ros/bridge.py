@@ -23,8 +23,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum, StrEnum
 
-#: Operator inputs, indexed as the shared-control loop expects (2D uses the first five).
+#: Operator inputs from a Twist, indexed as the 3D shared-control loop expects (2D uses the first
+#: five); the grasp request comes on its own topic.
 OPERATOR_INPUTS: tuple[str, ...] = ("none", "+x", "-x", "+y", "-y", "+z", "-z")
+
+#: Every input name a recorded step may hold (the Twist inputs and the grasp request).
+RECORDED_INPUTS: tuple[str, ...] = (*OPERATOR_INPUTS, "grasp")
 
 #: Default node name; the node's private topics live under ``/<node name>/``.
 DEFAULT_NODE_NAME = "sapomdp"
@@ -164,7 +168,7 @@ class StepState:
         t: step index.
         time_s: time of the step since the episode started, s.
         ee_position: achieved end-effector position after the step (m, workspace frame).
-        operator_input: the discrete input used (an entry of :data:`OPERATOR_INPUTS`).
+        operator_input: the discrete input used (an entry of :data:`RECORDED_INPUTS`).
         robot_action: the planner's action name (``stay``, ``+x``, …).
         command_m: the assisted displacement commanded this step (m, workspace frame).
         dt: control period, s (the command velocity is ``command_m / dt``).

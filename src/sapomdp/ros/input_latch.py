@@ -1,4 +1,5 @@
-"""The operator's latest Twist, held for the control loop until it times out."""
+"""The operator's latest Twist, held for the control loop until it times out, and the grasp
+request, held until the loop takes it."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ class InputLatch:
         self._lock = threading.Lock()
         self._value = 0
         self._stamp = -math.inf
+        self._grasp_requested = False
         self.accepted = 0
         self.dropped = 0
 
@@ -37,3 +39,14 @@ class InputLatch:
         """The input to use at ``now_s``: the latest one unless it is older than the timeout."""
         with self._lock:
             return self._value if now_s - self._stamp <= self.timeout_s else 0
+
+    def request_grasp(self) -> None:
+        """The operator asked for the grasp (kept until :meth:`take_grasp_request`)."""
+        with self._lock:
+            self._grasp_requested = True
+
+    def take_grasp_request(self) -> bool:
+        """Whether a grasp was requested since the last call (the request is then used up)."""
+        with self._lock:
+            requested, self._grasp_requested = self._grasp_requested, False
+        return requested

@@ -37,6 +37,7 @@ import math
 import signal
 import threading
 import time
+from collections.abc import Iterator
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
@@ -63,6 +64,7 @@ from sapomdp.ros.watchdog import MasterWatchdog, wait_for_master
 if TYPE_CHECKING:
     from sapomdp.autonomy.config import SAConfig
     from sapomdp.autonomy.loop import SharedControlLoop
+    from sapomdp.autonomy.run_directory import StepRecord
 
 
 def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
@@ -142,6 +144,9 @@ class SapomdpNode:
             self._external = ExternalArm(self._publish_velocity, self.dt, settle, self.stop)
             rospy.Subscriber(settings.pose_topic, gm.PoseStamped, self._on_pose, queue_size=1)
         rospy.Subscriber(settings.input_topic, gm.Twist, self._on_twist, queue_size=10)
+        rospy.Subscriber(
+            settings.grasp_topic, sm.Empty, lambda _msg: self.latch.request_grasp(), queue_size=1
+        )
 
         self.watchdog = MasterWatchdog(
             self.ros, master_uri, settings.master_check_period_s, self.stop
@@ -150,6 +155,14 @@ class SapomdpNode:
         self.arm: ArmBackend = self.loop.arm
         self.steps = 0
         self.overruns = 0
+
+    def _report_grasp(self) -> None:
+        outcome = self.loop.grasp_result
+        if outcome is None:
+            return
+        lift = "" if outcome.lift_height_m is None else f", lifted {outcome.lift_height_m:.3f} m"
+        held = "grasped" if outcome.held else "failed to hold"
+        self.ros.rospy.loginfo("sapomdp: %s %s%s; new episode", held, outcome.object_name, lift)
 
     # -- parameters and callbacks ------------------------------------------------------------
 
@@ -263,15 +276,30 @@ class SapomdpNode:
             rospy.resolve_name(self.settings.input_topic),
         )
         reached: str | None = None
+        grasp_steps: Iterator[StepRecord] | None = None
         next_tick = time.monotonic()
         try:
             while not self.stop.is_set() and not rospy.is_shutdown():
-                operator_input = self.latch.current(time.monotonic())
-                record = self.loop.step(operator_input, true_goal=self.true_goal)
+                if grasp_steps is None:
+                    request = self.latch.take_grasp_request()
+                    latest = self.latch.current(time.monotonic())
+                    operator_input = self.loop.model.grasp if request else latest
+                    record: StepRecord | None = self.loop.step(operator_input, self.true_goal)
+                    if self.loop.finished:
+                        grasp_steps = self.loop.grasp_records(self.true_goal)
+                else:
+                    record = next(grasp_steps, None)
+                if record is None:  # the grasp is over: report it and start a new episode
+                    self._report_grasp()
+                    grasp_steps = None
+                    self.loop.reset()
+                    continue
                 self.steps += 1
                 self.publish_step(
                     step_messages(self._state(record), self._now(), self.settings.frame_id)
                 )
+                if record.grasp_ignored:
+                    rospy.loginfo("sapomdp: grasp request ignored: no object within reach")
                 if record.reached is not None and record.reached != reached:
                     rospy.loginfo("sapomdp: end effector reached %s", record.reached)
                 reached = record.reached

@@ -2,7 +2,8 @@
 
 Parameters (private; each overrides the command-line value): ``~config`` (TOML path), ``~set``
 (a list of ``section.key=value`` strings, or one string with ``;`` between them, applied after
-``--set``), ``~mode``, ``~backend``, ``~input_topic``, ``~pose_topic``, ``~true_goal``,
+``--set``), ``~mode``, ``~backend``, ``~input_topic``, ``~grasp_topic``, ``~pose_topic``,
+``~true_goal``,
 ``~frame_id``, ``~deadband`` (m/s), ``~max_twist`` (m/s), ``~yaw_as_y``, ``~input_timeout`` (s),
 ``~settle`` (s), ``~max_steps`` (0 = run until shut down), ``~master_check_period`` (s).
 """
@@ -38,6 +39,7 @@ class NodeSettings:
     mode: Mode = Mode.SIM
     backend: str | None = None
     input_topic: str = "/cmd_vel"
+    grasp_topic: str = "~grasp"  #: std_msgs/Empty: the operator asks for the grasp
     pose_topic: str = "~ee_pose_in"
     true_goal: str | None = None
     frame_id: str = DEFAULT_FRAME_ID
@@ -98,7 +100,7 @@ def apply_params(settings: NodeSettings, get_param: Callable[[str], Any | None])
         except ValueError:
             choices = ", ".join(m.value for m in Mode)
             raise UserError(f"parameter ~mode must be one of {choices}, got {v!r}") from None
-    for key in ("backend", "input_topic", "pose_topic", "true_goal", "frame_id"):
+    for key in ("backend", "input_topic", "grasp_topic", "pose_topic", "true_goal", "frame_id"):
         if (v := get_param(key)) is not None:
             changes[key] = str(v)
     for key, attr in (

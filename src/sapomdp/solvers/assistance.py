@@ -1,10 +1,14 @@
 """Assistance baselines for goal-directed shared autonomy.
 
 - :class:`HindsightSolver` — hindsight optimisation / QMDP over goals (Javdani, Srinivasa &
-  Bagnell 2015): ``a = argmax_a Σ_g b(g)·Q_g(x, a)``.
+  Bagnell 2015): ``a = argmax_a Σ_g b(g)·Q_g(x, a)``. Its grasp rule follows from the model's
+  ``Q_g(x, grasp)`` (``+R`` on the goal within reach, ``−P`` on another): it grasps the object
+  ``j`` within reach once ``b(j)·R − (1 − b(j))·P`` beats waiting a step.
 - :class:`BlendSolver` — predict-then-blend (Dragan & Srinivasa 2013): head for the most likely
-  goal, with an arbitration weight that grows with the confidence in it.
-- :class:`TeleopSolver` — no assistance: the robot stays and the operator drives.
+  goal, with an arbitration weight that grows with the confidence in it; grasp it once it is
+  within reach and its probability is at least ``grasp_confidence``.
+- :class:`TeleopSolver` — no assistance: the robot stays and the operator drives (and asks for
+  the grasp).
 """
 
 from __future__ import annotations
@@ -37,6 +41,13 @@ class GoalDirectedModel(Protocol):
 
     def greedy_action(self, ee: NDArray[np.float64], goal: int) -> int: ...
 
+    def reached(self, ee: NDArray[np.float64]) -> int | None: ...
+
+    @property
+    def grasp(self) -> int:
+        """The index of the ``grasp`` action."""
+        ...
+
 
 @dataclass(frozen=True)
 class HindsightSolver:
@@ -63,18 +74,25 @@ class HindsightPolicy:
 
 @dataclass(frozen=True)
 class BlendSolver:
-    """Predict-then-blend. ``α = clip((b_max − 1/N) / (1 − 1/N), 0, max_weight)``."""
+    """Predict-then-blend. ``α = clip((b_max − 1/N) / (1 − 1/N), 0, max_weight)``; grasps the
+    most likely goal when it is within reach and ``b_max ≥ grasp_confidence``."""
 
     max_weight: float = 1.0
+    grasp_confidence: float = 0.9
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.grasp_confidence <= 1.0:
+            raise ValueError(f"grasp_confidence must be in (0, 1], got {self.grasp_confidence}")
 
     def solve(self, model: GoalDirectedModel) -> BlendPolicy:
-        return BlendPolicy(model, self.max_weight)
+        return BlendPolicy(model, self.max_weight, self.grasp_confidence)
 
 
 @dataclass(frozen=True)
 class BlendPolicy:
     model: GoalDirectedModel
     max_weight: float
+    grasp_confidence: float
 
     def action(self, belief: GoalBeliefLike) -> int:
         return self.action_info(belief)[0]
@@ -86,7 +104,11 @@ class BlendPolicy:
         n = len(probs)
         confidence = (probs[goal] - 1.0 / n) / (1.0 - 1.0 / n) if n > 1 else 1.0
         weight = float(np.clip(confidence, 0.0, self.max_weight))
-        action = self.model.greedy_action(belief.ee, goal)
+        at_goal = self.model.reached(belief.ee) == goal
+        if at_goal and probs[goal] >= self.grasp_confidence:
+            action = self.model.grasp
+        else:
+            action = self.model.greedy_action(belief.ee, goal)
         info = {"predicted_goal": goal, "arbitration_weight": weight}
         info["planning_s"] = time.perf_counter() - start
         return action, info

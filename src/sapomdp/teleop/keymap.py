@@ -17,6 +17,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 
+from sapomdp.autonomy.config import TerminalKeys
+
 
 class Action(StrEnum):
     """What a key does."""
@@ -27,6 +29,7 @@ class Action(StrEnum):
     MOVE_NEG_Y = "-y"
     MOVE_POS_Z = "+z"
     MOVE_NEG_Z = "-z"
+    GRASP = "grasp"
     RESET = "reset"
     TOGGLE_ASSISTANCE = "assistance"
     HELP = "help"
@@ -45,6 +48,7 @@ DESCRIPTIONS: dict[Action, str] = {
     Action.MOVE_NEG_Y: "move -y (robot's right)",
     Action.MOVE_POS_Z: "move +z (up; 3d only)",
     Action.MOVE_NEG_Z: "move -z (down; 3d only)",
+    Action.GRASP: "grasp the object under the gripper (within 2 cm of its goal point)",
     Action.RESET: "reset arm and belief (starts a new episode)",
     Action.TOGGLE_ASSISTANCE: "toggle assistance (shared autonomy / direct teleop)",
     Action.HELP: "show / hide this help",
@@ -128,6 +132,7 @@ VIEWER_KEYMAP = KeyMap(
         KeyBinding(_kp(6), "Keypad 6", Action.MOVE_NEG_Y),
         KeyBinding(_kp(9), "Keypad 9", Action.MOVE_POS_Z),
         KeyBinding(_kp(3), "Keypad 3", Action.MOVE_NEG_Z),
+        KeyBinding(GLFW_KEY_KP_ENTER, "Keypad Enter", Action.GRASP),
         KeyBinding(_kp(0), "Keypad 0", Action.TOGGLE_ASSISTANCE),
         KeyBinding(GLFW_KEY_KP_DECIMAL, "Keypad .", Action.RESET),
         KeyBinding(GLFW_KEY_KP_DIVIDE, "Keypad /", Action.HELP),
@@ -135,21 +140,34 @@ VIEWER_KEYMAP = KeyMap(
     )
 )
 
-#: Terminal bindings (raw tty; characters as read).
-TERMINAL_KEYMAP = KeyMap(
-    (
-        KeyBinding("w", "w", Action.MOVE_POS_X),
-        KeyBinding("s", "s", Action.MOVE_NEG_X),
-        KeyBinding("a", "a", Action.MOVE_POS_Y),
-        KeyBinding("d", "d", Action.MOVE_NEG_Y),
-        KeyBinding("r", "r", Action.MOVE_POS_Z),
-        KeyBinding("f", "f", Action.MOVE_NEG_Z),
-        KeyBinding(" ", "Space", Action.TOGGLE_ASSISTANCE),
-        KeyBinding("x", "x", Action.RESET),
-        KeyBinding("h", "h", Action.HELP),
-        KeyBinding("q", "q", Action.QUIT),
-    )
-)
+#: The terminal key of each action: :class:`~sapomdp.autonomy.config.TerminalKeys` field names.
+_TERMINAL_FIELDS: dict[str, Action] = {
+    "plus_x": Action.MOVE_POS_X,
+    "minus_x": Action.MOVE_NEG_X,
+    "plus_y": Action.MOVE_POS_Y,
+    "minus_y": Action.MOVE_NEG_Y,
+    "plus_z": Action.MOVE_POS_Z,
+    "minus_z": Action.MOVE_NEG_Z,
+    "grasp": Action.GRASP,
+    "assistance": Action.TOGGLE_ASSISTANCE,
+    "reset": Action.RESET,
+    "help": Action.HELP,
+    "quit": Action.QUIT,
+}
+
+
+def terminal_keymap(keys: TerminalKeys) -> KeyMap:
+    """The raw-tty bindings of ``keys`` (the config's ``[teleop.terminal_keys]``; characters as
+    read, Space labelled ``Space``)."""
+    bindings = []
+    for name, action in _TERMINAL_FIELDS.items():
+        key = getattr(keys, name)
+        bindings.append(KeyBinding(key, "Space" if key == " " else key, action))
+    return KeyMap(tuple(bindings))
+
+
+#: Terminal bindings with the default keys.
+TERMINAL_KEYMAP = terminal_keymap(TerminalKeys())
 
 #: GLFW codes the MuJoCo viewer binds itself (letters, digits, punctuation, editing and
 #: function keys); the viewer keymap must avoid all of them.

@@ -1,15 +1,17 @@
 """A teleoperation session: key presses → decaying operator input → shared-control loop → record.
 
 Input sources (the viewer's key callback, the terminal reader) only *report presses*; a press
-of a move key sets the operator's input for the next ``hold_steps`` control steps, so a tap moves
-the arm a few centimetres and holding a key (auto-repeat) keeps it moving. Each episode (the
-first, and one after every reset) is appended to ``episode.jsonl`` with an ``"episode"`` index;
-``summary.json`` is written when the session ends.
+of a move key sets the operator's input for the next ``teleop.hold_steps`` control steps, so a
+tap moves the arm a few centimetres and holding a key (auto-repeat) keeps it moving; the grasp
+key requests a grasp for one step. Each episode (the first, and one after every reset) is
+appended to ``episode.jsonl`` with an ``"episode"`` index; ``summary.json`` is written when the
+session ends.
 """
 
 from __future__ import annotations
 
 import threading
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,6 +20,7 @@ from sapomdp.assembly import build
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.geometry import FloatArray
+from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.autonomy.run_directory import RunWriter, StepRecord
@@ -50,7 +53,6 @@ class TeleopSession:
         config: the run configuration (scene, planner, dt).
         arm: the arm (normally :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm`).
         out_dir: where ``episode.jsonl`` and ``summary.json`` go.
-        hold_steps: control steps one key press keeps its direction active.
     The model, policy and planner stream come from :func:`sapomdp.assembly.build` (seeded by
     ``config.episode.seed``, as in ``sapomdp demo``).
     """
@@ -60,14 +62,13 @@ class TeleopSession:
         config: SAConfig,
         arm: ArmBackend,
         out_dir: Path,
-        hold_steps: int = 3,
     ) -> None:
         self.config = config
         run = build(config, arm=arm)
         self.model = run.model
         self._assisted_mode = run.arbitration
         self.loop = SharedControlLoop(config, self.model, arm, run.policy, run.arbitration)
-        self.hold_steps = hold_steps
+        self.hold_steps = config.teleop.hold_steps
         self.input_names = self.model.observation_names()
         self.assistance = True
         self.show_help = False
@@ -78,15 +79,21 @@ class TeleopSession:
         self._held_left = 0
         #: The last key action handled (``None`` before the first).
         self.last_action: Action | None = None
-        #: Move presses since this episode's goal was reached (they cannot move the arm).
+        #: Move and grasp presses since this episode ended (they cannot move the arm).
         self.ignored_presses = 0
+        self._grasp_requested = False
+        self._grasp_steps: Iterator[StepRecord] | None = None
+        #: The grasp that ended this episode, once its motion is over.
+        self.outcome: GraspOutcome | None = None
         self._writer = RunWriter(out_dir, config)
 
     def handle(self, action: Action) -> None:
         """Apply one key press."""
         self.last_action = action
-        if action.is_move and self.reached() is not None:
+        if (action.is_move or action is Action.GRASP) and self.loop.finished:
             self.ignored_presses += 1
+        elif action is Action.GRASP:
+            self._grasp_requested = True
         elif action.is_move:
             name = action.value
             if name in self.input_names:  # ±z keys do nothing in 2D
@@ -102,22 +109,27 @@ class TeleopSession:
             self.episode += 1
             self._held_left = 0
             self.ignored_presses = 0
+            self._grasp_requested, self._grasp_steps, self.outcome = False, None, None
         elif action is Action.HELP:
             self.show_help = not self.show_help
         elif action is Action.QUIT:
             self.quit_requested = True
 
     def current_input(self) -> int:
-        """The operator input index for this step (0 = none), decaying after ``hold_steps``."""
+        """The operator input index for this step (0 = none): a grasp request for one step,
+        else the held move, decaying after ``hold_steps``."""
+        if self._grasp_requested:
+            self._grasp_requested = False
+            return self.model.grasp
         if self._held_left <= 0:
             return 0
         self._held_left -= 1
         return self._held_input
 
-    def reached(self) -> str | None:
-        """The object this episode ended at, or ``None`` while it runs."""
+    def last_record(self) -> StepRecord | None:
+        """This episode's latest step, or ``None`` before its first."""
         if self.records and self.records[-1][0] == self.episode:
-            return self.records[-1][1].reached
+            return self.records[-1][1]
         return None
 
     def steps_in_episode(self) -> int:
@@ -129,10 +141,20 @@ class TeleopSession:
         return self.loop.ee_position
 
     def step(self) -> StepRecord | None:
-        """One control step, unless the goal of this episode was reached (then ``None``)."""
-        if self.reached() is not None:
+        """One control step: with the operator's input, or one step of the grasp motion once a
+        grasp was decided; ``None`` once the grasp is over (the episode has ended)."""
+        if self.outcome is not None:
             return None
-        record = self.loop.step(self.current_input())
+        if self._grasp_steps is None:
+            record = self.loop.step(self.current_input())
+            if self.loop.finished:
+                self._grasp_steps = self.loop.grasp_records()
+        else:
+            next_record = next(self._grasp_steps, None)
+            if next_record is None:
+                self.outcome = self.loop.grasp_result
+                return None
+            record = next_record
         self.records.append((self.episode, record))
         self._writer.write_step(record, {"episode": self.episode, "assistance": self.assistance})
         return record
@@ -155,6 +177,8 @@ class TeleopSession:
                 {
                     "episode": ep,
                     "steps": len(recs),
+                    "grasped": next((r.grasp for r in recs if r.grasp is not None), None),
+                    "grasp_requests_ignored": sum(r.grasp_ignored for r in recs),
                     "reached": recs[-1].reached,
                     "user_inputs": sum(r.operator_input != "none" for r in recs),
                     "final_belief": recs[-1].belief,

@@ -51,12 +51,22 @@ def session_status(session: TeleopSession, keymap: KeyMap) -> SessionStatus:
     belief = session.belief()
     action = session.last_action
     last_input = "none yet" if action is None else f"{action.value} ({_key(keymap, action)})"
-    reached = session.reached()
+    last = session.last_record()
     next_steps = f"{_key(keymap, Action.RESET)}: new episode, {_key(keymap, Action.QUIT)}: quit"
-    if reached is not None:
-        event = f"reached the {reached} - {next_steps}"
+    grasp_key = _key(keymap, Action.GRASP)
+    if session.outcome is not None:
+        o = session.outcome
+        lift = "" if o.lift_height_m is None else f", lifted {100 * o.lift_height_m:.0f} cm"
+        held = "grasped" if o.held else "missed"
+        event = f"{held} the {o.object_name}{lift} - {next_steps}"
         if session.ignored_presses:
-            event = f"episode over, {session.ignored_presses} moves ignored: {event}"
+            event = f"episode over, {session.ignored_presses} keys ignored: {event}"
+    elif last is not None and last.grasp is not None:
+        event = f"grasping the {last.grasp}: {last.grasp_phase or 'start'}"
+    elif last is not None and last.grasp_ignored:
+        event = f"grasp ignored: no object within reach - steer closer, then {grasp_key}"
+    elif last is not None and last.reached is not None:
+        event = f"over the {last.reached} - {grasp_key}: grasp it"
     elif session.steps_in_episode() == 0:
         event = "ready - press a move key to steer"
     else:

@@ -1,8 +1,8 @@
 """A second input path: read single key presses from the terminal (raw tty, no echo).
 
 ``sapomdp teleop --input terminal`` runs the same session headless (no viewer window) with
-:data:`~sapomdp.teleop.keymap.TERMINAL_KEYMAP`, printing the belief after each step that
-changed it noticeably. Unix only (``termios``).
+:func:`~sapomdp.teleop.keymap.terminal_keymap` of ``config.teleop.terminal_keys``, printing the
+belief after each step that changed it noticeably. Unix only (``termios``).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Any
 
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
-from sapomdp.teleop.keymap import TERMINAL_KEYMAP, KeyMap
+from sapomdp.teleop.keymap import terminal_keymap
 from sapomdp.teleop.session import TeleopSession
 
 
@@ -56,10 +56,10 @@ class RawTerminal:
             keys.append(os.read(self._fd, 1).decode(errors="replace"))
 
 
-def run_terminal_teleop(
-    config: SAConfig, out_dir: Path, keymap: KeyMap = TERMINAL_KEYMAP
-) -> dict[str, object]:
-    """Run a session driven from the terminal until the quit key; returns the summary."""
+def run_terminal_teleop(config: SAConfig, out_dir: Path) -> dict[str, object]:
+    """Run a session driven from the terminal (keys: ``config.teleop.terminal_keys``) until
+    the quit key; returns the summary."""
+    keymap = terminal_keymap(config.teleop.terminal_keys)
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
 
     arm = RobosuiteSawyerArm.from_config(config)

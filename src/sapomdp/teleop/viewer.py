@@ -72,7 +72,6 @@ def run_viewer_teleop(
     out_dir: Path,
     keymap: KeyMap = VIEWER_KEYMAP,
     max_seconds: float | None = None,
-    hold_steps: int = 3,
 ) -> dict[str, object]:
     """Run a session until quit, the window closes, or ``max_seconds`` (wall clock) pass.
 
@@ -92,7 +91,7 @@ def run_viewer_teleop(
         if action is not None:
             presses.push(action)
 
-    session = TeleopSession(config, arm, out_dir, hold_steps=hold_steps)
+    session = TeleopSession(config, arm, out_dir)
     print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
     dt = config.model.dt
     frames = 0

@@ -29,6 +29,10 @@ def test_step_reward_pays_progress_and_the_goal(kinematic: SAConfig) -> None:
     assert math.isclose(
         step_reward(model, start, toward, 0), r.progress_reward * 0.01 - r.step_cost
     )
-    assert step_reward(model, start, goal, 0) > r.goal_reward
-    # Reaching goal 0 when the operator wants goal 1: at most the progress, minus the penalty.
-    assert step_reward(model, start, goal, 1) < step_reward(model, start, goal, 0) - r.goal_reward
+    # Reaching a goal pays only its progress; the grasp pays the goal reward or the penalty.
+    assert math.isclose(
+        step_reward(model, start, goal, 0),
+        r.progress_reward * float(np.linalg.norm(goal - start)) - r.step_cost,
+    )
+    assert step_reward(model, goal, goal, 0, grasped=0) == r.goal_reward
+    assert step_reward(model, goal, goal, 1, grasped=0) == -r.wrong_goal_penalty

@@ -14,17 +14,19 @@ from sapomdp.experiments.bench.policy_factory import PolicyFactory
 
 
 def step_reward(
-    model: SharedAutonomyPOMDP, before: np.ndarray, after: np.ndarray, goal: int
+    model: SharedAutonomyPOMDP,
+    before: np.ndarray,
+    after: np.ndarray,
+    goal: int,
+    grasped: int | None = None,
 ) -> float:
     """The SAPOMDP reward of a realised step from ``before`` to ``after`` (m) toward the
-    operator's true goal ``goal`` (index)."""
-    g = model.environment.goals[goal]
+    operator's true goal ``goal`` (index), or of grasping object ``grasped``."""
     r = model.rewards
-    reward = r.progress_reward * float(distances(before, g) - distances(after, g)) - r.step_cost
-    hit = model.reached(after)
-    if hit is not None:
-        reward += r.goal_reward if hit == goal else -r.wrong_goal_penalty
-    return reward
+    if grasped is not None:
+        return r.goal_reward if grasped == goal else -r.wrong_goal_penalty
+    g = model.environment.goals[goal]
+    return r.progress_reward * float(distances(before, g) - distances(after, g)) - r.step_cost
 
 
 def _build_loop(
@@ -48,18 +50,19 @@ def closed_loop_episode(config: SAConfig, factory: PolicyFactory) -> dict[str, f
     and ``steps``."""
     loop, operator, operator_rng = _build_loop(config, factory)
     model = loop.model
-    total, discount, steps, reached = 0.0, 1.0, 0, None
+    total, discount, steps, grasped = 0.0, 1.0, 0, None
     try:
         for t in range(config.episode.max_steps):
             before = loop.ee_position
             goal = operator.goal_at(t)
             record = loop.step(operator.act(t, before, operator_rng), true_goal=goal)
-            total += discount * step_reward(model, before, np.asarray(record.ee_position), goal)
+            after = np.asarray(record.ee_position)
+            total += discount * step_reward(model, before, after, goal, loop.grasping)
             discount *= model.discount
-            steps, reached = t + 1, record.reached
-            if reached is not None:
+            steps, grasped = t + 1, record.grasp
+            if loop.finished:
                 break
     finally:
         loop.arm.close()
-    success = reached == config.object_names[operator.goal_at(steps)]
+    success = grasped == config.object_names[operator.goal_at(steps)]
     return {"return": total, "success": float(success), "steps": float(steps)}

@@ -22,7 +22,9 @@ def _build_model_run(
     updater = GoalBeliefUpdater(
         make_likelihood(config, model),
         config.model.goal_switch_probability,
-        n_keys=model.n_observations - 1,
+        n_keys=len(model.directions) - 1,
+        grasp_input=model.grasp,
+        grasp_threshold=model.goal_threshold,
     )
     return model, policy, updater
 

@@ -9,7 +9,7 @@ Writes to the output directory:
   teleoperation (same scenario, other keys and seed).
 - ``report.json``: the same numbers, machine-readable.
 - ``curves.png``: entropy and cross-entropy per step, mean and 95 % band across seeds (needs the
-  ``.curves.jsonl`` sidecar). Episodes end when an object is reached; past its end an episode
+  ``.curves.jsonl`` sidecar). Episodes end with a grasp; past its end an episode
   holds its last value, so every seed contributes to every step. Both metrics are ≥ 0, so
   bands are clipped at 0.
 - ``beta.png`` (when ``belief.temperature`` is swept): success rate and time to goal against β.

@@ -48,7 +48,8 @@ class ConfigSummary:
     final_cross_entropy_bits: Interval
     confident: Interval
     time_to_confident_s: Interval
-    wrong_goal_reached: Interval
+    wrong_grasp: Interval
+    grasp_requests_ignored: Interval
     wrong_goal_commitment: Interval
     wrong_belief_steps: Interval
     planning_ms_mean: Interval
@@ -100,7 +101,8 @@ def summarize_config(rows: Sequence[Row], label_keys: Sequence[str]) -> ConfigSu
         final_cross_entropy_bits=mean_interval(_values(rows, "final_cross_entropy_bits")),
         confident=wilson_interval(len(confident), n),
         time_to_confident_s=mean_interval(_values(confident, "time_to_confident_s")),
-        wrong_goal_reached=wilson_interval(sum(_bool(r, "wrong_goal_reached") for r in rows), n),
+        wrong_grasp=wilson_interval(sum(_bool(r, "wrong_grasp") for r in rows), n),
+        grasp_requests_ignored=mean_interval(_values(rows, "grasp_requests_ignored")),
         wrong_goal_commitment=wilson_interval(
             sum(_bool(r, "wrong_goal_commitment") for r in rows), n
         ),
