@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from sapomdp.teleop.keymap import (
@@ -39,3 +41,9 @@ def test_every_action_has_a_key_and_appears_in_the_help(keymap: KeyMap) -> None:
 def test_duplicate_codes_are_rejected() -> None:
     with pytest.raises(ValueError, match="bound twice"):
         KeyMap((KeyBinding("w", "w", Action.MOVE_POS_X), KeyBinding("w", "w", Action.QUIT)))
+
+
+@pytest.mark.parametrize("keymap", [VIEWER_KEYMAP, TERMINAL_KEYMAP])
+def test_the_readme_shows_the_generated_key_tables(keymap: KeyMap) -> None:
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    assert keymap.markdown_table() in readme

@@ -65,7 +65,7 @@ def markdown(results: Results, summaries: Sequence[ConfigSummary], figures: Sequ
         "- intervals: 95 % Student t for means, 95 % Wilson for proportions; time to goal "
         "over successful episodes, time to p≥0.9 over episodes that got there",
         "- metric definitions: `sapomdp.experiments.metrics` (a wrong-goal commitment is "
-        "reaching an object other than the true goal, or a step with belief ≥ 0.9 on an "
+        "grasping an object other than the true goal, or a step with belief ≥ 0.9 on an "
         "object other than the operator's current goal)",
         "",
         "## Configurations",
@@ -90,7 +90,7 @@ def markdown(results: Results, summaries: Sequence[ConfigSummary], figures: Sequ
             "",
             "Paired by seed within the same "
             + (", ".join(others) if others else "configuration")
-            + "; Δ = planner − teleop over seeds where both reached the true goal "
+            + "; Δ = planner − teleop over seeds where both succeeded (grasped the true goal) "
             "(negative Δ inputs: the planner needed fewer operator key presses).",
             "",
         ]

@@ -60,7 +60,7 @@ class ConfigSummary:
 class PairedComparison:
     """A planner against the baseline planner on the same scenario, other keys and seeds.
 
-    Differences are planner − baseline, over seeds on which *both* reached the true goal.
+    Differences are planner − baseline, over seeds on which *both* succeeded.
     """
 
     group: dict[str, str]
