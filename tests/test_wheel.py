@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import subprocess
 import sys
 import sysconfig
@@ -13,6 +14,9 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+
+#: The environment of a user's shell: no PYTHONPATH pointing into a checkout.
+USER_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
 
 
 @pytest.fixture(scope="module")
@@ -24,6 +28,7 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(root), str(REPO)],
         check=True,
+        env=USER_ENV,
     )
     (wheel,) = root.glob("sapomdp-*.whl")
     env_dir = root / "venv"
@@ -34,7 +39,7 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     subprocess.run(
         [sys.executable, "-m", "pip", "--python", str(env_dir / "bin" / "python"), "install",
          "--no-deps", "-q", str(wheel)],
-        check=True,
+        check=True, env=USER_ENV,
     )  # fmt: skip
     return env_dir
 
@@ -46,14 +51,14 @@ def test_the_wheel_runs_a_shipped_sweep_from_outside_the_checkout(
     python = installed / "bin" / "python"
     where = subprocess.run(
         [str(python), "-c", "import sapomdp; print(sapomdp.__file__)"],
-        cwd=tmp_path, capture_output=True, text=True, check=True,
+        cwd=tmp_path, capture_output=True, text=True, check=True, env=USER_ENV,
     )  # fmt: skip
     assert str(installed) in where.stdout and str(REPO / "src") not in where.stdout
     out = tmp_path / "example.csv"
     done = subprocess.run(
         [str(installed / "bin" / "sapomdp"), "sweep", "configs/sweeps/example.toml", "--out",
          str(out), "--workers", "1", "--quiet"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+        cwd=tmp_path, capture_output=True, text=True, timeout=600, env=USER_ENV,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     rows = list(csv.DictReader(out.open()))
@@ -62,7 +67,7 @@ def test_the_wheel_runs_a_shipped_sweep_from_outside_the_checkout(
     named = subprocess.run(
         [str(installed / "bin" / "sapomdp"), "demo", "--config", "clutter", "--backend",
          "kinematic", "--no-video", "--quiet", "--out", str(tmp_path / "run")],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+        cwd=tmp_path, capture_output=True, text=True, timeout=600, env=USER_ENV,
     )  # fmt: skip
     assert named.returncode == 0, named.stderr
     assert (tmp_path / "run" / "episode.jsonl").is_file()

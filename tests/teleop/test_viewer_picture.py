@@ -81,11 +81,14 @@ def reads(word: str, text: str) -> bool:
     return any(SequenceMatcher(None, word, token).ratio() >= 0.7 for token in tokens)
 
 
-def assert_arm_in_frame(rgb: NDArray[np.uint8]) -> tuple[int, int, int, int]:
-    """The arm's red links cover a fair part of the picture and do not run off its edges."""
+def assert_arm_in_frame(
+    rgb: NDArray[np.uint8], min_share: float = 0.005
+) -> tuple[int, int, int, int]:
+    """The arm's red links cover at least ``min_share`` of the picture and do not run off its
+    edges."""
     mask = red_mask(rgb)
     h, w = mask.shape
-    assert mask.mean() > 0.005, f"only {mask.mean():.2%} of the picture is arm-red"
+    assert mask.mean() > min_share, f"only {mask.mean():.2%} of the picture is arm-red"
     top, bottom, left, right = bbox(mask)
     assert top > 0 and left > 0 and bottom < h - 1 and right < w - 1, (top, bottom, left, right)
     return top, bottom, left, right
@@ -192,7 +195,10 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
 
     # Resized to a narrow window, the camera is fitted again: the arm stays in frame.
     assert narrow.shape[:2] == (640, 480)
-    assert_arm_in_frame(narrow)
+    # The portrait window fits the whole table from farther away, so the arm is smaller there:
+    # 0.45 % (lifted after grasping the spoon) to 0.52 % of the picture, against 1.2-1.3 % in
+    # the full-size window.
+    assert_arm_in_frame(narrow, min_share=0.003)
     assert reads("bits", ocr(tmp_path / "narrow.png", "480x320+0+0", tmp_path))
 
     # The picture kept up with the 10 Hz control loop.

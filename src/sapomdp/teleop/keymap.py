@@ -48,7 +48,7 @@ DESCRIPTIONS: dict[Action, str] = {
     Action.MOVE_NEG_Y: "move -y (robot's right)",
     Action.MOVE_POS_Z: "move +z (up; 3d only)",
     Action.MOVE_NEG_Z: "move -z (down; 3d only)",
-    Action.GRASP: "grasp the object under the gripper (within model.goal_threshold)",
+    Action.GRASP: "grasp the object within reach",
     Action.RESET: "reset arm and belief (starts a new episode)",
     Action.TOGGLE_ASSISTANCE: "toggle assistance (shared autonomy / direct teleop)",
     Action.HELP: "show / hide this help",
