@@ -42,7 +42,8 @@ SUMMARY_COLUMNS: tuple[tuple[str, str, int], ...] = (
     ("final CE (bits)", "final_cross_entropy_bits", 3),
     ("reached p≥0.9 on goal", "confident", 2),
     ("time to p≥0.9 (s)", "time_to_confident_s", 2),
-    ("wrong goal reached", "wrong_goal_reached", 2),
+    ("wrong grasp", "wrong_grasp", 2),
+    ("grasp requests out of reach", "grasp_requests_ignored", 1),
     ("wrong-goal commitment", "wrong_goal_commitment", 2),
     ("wrong-belief steps", "wrong_belief_steps", 1),
     ("planning ms/step", "planning_ms_mean", 1),
@@ -64,7 +65,7 @@ def markdown(results: Results, summaries: Sequence[ConfigSummary], figures: Sequ
         "- intervals: 95 % Student t for means, 95 % Wilson for proportions; time to goal "
         "over successful episodes, time to p≥0.9 over episodes that got there",
         "- metric definitions: `sapomdp.experiments.metrics` (a wrong-goal commitment is "
-        "reaching an object other than the true goal, or a step with belief ≥ 0.9 on an "
+        "grasping an object other than the true goal, or a step with belief ≥ 0.9 on an "
         "object other than the operator's current goal)",
         "",
         "## Configurations",
@@ -89,7 +90,7 @@ def markdown(results: Results, summaries: Sequence[ConfigSummary], figures: Sequ
             "",
             "Paired by seed within the same "
             + (", ".join(others) if others else "configuration")
-            + "; Δ = planner − teleop over seeds where both reached the true goal "
+            + "; Δ = planner − teleop over seeds where both succeeded (grasped the true goal) "
             "(negative Δ inputs: the planner needed fewer operator key presses).",
             "",
         ]
