@@ -28,7 +28,7 @@ def markdown(r: dict[str, Any]) -> str:
         ("discounted return in the model @ 0.1 s/decision (± s.e.)", "model_return", "{:.3f}"),
         ("closed-loop discounted return @ 0.1 s/decision (± s.e.)", "return", "{:.3f}"),
         ("closed-loop success rate @ 0.1 s/decision", "success", "{:.0%}"),
-        ("closed-loop steps to reach @ 0.1 s/decision", "steps", "{:.1f}"),
+        ("closed-loop steps to the grasp @ 0.1 s/decision", "steps", "{:.1f}"),
     ):
         cells = " | ".join(
             fmt.format(q[n][key]) + (f" ± {q[n][key + '_se']:.3f}" if "return" in key else "")
