@@ -7,7 +7,11 @@ Definitions (times in s of simulated time, ``t · model.dt``; empty when they do
 - ``grasped``: the object grasped (empty: none before ``episode.max_steps``); ``reached``: the
   object within reach at the last step.
 - ``time_to_goal_s``: the episode's duration if it succeeded, else empty.
-- ``steps``; ``operator_inputs``: steps on which the operator pressed a key.
+- ``steps``; ``operator_inputs``: steps on which the operator pressed a key (or requested the
+  grasp); ``input_fraction``: their share of the steps before the grasp motion.
+- ``path_length_m``: distance the end effector travelled, m (the grasp motion included).
+- ``corrections``: presses of a motion key pointing against the robot's own action of that step
+  (negative dot product): the operator countering the assistance.
 - ``mean_entropy_bits``: mean over steps of the goal belief's entropy.
 - ``mean_cross_entropy_bits``, ``final_cross_entropy_bits``: cross-entropy of the belief against
   the operator's goal at each step (``-log₂ b(goal)``), mean over steps and at the last step.
@@ -31,7 +35,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
+from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.episode import EpisodeResult
+from sapomdp.autonomy.geometry import action_names, directions
 from sapomdp.autonomy.run_directory import StepRecord
 
 #: Belief probability treated as "the robot is sure" (time-to-confident, wrong commitments).
@@ -46,6 +54,9 @@ METRIC_COLUMNS: tuple[str, ...] = (
     "steps",
     "time_to_goal_s",
     "operator_inputs",
+    "input_fraction",
+    "path_length_m",
+    "corrections",
     "mean_entropy_bits",
     "mean_cross_entropy_bits",
     "final_cross_entropy_bits",
@@ -80,6 +91,7 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
         if r.belief[top] >= CONFIDENT and r.operator_goal is not None and top != r.operator_goal:
             wrong_steps += 1
     success = s.success
+    decisions = [r for r in records if r.grasp_phase is None]
     return {
         "success": success,
         "grasped": s.grasped if s.grasped is not None else "",
@@ -88,6 +100,9 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
         "steps": int(s.steps),
         "time_to_goal_s": _round(s.time_s) if success else None,
         "operator_inputs": int(s.user_inputs),
+        "input_fraction": _round(s.user_inputs / len(decisions)) if decisions else None,
+        "path_length_m": _round(path_length_m(records)),
+        "corrections": corrections(decisions),
         "mean_entropy_bits": _round(s.mean_entropy_bits),
         "mean_cross_entropy_bits": _round(s.mean_cross_entropy_bits),
         "final_cross_entropy_bits": _round(s.final_cross_entropy_bits),
@@ -100,6 +115,26 @@ def episode_metrics(result: EpisodeResult, dt: float) -> dict[str, Any]:
         "planning_ms_max": _round(s.planning_ms_max, 4),
         "wall_time_s": _round(s.wall_time_s, 3),
     }
+
+
+def path_length_m(records: Sequence[StepRecord]) -> float:
+    """Distance between consecutive recorded end-effector positions, summed, m."""
+    points = np.array([r.ee_position for r in records], dtype=np.float64).reshape(-1, 3)
+    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+
+
+#: Unit direction of each motion's name (``stay``/``none`` and the grasp move nothing).
+_MOTIONS = dict(zip(action_names(Space.THREE_D)[1:], directions(Space.THREE_D)[1:], strict=True))
+
+
+def corrections(records: Sequence[StepRecord]) -> int:
+    """Steps whose motion key points against the robot's action of that step."""
+    count = 0
+    for r in records:
+        u, a = _MOTIONS.get(r.operator_input), _MOTIONS.get(r.robot_action)
+        if u is not None and a is not None and float(u @ a) < 0:
+            count += 1
+    return count
 
 
 def episode_curves(result: EpisodeResult) -> dict[str, list[float | None]]:

@@ -42,6 +42,9 @@ class ConfigSummary:
     success: Interval
     time_to_goal_s: Interval
     operator_inputs: Interval
+    input_fraction: Interval
+    corrections: Interval
+    path_length_m: Interval
     steps: Interval
     mean_entropy_bits: Interval
     mean_cross_entropy_bits: Interval
@@ -95,6 +98,9 @@ def summarize_config(rows: Sequence[Row], label_keys: Sequence[str]) -> ConfigSu
         success=wilson_interval(len(successes), n),
         time_to_goal_s=mean_interval(_values(successes, "time_to_goal_s")),
         operator_inputs=mean_interval(_values(rows, "operator_inputs")),
+        input_fraction=mean_interval(_values(rows, "input_fraction")),
+        corrections=mean_interval(_values(rows, "corrections")),
+        path_length_m=mean_interval(_values(rows, "path_length_m")),
         steps=mean_interval(_values(rows, "steps")),
         mean_entropy_bits=mean_interval(_values(rows, "mean_entropy_bits")),
         mean_cross_entropy_bits=mean_interval(_values(rows, "mean_cross_entropy_bits")),
