@@ -162,3 +162,25 @@ class GoalBeliefUpdater:
             if keep < 0.0:
                 mixed = np.maximum(mixed, 0.0)
             return peak + np.log(mixed)
+
+    def update_with_evidence(
+        self,
+        belief: GoalBelief,
+        ee_after: FloatArray,
+        consistent_log_likelihood: FloatArray,
+        random_log_likelihood: float,
+    ) -> GoalBelief:
+        """Belief after a step to ``ee_after`` (m) whose evidence was scored outside this
+        updater: ``consistent_log_likelihood`` (N,) under each goal for the consistent
+        operator, ``random_log_likelihood`` for the inconsistent one (e.g. a continuous
+        direction, :class:`~sapomdp.autonomy.direction_likelihood.DirectionLikelihood`).
+        Correct, normalise and predict as :meth:`update` does."""
+        loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
+        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_log_likelihood)])
+        joint = log_normalize(joint.ravel()).reshape(joint.shape)
+        return GoalBelief(
+            np.asarray(ee_after, dtype=np.float64),
+            self._predict(joint),
+            belief.names,
+            belief.positions,
+        )

@@ -22,7 +22,11 @@ import numpy as np
 from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Likelihood, Prior, SAConfig
+from sapomdp.autonomy.config import Likelihood, Prior, SAConfig, Space
+from sapomdp.autonomy.direction_likelihood import (
+    RANDOM_DIRECTION_LOG_DENSITY,
+    DirectionLikelihood,
+)
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
 from sapomdp.autonomy.likelihood import IntentLikelihood, ProgressLikelihood, SeedLikelihood
@@ -83,6 +87,9 @@ class SharedControlLoop:
             grasp_input=model.grasp,
             grasp_threshold=model.goal_threshold,
         )
+        self.direction_likelihood = DirectionLikelihood(
+            config.belief.temperature, model.step_size, config.scene.space
+        )
         self.names = config.object_names
         self.reset()
 
@@ -133,14 +140,19 @@ class SharedControlLoop:
     def command_for(self, operator_input: int) -> FloatArray:
         """The displacement (m) arbitration gives for this input and the planned action when
         nothing is grasped (a grasp request or action counts as ``none`` / ``stay``)."""
+        key = 0 if operator_input == self.model.grasp else operator_input
+        return self._arbitrate(self.model.directions[key], key != 0)
+
+    def _arbitrate(self, operator_dir: FloatArray, pressed: bool) -> FloatArray:
+        """The displacement (m) for the operator's displacement ``operator_dir`` in units of
+        ``step_size`` (a key's unit direction, or a stick's direction times its speed share)."""
         dirs, step, grasp = self.model.directions, self.model.step_size, self.model.grasp
-        key = 0 if operator_input == grasp else operator_input
-        u, a = dirs[key], dirs[0 if self._action == grasp else self._action]
+        a = dirs[0 if self._action == grasp else self._action]
         if self.arbitration is ArbitrationMode.OPERATOR_ONLY:
-            return step * u
+            return step * operator_dir
         if self.arbitration is ArbitrationMode.CONFIDENCE:
-            return blend_with_weight(u, a, float(self._info["arbitration_weight"]), step)
-        return fixed_blend(u, a, key != 0, self.config.arbitration.weight, step)
+            return blend_with_weight(operator_dir, a, float(self._info["arbitration_weight"]), step)
+        return fixed_blend(operator_dir, a, pressed, self.config.arbitration.weight, step)
 
     def step(self, operator_input: int, true_goal: int | None = None) -> StepRecord:
         """Advance one control step with the operator's input index (0 = none).
@@ -153,6 +165,59 @@ class SharedControlLoop:
             raise ValueError(
                 f"operator input {operator_input} is not one of 0..{self.model.n_observations - 1}"
             )
+        return self._advance(operator_input, true_goal)
+
+    def step_velocity(
+        self, velocity_mps: tuple[float, float, float], true_goal: int | None = None
+    ) -> StepRecord:
+        """Advance one control step with a continuous operator command (m/s, workspace frame;
+        z is dropped in 2D), e.g. a stick or a ROS Twist.
+
+        The operator asks for a displacement ``f·step_size`` along ``u = v/‖v‖`` with
+        ``f = min(1, ‖v‖·Δt / step_size)``: arbitration blends ``f·u`` as it blends a key's
+        unit direction. The belief scores ``u`` with the continuous progress likelihood
+        (:class:`~sapomdp.autonomy.direction_likelihood.DirectionLikelihood`; with the
+        ``seed`` likelihood, the achieved motion as for a key). The planner's observation
+        model stays discrete: the record's ``operator_input`` is the nearest key (largest
+        ``u·d``, ties to the first of +x, −x, +y, −y, +z, −z) and ``operator_velocity`` keeps
+        the command as given. A zero command is ``none``.
+
+        Raises:
+            ValueError: a component is not finite.
+            RuntimeError: a grasp ended the episode (:meth:`reset` first).
+        """
+        given = tuple(float(v) for v in velocity_mps)
+        if len(given) != 3 or not all(np.isfinite(given)):
+            raise ValueError(f"operator velocity {velocity_mps} must be 3 finite numbers (m/s)")
+        v = np.array(given)
+        if self.config.scene.space is Space.TWO_D:
+            v[2] = 0.0
+        speed = float(np.linalg.norm(v))
+        velocity = (given[0], given[1], given[2])
+        if speed == 0.0:
+            return self._advance(0, true_goal, operator_velocity=velocity)
+        u = v / speed
+        fraction = min(1.0, speed * self.model.dt / self.model.step_size)
+        key = 1 + int(np.argmax(self.model.directions[1:] @ u))
+        evidence = None
+        if self.config.belief.likelihood is Likelihood.PROGRESS:
+            loglik = self.direction_likelihood.log_likelihood(
+                self._belief.ee, u, fraction, self._belief.positions
+            )
+            evidence = (loglik, RANDOM_DIRECTION_LOG_DENSITY)
+        return self._advance(key, true_goal, fraction * u, evidence, operator_velocity=velocity)
+
+    def _advance(
+        self,
+        operator_input: int,
+        true_goal: int | None,
+        operator_dir: FloatArray | None = None,
+        evidence: tuple[FloatArray, float] | None = None,
+        operator_velocity: tuple[float, float, float] | None = None,
+    ) -> StepRecord:
+        """One step with input index ``operator_input``; a continuous command passes its
+        displacement ``operator_dir`` (step units) and its ``evidence`` (consistent
+        log-likelihoods, random log-density) instead of the key's."""
         if self.finished:
             raise RuntimeError("the episode ended with a grasp; reset() to start another")
         applied = self._action
@@ -161,11 +226,17 @@ class SharedControlLoop:
         target = self.model.grasp_outcome(ee, robot, operator_input)
         ignored = operator_input == self.model.grasp and self.model.reached(ee) is None
         if target is None:
-            command = self.command_for(operator_input)
+            if operator_dir is None:
+                command = self.command_for(operator_input)
+            else:
+                command = self._arbitrate(operator_dir, True)
             achieved = self.arm.apply(command)
         else:
             command, achieved = np.zeros(3), ee.copy()
-        self._belief = self.updater.update(self._belief, achieved, operator_input)
+        if evidence is None:
+            self._belief = self.updater.update(self._belief, achieved, operator_input)
+        else:
+            self._belief = self.updater.update_with_evidence(self._belief, achieved, *evidence)
         self.t += 1
         if target is None:
             self._plan()
@@ -182,6 +253,7 @@ class SharedControlLoop:
             reached=None if reached is None else self.names[reached],
             grasp=None if target is None else self.names[target],
             grasp_ignored=ignored,
+            operator_velocity=operator_velocity,
         )
 
     def grasp_records(self, true_goal: int | None = None) -> Iterator[StepRecord]:
@@ -221,6 +293,7 @@ class SharedControlLoop:
         grasp: str | None,
         grasp_phase: str | None = None,
         grasp_ignored: bool = False,
+        operator_velocity: tuple[float, float, float] | None = None,
     ) -> StepRecord:
         goals = self._belief.goals
         names = self.model.observation_names()
@@ -244,4 +317,5 @@ class SharedControlLoop:
             grasp=grasp,
             grasp_phase=grasp_phase,
             grasp_ignored=grasp_ignored,
+            operator_velocity=operator_velocity,
         )

@@ -39,7 +39,10 @@ class StepRecord:
     the object being grasped: set on the step that decided the grasp and on every control
     step of the grasp motion, whose phase is ``grasp_phase`` (approach, descend, close, lift;
     ``None`` on the deciding step). ``grasp_ignored``: the operator requested a grasp with no
-    object within reach.
+    object within reach. ``operator_velocity`` is a continuous operator command as given
+    (m/s, workspace frame: a stick, a SpaceMouse, a ROS Twist; ``None`` for keys and simulated
+    operators, and then absent from ``episode.jsonl``); ``operator_input`` is then its nearest
+    key (:meth:`~sapomdp.autonomy.loop.SharedControlLoop.step_velocity`).
     """
 
     t: int
@@ -59,10 +62,11 @@ class StepRecord:
     grasp: str | None = None
     grasp_phase: str | None = None
     grasp_ignored: bool = False
+    operator_velocity: tuple[float, float, float] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The deterministic part, one line of ``episode.jsonl``."""
-        return {
+        line: dict[str, Any] = {
             "t": self.t,
             "time_s": round(self.time_s, 6),
             "ee_position": [round(x, 9) for x in self.ee_position],
@@ -81,6 +85,9 @@ class StepRecord:
             "grasp_phase": self.grasp_phase,
             "grasp_ignored": self.grasp_ignored,
         }
+        if self.operator_velocity is not None:
+            line["operator_velocity"] = list(self.operator_velocity)
+        return line
 
     @classmethod
     def from_json(cls, line: Mapping[str, Any], where: str = "episode.jsonl") -> StepRecord:
@@ -110,11 +117,19 @@ class StepRecord:
                 grasp=line.get("grasp"),
                 grasp_phase=line.get("grasp_phase"),
                 grasp_ignored=bool(line.get("grasp_ignored", False)),
+                operator_velocity=_velocity(line.get("operator_velocity")),
             )
         except KeyError as exc:
             raise UserError(f"{where}: step has no {exc.args[0]!r}") from None
         except (TypeError, ValueError, IndexError, AttributeError) as exc:
             raise UserError(f"{where}: malformed step ({exc})") from None
+
+
+def _velocity(raw: Any) -> tuple[float, float, float] | None:
+    """A recorded ``operator_velocity`` (three numbers, m/s) or ``None``."""
+    if raw is None:
+        return None
+    return (float(raw[0]), float(raw[1]), float(raw[2]))
 
 
 @dataclass(frozen=True)
