@@ -179,10 +179,89 @@ class TerminalKeys:
     quit: str = "q"
 
 
+class ControllerAxis(StrEnum):
+    """An SDL game-controller axis (SDL's mapping names; sticks −1…1, triggers 0…1)."""
+
+    LEFTX = "leftx"
+    LEFTY = "lefty"
+    RIGHTX = "rightx"
+    RIGHTY = "righty"
+    LEFTTRIGGER = "lefttrigger"
+    RIGHTTRIGGER = "righttrigger"
+
+
+class ControllerButton(StrEnum):
+    """An SDL game-controller button (SDL's mapping names; ``a`` is the bottom face button)."""
+
+    A = "a"
+    B = "b"
+    X = "x"
+    Y = "y"
+    BACK = "back"
+    GUIDE = "guide"
+    START = "start"
+    LEFTSTICK = "leftstick"
+    RIGHTSTICK = "rightstick"
+    LEFTSHOULDER = "leftshoulder"
+    RIGHTSHOULDER = "rightshoulder"
+    DPUP = "dpup"
+    DPDOWN = "dpdown"
+    DPLEFT = "dpleft"
+    DPRIGHT = "dpright"
+
+
+@dataclass(frozen=True)
+class GamepadConfig:
+    """``sapomdp teleop --input gamepad`` (pygame's SDL2 game-controller API). Stick up is
+    +x (away from the robot) and stick left +y (the robot's left), as on the keypad."""
+
+    deadband: float = 0.15  #: share of full deflection read as rest (radial on the stick)
+    max_speed_mps: float = 0.1  #: full deflection, m/s (the loop moves ≤ step_size per Δt)
+    axis_x: ControllerAxis = ControllerAxis.LEFTY
+    invert_x: bool = True  #: SDL reports stick up as negative
+    axis_y: ControllerAxis = ControllerAxis.LEFTX
+    invert_y: bool = True  #: SDL reports stick right as positive
+    axis_plus_z: ControllerAxis = ControllerAxis.RIGHTTRIGGER
+    axis_minus_z: ControllerAxis = ControllerAxis.LEFTTRIGGER
+    button_grasp: ControllerButton = ControllerButton.A
+    button_assistance: ControllerButton = ControllerButton.X
+    button_reset: ControllerButton = ControllerButton.B
+    button_help: ControllerButton = ControllerButton.BACK
+    button_quit: ControllerButton = ControllerButton.START
+
+
+class SpaceMouseAxis(StrEnum):
+    """A translation axis of pyspacemouse's state (x right, y forward, z up; −1…1)."""
+
+    X = "x"
+    Y = "y"
+    Z = "z"
+
+
+@dataclass(frozen=True)
+class SpaceMouseConfig:
+    """``sapomdp teleop --input spacemouse`` (pyspacemouse): pushing the cap forward is +x,
+    left +y, lifting it +z. Buttons are pyspacemouse's indices; -1 leaves an action unbound."""
+
+    deadband: float = 0.1  #: share of full deflection read as rest, per axis
+    max_speed_mps: float = 0.1  #: full deflection, m/s
+    axis_x: SpaceMouseAxis = SpaceMouseAxis.Y
+    invert_x: bool = False
+    axis_y: SpaceMouseAxis = SpaceMouseAxis.X
+    invert_y: bool = True  #: the cap pushed right is x > 0: the robot's right, −y
+    axis_z: SpaceMouseAxis = SpaceMouseAxis.Z
+    invert_z: bool = False
+    button_grasp: int = 0  #: the left button
+    button_assistance: int = 1  #: the right button
+    button_reset: int = -1
+
+
 @dataclass(frozen=True)
 class TeleopConfig:
     hold_steps: int = 3  #: control steps one key press keeps its direction active
     terminal_keys: TerminalKeys = field(default_factory=TerminalKeys)
+    gamepad: GamepadConfig = field(default_factory=GamepadConfig)
+    spacemouse: SpaceMouseConfig = field(default_factory=SpaceMouseConfig)
 
 
 @dataclass(frozen=True)
@@ -444,8 +523,64 @@ def validate(config: SAConfig) -> None:
     _require(0 <= seed <= MAX_SEED, f"episode.seed = {seed} must be in [0, 2**63 - 1]")
 
 
+#: Fastest device command, m/s (the loop moves at most ``step_size`` per Δt anyway).
+MAX_DEVICE_SPEED_MPS = 10.0
+#: pyspacemouse reports at most this many buttons.
+MAX_SPACEMOUSE_BUTTONS = 32
+
+
+def _validate_devices(t: TeleopConfig) -> None:
+    """``[teleop.gamepad]`` and ``[teleop.spacemouse]``: deadbands, speeds, distinct mappings."""
+    for section in ("gamepad", "spacemouse"):
+        device = getattr(t, section)
+        _require(
+            0 <= device.deadband < 1,
+            f"teleop.{section}.deadband = {device.deadband} must be in [0, 1)",
+        )
+        _require(
+            0 < device.max_speed_mps <= MAX_DEVICE_SPEED_MPS,
+            f"teleop.{section}.max_speed_mps = {device.max_speed_mps} must be in "
+            f"(0, {MAX_DEVICE_SPEED_MPS}] m/s",
+        )
+    g = t.gamepad
+    axes = {"axis_x": g.axis_x, "axis_y": g.axis_y, "axis_plus_z": g.axis_plus_z}
+    axes["axis_minus_z"] = g.axis_minus_z
+    buttons = {f.name: getattr(g, f.name) for f in dataclasses.fields(g) if f.name[:7] == "button_"}
+    for kind, mapping in (("axis", axes), ("button", buttons)):
+        for name, value in mapping.items():
+            first = next(n for n, v in mapping.items() if v == value)
+            _require(
+                first == name,
+                f"teleop.gamepad.{name} = {value.value!r} is already {first}; "
+                f"every {kind} needs its own",
+            )
+    m = t.spacemouse
+    m_axes = {"axis_x": m.axis_x, "axis_y": m.axis_y, "axis_z": m.axis_z}
+    m_buttons = {"button_grasp": m.button_grasp, "button_assistance": m.button_assistance}
+    m_buttons["button_reset"] = m.button_reset
+    for name, axis in m_axes.items():
+        first = next(n for n, v in m_axes.items() if v == axis)
+        _require(
+            first == name,
+            f"teleop.spacemouse.{name} = {axis.value!r} is already {first}; "
+            "every axis needs its own",
+        )
+    for name, button in m_buttons.items():
+        _require(
+            -1 <= button < MAX_SPACEMOUSE_BUTTONS,
+            f"teleop.spacemouse.{name} = {button} must be -1 (unbound) or a button in "
+            f"[0, {MAX_SPACEMOUSE_BUTTONS - 1}]",
+        )
+        first = next(n for n, v in m_buttons.items() if v == button)
+        _require(
+            button == -1 or first == name,
+            f"teleop.spacemouse.{name} = {button} is already {first}; every action needs its own",
+        )
+
+
 def _validate_teleop(t: TeleopConfig) -> None:
     _require(1 <= t.hold_steps <= 100, f"teleop.hold_steps = {t.hold_steps} must be in [1, 100]")
+    _validate_devices(t)
     keys = dataclasses.asdict(t.terminal_keys)
     for name, key in keys.items():
         _require(

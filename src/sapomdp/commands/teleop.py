@@ -1,28 +1,36 @@
-"""``sapomdp teleop``: steer the simulated Sawyer yourself, with the POMDP assisting.
+"""``sapomdp teleop``: steer the arm yourself, with the POMDP assisting.
 
-Opens the MuJoCo viewer on the robosuite scene (``--input viewer``, needs a display) or reads
-keys from the terminal (``--input terminal``). Each session is recorded to ``episode.jsonl``
-and ``summary.json`` in ``--out``. Without a display the viewer input exits with status 2.
+``--input viewer`` opens the MuJoCo viewer on the robosuite scene (needs a display);
+``terminal``, ``gamepad`` and ``spacemouse`` run headless with a live display in the terminal;
+``replay FILE`` re-runs a recorded session from its ``inputs.jsonl`` (with the recorded
+``config.json`` beside it). Each session is recorded to ``episode.jsonl``, ``inputs.jsonl`` and
+``summary.json`` in ``--out``. A missing display, device or library exits with status 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime as dt
+import json
 import sys
-from enum import StrEnum
 from pathlib import Path
 
+from sapomdp.autonomy.config import ArmKind, SAConfig, config_from_mapping
+from sapomdp.autonomy.run_directory import CONFIG_FILE
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
 from sapomdp.errors import UserError
+from sapomdp.teleop.devices import InputSource
 
 NAME = "teleop"
-HELP = "drive the simulated Sawyer from the keyboard with shared autonomy (MuJoCo viewer)"
+HELP = "drive the arm with keys, a gamepad or a SpaceMouse, with shared autonomy"
 
-
-class InputSource(StrEnum):
-    VIEWER = "viewer"  #: keys pressed in the MuJoCo viewer window
-    TERMINAL = "terminal"  #: keys typed in this terminal (raw tty)
+_SOURCE_HELP = {
+    InputSource.VIEWER: "keypad keys in the MuJoCo viewer window",
+    InputSource.TERMINAL: "keys typed in this terminal",
+    InputSource.GAMEPAD: "an SDL2 game controller (pygame)",
+    InputSource.SPACEMOUSE: "a 3Dconnexion SpaceMouse (pyspacemouse)",
+    InputSource.REPLAY: "a recorded session's inputs.jsonl (FILE)",
+}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -32,7 +40,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--input",
         choices=[s.value for s in InputSource],
         default=InputSource.VIEWER.value,
-        help="where key presses come from (default: viewer)",
+        help="; ".join(f"{s.value}: {h}" for s, h in _SOURCE_HELP.items()) + " (default: viewer)",
+    )
+    parser.add_argument(
+        "trace", nargs="?", type=Path, default=None, metavar="FILE", help="with --input replay"
+    )
+    parser.add_argument(
+        "--backend",
+        choices=[k.value for k in ArmKind],
+        default=None,
+        help="arm: robosuite Sawyer (default) or kinematic point arm (not with the viewer)",
     )
     parser.add_argument(
         "--max-seconds", type=float, default=None, help="end the session after this long (s)"
@@ -45,20 +62,55 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _recorded_config(trace: Path) -> SAConfig:
+    """The ``config.json`` recorded beside ``trace``."""
+    path = trace.parent / CONFIG_FILE
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise UserError(
+            f"{path} is missing: a replay needs the recorded session's config"
+        ) from None
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path}: cannot read JSON ({exc})") from None
+    if not isinstance(raw, dict):
+        raise UserError(f"{path}: expected a JSON object")
+    return config_from_mapping(raw)
+
+
+def _session_dir(args: argparse.Namespace, source: InputSource) -> Path:
+    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return args.out or Path("runs") / f"teleop-{source.value}-{stamp}"
+
+
 def run(args: argparse.Namespace) -> int:
     source = InputSource(args.input)
+    if (args.trace is not None) != (source is InputSource.REPLAY):
+        raise UserError("a FILE goes with --input replay, and --input replay needs one")
+    out_dir = _session_dir(args, source)
+    if source is InputSource.REPLAY:
+        from sapomdp.teleop.input_trace import read_trace
+        from sapomdp.teleop.runner import run_replay
+
+        lines = read_trace(args.trace)
+        summary = run_replay(_recorded_config(args.trace), out_dir, lines)
+        print(f"replayed {args.trace} into {out_dir} ({summary['steps']} steps)")
+        return 0
     hold = [] if args.hold_steps is None else [f"teleop.hold_steps={args.hold_steps}"]
-    config = config_from_args(args, ["episode.backend=robosuite", *hold])
-    out_dir = args.out or Path("runs") / ("teleop-" + dt.datetime.now().strftime("%Y%m%d-%H%M%S"))
+    backend = args.backend or ArmKind.ROBOSUITE.value
+    config = config_from_args(args, [f"episode.backend={backend}", *hold])
     if source is InputSource.VIEWER:
+        if config.episode.backend is not ArmKind.ROBOSUITE:
+            raise UserError("--input viewer shows the robosuite Sawyer: use --backend robosuite")
         from sapomdp.teleop.viewer import require_display, run_viewer_teleop
 
         require_display()  # before loading MuJoCo: fail fast with one line
         summary = run_viewer_teleop(config, out_dir, max_seconds=args.max_seconds)
     else:
-        from sapomdp.teleop.terminal import run_terminal_teleop
+        from sapomdp.teleop.runner import open_device, run_device_teleop
 
-        summary = run_terminal_teleop(config, out_dir)
+        device, keymap = open_device(source, config)
+        summary = run_device_teleop(config, out_dir, device, keymap, args.max_seconds)
     print(f"session recorded to {out_dir} ({summary['steps']} steps)")
     return 0
 

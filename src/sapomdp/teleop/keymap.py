@@ -102,10 +102,10 @@ class KeyMap:
     def help_text(self) -> str:
         return "\n".join(self.help_lines())
 
-    def markdown_table(self) -> str:
-        """The bindings as a Markdown table (for the README)."""
-        lines = ["| key | action |", "|---|---|"]
-        lines += [f"| {' / '.join(self.keys_for(a))} | {DESCRIPTIONS[a]} |" for a in Action]
+    def markdown_table(self, heading: str = "key") -> str:
+        """The bindings as a Markdown table (for the README); ``-`` marks an unbound action."""
+        lines = [f"| {heading} | action |", "|---|---|"]
+        lines += [f"| {' / '.join(self.keys_for(a)) or '-'} | {DESCRIPTIONS[a]} |" for a in Action]
         return "\n".join(lines)
 
 

@@ -1,18 +1,19 @@
-"""A teleoperation session: key presses → decaying operator input → shared-control loop → record.
+"""A teleoperation session: device input → operator input → shared-control loop → record.
 
-Input sources (the viewer's key callback, the terminal reader) only *report presses*; a press
-of a move key sets the operator's input for the next ``teleop.hold_steps`` control steps, so a
-tap moves the arm a few centimetres and holding a key (auto-repeat) keeps it moving; the grasp
-key requests a grasp for one step. Each episode (the first, and one after every reset) is
-appended to ``episode.jsonl`` with an ``"episode"`` index; ``summary.json`` is written when the
-session ends.
+Input devices (:mod:`sapomdp.teleop.devices`) report presses and, for analog devices, a
+velocity command (:meth:`TeleopSession.apply`). A press of a move key sets the operator's input
+for the next ``teleop.hold_steps`` control steps, so a tap moves the arm a few centimetres and
+holding a key (auto-repeat) keeps it moving; the grasp key or button requests a grasp for one
+step; an analog command is held until the device reports another and drives
+:meth:`~sapomdp.autonomy.loop.SharedControlLoop.step_velocity`. Each episode (the first, and
+one after every reset) is appended to ``episode.jsonl`` with an ``"episode"`` index; every
+step's input goes to ``inputs.jsonl`` (:mod:`sapomdp.teleop.input_trace`, for replay);
+``summary.json`` is written when the session ends.
 """
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,24 +27,9 @@ from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.autonomy.run_directory import RunWriter, StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
+from sapomdp.teleop.devices import InputFrame, Velocity
+from sapomdp.teleop.input_trace import InputTraceWriter
 from sapomdp.teleop.keymap import Action
-
-
-@dataclass
-class PressQueue:
-    """Thread-safe hand-over of actions from an input thread to the control loop."""
-
-    _lock: threading.Lock = field(default_factory=threading.Lock)
-    _pending: list[Action] = field(default_factory=list)
-
-    def push(self, action: Action) -> None:
-        with self._lock:
-            self._pending.append(action)
-
-    def drain(self) -> list[Action]:
-        with self._lock:
-            out, self._pending = self._pending, []
-        return out
 
 
 class TeleopSession:
@@ -85,11 +71,23 @@ class TeleopSession:
         self._grasp_steps: Iterator[StepRecord] | None = None
         #: The grasp that ended this episode, once its motion is over.
         self.outcome: GraspOutcome | None = None
+        #: The analog command held (m/s, workspace frame); ``None``: no analog device.
+        self.velocity_mps: Velocity | None = None
         self._writer = RunWriter(out_dir, config)
+        self._trace = InputTraceWriter(out_dir)
+        self._trace_actions: list[Action] = []
+
+    def apply(self, frame: InputFrame) -> None:
+        """Apply a device's report: its presses in order, then its analog command (held)."""
+        for action in frame.actions:
+            self.handle(action)
+        if frame.velocity_mps is not None:
+            self.velocity_mps = frame.velocity_mps
 
     def handle(self, action: Action) -> None:
         """Apply one key press."""
         self.last_action = action
+        self._trace_actions.append(action)
         if (action.is_move or action is Action.GRASP) and self.loop.finished:
             self.ignored_presses += 1
         elif action is Action.GRASP:
@@ -143,10 +141,12 @@ class TeleopSession:
     def step(self) -> StepRecord | None:
         """One control step: with the operator's input, or one step of the grasp motion once a
         grasp was decided; ``None`` once the grasp is over (the episode has ended)."""
+        self._trace.write(self._trace_actions, self.velocity_mps, step=True)
+        self._trace_actions = []
         if self.outcome is not None:
             return None
         if self._grasp_steps is None:
-            record = self.loop.step(self.current_input())
+            record = self._loop_step()
             if self.loop.finished:
                 self._grasp_steps = self.loop.grasp_records()
         else:
@@ -159,6 +159,13 @@ class TeleopSession:
         self._writer.write_step(record, {"episode": self.episode, "assistance": self.assistance})
         return record
 
+    def _loop_step(self) -> StepRecord:
+        """One decision step: a grasp request or held key as the discrete input, else the
+        analog command as a continuous one."""
+        if self._grasp_requested or self.velocity_mps is None or self._held_left > 0:
+            return self.loop.step(self.current_input())
+        return self.loop.step_velocity(self.velocity_mps)
+
     def belief(self) -> dict[str, float]:
         return self.loop.belief.as_dict()
 
@@ -167,7 +174,11 @@ class TeleopSession:
         return entropy_bits(CategoricalBelief.from_probs(probs))
 
     def close(self) -> dict[str, Any]:
-        """Close ``episode.jsonl`` and write ``summary.json``; returns the summary."""
+        """Close ``episode.jsonl`` and ``inputs.jsonl`` and write ``summary.json``; returns the
+        summary."""
+        if self._trace_actions:
+            self._trace.write(self._trace_actions, self.velocity_mps, step=False)
+        self._trace.close()
         self._writer.close()
         episodes: dict[int, list[StepRecord]] = {}
         for ep, rec in self.records:
@@ -188,7 +199,7 @@ class TeleopSession:
             ],
             "steps": len(self.records),
             "planner": self.config.planner.kind.value,
-            "backend": "robosuite",
+            "backend": self.config.episode.backend.value,
             "space": self.config.scene.space.value,
         }
         self._writer.write_summary(summary)

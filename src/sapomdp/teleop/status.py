@@ -25,7 +25,8 @@ class SessionStatus:
         mode: ``"assisted"`` (shared autonomy) or ``"direct"`` (operator only).
         episode: episode number, from 1.
         steps: control steps taken in this episode.
-        last_input: the last key pressed and what it does (``"none yet"`` before the first).
+        last_input: the last key pressed and what it does (``"none yet"`` before the first),
+            or an analog device's command while it is not at rest (m/s).
         event: what happened, and what the operator can do next.
         help_hint: the key that shows the help, e.g. ``"h: help"``.
     """
@@ -51,6 +52,9 @@ def session_status(session: TeleopSession, keymap: KeyMap) -> SessionStatus:
     belief = session.belief()
     action = session.last_action
     last_input = "none yet" if action is None else f"{action.value} ({_key(keymap, action)})"
+    v = session.velocity_mps
+    if v is not None and any(v):
+        last_input = f"velocity {v[0]:+.3f} {v[1]:+.3f} {v[2]:+.3f} m/s"
     last = session.last_record()
     next_steps = f"{_key(keymap, Action.RESET)}: new episode, {_key(keymap, Action.QUIT)}: quit"
     grasp_key = _key(keymap, Action.GRASP)

@@ -1,7 +1,8 @@
 """``sapomdp teleop``: drive the simulated Sawyer from the MuJoCo viewer with shared autonomy.
 
 The passive viewer (``mujoco.viewer.launch_passive``) shows the robosuite scene; its key
-callback pushes presses onto a queue; this thread runs one control step per ``dt`` (real time),
+callback pushes presses onto a :class:`~sapomdp.teleop.devices.KeyQueue` (the viewer's input
+device); this thread runs one control step per ``dt`` (real time),
 tints each object by its belief (grey → green) and redraws the overlay
 (:mod:`sapomdp.teleop.overlay`: belief, entropy, mode, last input, what happened, help) under
 ``viewer.lock()``, then calls ``viewer.sync()`` — the viewer draws only what the last ``sync``
@@ -24,10 +25,11 @@ from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.robot.sawyer import CameraView
 from sapomdp.robot.video import belief_tints
+from sapomdp.teleop.devices import KeyQueue
 from sapomdp.teleop.framing import OPERATOR_VIEW, apply_view, fitted_view
 from sapomdp.teleop.keymap import VIEWER_KEYMAP, KeyMap
 from sapomdp.teleop.overlay import draw_overlay, panel_lines
-from sapomdp.teleop.session import PressQueue, TeleopSession
+from sapomdp.teleop.session import TeleopSession
 from sapomdp.teleop.status import session_status
 
 if TYPE_CHECKING:
@@ -84,13 +86,7 @@ def run_viewer_teleop(
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
 
     arm = RobosuiteSawyerArm.from_config(config)
-    presses = PressQueue()
-
-    def on_key(code: int) -> None:
-        action = keymap.action_for(code)
-        if action is not None:
-            presses.push(action)
-
+    keys = KeyQueue(keymap)
     session = TeleopSession(config, arm, out_dir)
     print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
     dt = config.model.dt
@@ -98,7 +94,11 @@ def run_viewer_teleop(
     start = shown_at = time.monotonic()
     try:
         with mujoco.viewer.launch_passive(
-            arm.mj_model, arm.mj_data, key_callback=on_key, show_left_ui=False, show_right_ui=False
+            arm.mj_model,
+            arm.mj_data,
+            key_callback=keys.push_code,
+            show_left_ui=False,
+            show_right_ui=False,
         ) as viewer:
             with viewer.lock():
                 viewer.opt.geomgroup[0] = 0  # hide robosuite's collision geoms (group 0)
@@ -108,12 +108,11 @@ def run_viewer_teleop(
                 now = time.monotonic()
                 if max_seconds is not None and now - start > max_seconds:
                     break
-                actions = presses.drain()
-                for action in actions:
-                    session.handle(action)
+                frame = keys.poll()
+                session.apply(frame)
                 size = _viewport_size(viewer)
                 tick = now >= next_tick
-                if not (tick or actions or size != framed_for):
+                if not (tick or frame.actions or size != framed_for):
                     time.sleep(min(0.02, max(0.0, next_tick - now)))
                     continue
                 with viewer.lock():  # the viewer thread reads model, data, camera and user_scn
