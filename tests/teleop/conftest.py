@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -91,3 +92,15 @@ def screenshot(display: str, window: str, path: Path) -> NDArray[np.uint8]:
     subprocess.run(["convert", "xwd:-", f"png:{path}"], input=xwd.stdout, check=True, timeout=30)
     with Image.open(path) as image:
         return np.asarray(image.convert("RGB"), dtype=np.uint8)
+
+
+def run_sapomdp(*args: str, timeout_s: float = 300.0) -> subprocess.CompletedProcess[str]:
+    """``sapomdp ARGS`` from this checkout's sources, output captured."""
+    return subprocess.run(
+        [sys.executable, "-m", "sapomdp.cli", *args],
+        env={**os.environ, "PYTHONPATH": str(REPO / "src")},
+        capture_output=True,
+        text=True,
+        timeout=timeout_s,
+        check=False,
+    )

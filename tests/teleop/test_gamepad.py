@@ -7,14 +7,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.teleop.conftest import run_sapomdp
 from tests.teleop.virtual_gamepad import VirtualGamepad
 
 from sapomdp.assembly import make_arm
@@ -23,7 +21,6 @@ from sapomdp.teleop.gamepad import SDL_AXES, SDL_BUTTONS, Gamepad, gamepad_veloc
 from sapomdp.teleop.keymap import Action
 from sapomdp.teleop.session import TeleopSession
 
-REPO = Path(__file__).resolve().parents[2]
 LEMON_GOAL = np.array([0.70, 0.16, 0.88])  # the lemon + 5 cm hover height, m
 LEFTX, LEFTY = SDL_AXES[ControllerAxis.LEFTX], SDL_AXES[ControllerAxis.LEFTY]
 LEFT_TRIGGER = SDL_AXES[ControllerAxis.LEFTTRIGGER]
@@ -44,7 +41,7 @@ def test_stick_and_triggers_give_the_velocity(pad: VirtualGamepad) -> None:
     np.testing.assert_allclose(gamepad.poll().velocity_mps, (0.1, 0.0, 0.0), atol=1e-4)
     pad.axis(LEFTY, -math.sqrt(0.5))
     pad.axis(LEFTX, -math.sqrt(0.5))  # up and left: the +x+y diagonal
-    vx, vy, vz = gamepad.poll().velocity_mps
+    vx, vy, _ = gamepad.poll().velocity_mps
     assert vx == pytest.approx(vy, rel=1e-3) and vx == pytest.approx(0.1 / math.sqrt(2), rel=1e-3)
     pad.axis(LEFTY, -0.1)
     pad.axis(LEFTX, 0.0)  # within the 0.15 deadband
@@ -112,28 +109,16 @@ def test_a_gamepad_session_grasps_the_lemon_and_replays_byte_for_byte(
     assert all("operator_velocity" in s for s in steps[:-1])  # the grasp is the A button
 
     replayed = tmp_path / "replayed"
-    done = subprocess.run(
-        [sys.executable, "-m", "sapomdp.cli", "teleop", "--input", "replay"]
-        + [str(recorded / "inputs.jsonl"), "--out", str(replayed)],
-        env={**os.environ, "PYTHONPATH": str(REPO / "src")},
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
+    done = run_sapomdp(
+        "teleop", "--input", "replay", str(recorded / "inputs.jsonl"), "--out", str(replayed)
     )
     assert done.returncode == 0, done.stderr
     assert (replayed / "episode.jsonl").read_bytes() == (recorded / "episode.jsonl").read_bytes()
 
 
 def test_no_gamepad_is_one_line_and_exit_2(tmp_path: Path) -> None:
-    done = subprocess.run(
-        [sys.executable, "-m", "sapomdp.cli", "teleop", "--input", "gamepad"]
-        + ["--backend", "kinematic", "--out", str(tmp_path / "s")],
-        env={**os.environ, "PYTHONPATH": str(REPO / "src")},
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
+    done = run_sapomdp(
+        "teleop", "--input", "gamepad", "--backend", "kinematic", "--out", str(tmp_path / "s")
     )
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [

@@ -3,12 +3,10 @@ episode.jsonl (kinematic arm) by the library and by ``sapomdp teleop --input rep
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from tests.teleop.conftest import run_sapomdp
 
 from sapomdp.assembly import make_arm
 from sapomdp.autonomy.config import load_config
@@ -18,7 +16,6 @@ from sapomdp.teleop.input_trace import INPUTS_FILE, read_trace, replay_trace
 from sapomdp.teleop.keymap import Action
 from sapomdp.teleop.session import TeleopSession
 
-REPO = Path(__file__).resolve().parents[2]
 OVERRIDES = ['episode.backend="kinematic"', 'planner.kind="hindsight"']
 
 
@@ -52,14 +49,13 @@ def test_a_replay_reproduces_episode_jsonl_byte_for_byte(tmp_path: Path) -> None
 
 def test_the_cli_replays_with_the_recorded_config(tmp_path: Path) -> None:
     _record(tmp_path / "recorded")
-    done = subprocess.run(
-        [sys.executable, "-m", "sapomdp.cli", "teleop", "--input", "replay"]
-        + [str(tmp_path / "recorded" / INPUTS_FILE), "--out", str(tmp_path / "cli")],
-        env={**os.environ, "PYTHONPATH": str(REPO / "src")},
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
+    done = run_sapomdp(
+        "teleop",
+        "--input",
+        "replay",
+        str(tmp_path / "recorded" / INPUTS_FILE),
+        "--out",
+        str(tmp_path / "cli"),
     )
     assert done.returncode == 0, done.stderr
     assert "replayed" in done.stdout and "(15 steps)" in done.stdout
@@ -92,14 +88,8 @@ def test_a_missing_trace_or_config_is_exit_2(tmp_path: Path) -> None:
         (tmp_path / "nope.jsonl", "does not exist"),
         (tmp_path / INPUTS_FILE, "config.json is missing"),
     ):
-        done = subprocess.run(
-            [sys.executable, "-m", "sapomdp.cli", "teleop", "--input", "replay", str(trace)]
-            + ["--out", str(tmp_path / "out")],
-            env={**os.environ, "PYTHONPATH": str(REPO / "src")},
-            capture_output=True,
-            text=True,
-            timeout=120,
-            check=False,
+        done = run_sapomdp(
+            "teleop", "--input", "replay", str(trace), "--out", str(tmp_path / "out")
         )
         assert done.returncode == 2 and expected in done.stderr
         assert len(done.stderr.strip().splitlines()) == 1

@@ -6,15 +6,13 @@ polls — of a hand pushing the cap toward the lemon for 1.5 s (with tremor) and
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from tests.teleop.conftest import run_sapomdp
 
 from sapomdp.assembly import make_arm
 from sapomdp.autonomy.config import SpaceMouseConfig, load_config
@@ -22,7 +20,6 @@ from sapomdp.teleop.keymap import Action
 from sapomdp.teleop.session import TeleopSession
 from sapomdp.teleop.spacemouse import SpaceMouse, SpaceMouseState, spacemouse_velocity
 
-REPO = Path(__file__).resolve().parents[2]
 TRACE = Path(__file__).with_name("data") / "spacemouse_to_lemon.jsonl"
 
 
@@ -90,14 +87,8 @@ def test_a_recorded_push_toward_the_lemon_gets_it_grasped(tmp_path: Path) -> Non
 
 
 def test_no_spacemouse_is_one_line_and_exit_2(tmp_path: Path) -> None:
-    done = subprocess.run(
-        [sys.executable, "-m", "sapomdp.cli", "teleop", "--input", "spacemouse"]
-        + ["--backend", "kinematic", "--out", str(tmp_path / "s")],
-        env={**os.environ, "PYTHONPATH": str(REPO / "src")},
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
+    done = run_sapomdp(
+        "teleop", "--input", "spacemouse", "--backend", "kinematic", "--out", str(tmp_path / "s")
     )
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
