@@ -1,4 +1,4 @@
-"""The transport-independent bridge: Twist → input rule, payload layouts."""
+"""The transport-independent bridge: Twist → command rule, payload layouts."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sapomdp.ros.bridge import (
-    OPERATOR_INPUTS,
+    NO_COMMAND,
     MalformedTwist,
     MarkerNamespace,
     StepState,
@@ -19,7 +19,7 @@ from sapomdp.ros.bridge import (
     parse_belief_label,
     split_stamp,
     step_messages,
-    twist_to_input,
+    twist_to_velocity,
 )
 
 finite = st.floats(min_value=-5.0, max_value=5.0, allow_nan=False)
@@ -27,13 +27,14 @@ MAPPING = TwistMapping()
 
 
 @given(st.tuples(finite, finite, finite))
-def test_largest_axis_above_deadband_wins(linear: tuple[float, float, float]) -> None:
-    name = OPERATOR_INPUTS[twist_to_input(TwistValue(linear), MAPPING)]
-    axis = max(range(3), key=lambda i: (abs(linear[i]), -i))
-    if abs(linear[axis]) <= MAPPING.deadband:
-        assert name == "none"
+def test_the_linear_velocity_above_the_deadband_is_the_command(
+    linear: tuple[float, float, float],
+) -> None:
+    command = twist_to_velocity(TwistValue(linear), MAPPING)
+    if math.hypot(*linear) <= MAPPING.deadband:
+        assert command == NO_COMMAND
     else:
-        assert name == ("+" if linear[axis] > 0 else "-") + "xyz"[axis]
+        assert command == linear  # every axis kept: a diagonal stays diagonal
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 1e9])
@@ -42,17 +43,19 @@ def test_non_finite_or_huge_components_are_rejected(bad: float, slot: int) -> No
     values = [0.5, 0.0, 0.0, 0.0, 0.0, 0.0]
     values[slot] = bad
     with pytest.raises(MalformedTwist):
-        twist_to_input(TwistValue(tuple(values[:3]), tuple(values[3:])), MAPPING)  # type: ignore[arg-type]
+        twist_to_velocity(TwistValue(tuple(values[:3]), tuple(values[3:])), MAPPING)  # type: ignore[arg-type]
 
 
 def test_teleop_keys_and_2d() -> None:
-    assert OPERATOR_INPUTS[twist_to_input(TwistValue((0, 0, 0), (0, 0, 1.0)), MAPPING)] == "+y"
-    assert OPERATOR_INPUTS[twist_to_input(TwistValue((0, 0, 0), (0, 0, -1.0)), MAPPING)] == "-y"
+    assert twist_to_velocity(TwistValue((0, 0, 0), (0, 0, 1.0)), MAPPING) == (0.0, 1.0, 0.0)
+    assert twist_to_velocity(TwistValue((0, 0, 0), (0, 0, -1.0)), MAPPING) == (0.0, -1.0, 0.0)
     no_yaw = TwistMapping(yaw_as_y=False)
-    assert twist_to_input(TwistValue((0, 0, 0), (0, 0, 1.0)), no_yaw) == 0
+    assert twist_to_velocity(TwistValue((0, 0, 0), (0, 0, 1.0)), no_yaw) == NO_COMMAND
     flat = TwistMapping(space_dims=2)
-    assert OPERATOR_INPUTS[twist_to_input(TwistValue((0.1, 0.0, -0.5)), flat)] == "+x"
-    assert twist_to_input(TwistValue((0.0, 0.0, -0.5)), flat) == 0
+    assert twist_to_velocity(TwistValue((0.1, 0.0, -0.5)), flat) == (0.1, 0.0, 0.0)
+    assert twist_to_velocity(TwistValue((0.0, 0.0, -0.5)), flat) == NO_COMMAND
+    small = TwistValue((0.04, 0.04, 0.0))  # each axis inside 0.05 m/s, together beyond it
+    assert twist_to_velocity(small, MAPPING) == (0.04, 0.04, 0.0)
 
 
 def _state(probs: tuple[float, ...]) -> StepState:

@@ -23,8 +23,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum, StrEnum
 
-#: Operator inputs from a Twist, indexed as the 3D shared-control loop expects (2D uses the first
-#: five); the grasp request comes on its own topic.
+#: The operator inputs a step records, indexed as the 3D shared-control loop expects (2D uses the
+#: first five; a Twist's command is recorded as its nearest key); the grasp request comes on its
+#: own topic.
 OPERATOR_INPUTS: tuple[str, ...] = ("none", "+x", "-x", "+y", "-y", "+z", "-z")
 
 #: Every input name a recorded step may hold (the Twist inputs and the grasp request).
@@ -60,7 +61,7 @@ class Topic(StrEnum):
     COMMAND = "cmd_vel"  #: geometry_msgs/Twist, assisted end-effector velocity, m/s
     EE_POSE = "ee_pose"  #: geometry_msgs/PoseStamped, achieved end-effector pose, m
     MARKERS = "markers"  #: visualization_msgs/MarkerArray, for RViz
-    OPERATOR_INPUT = "operator_input"  #: std_msgs/String, the discrete input used this step
+    OPERATOR_INPUT = "operator_input"  #: std_msgs/String, the input (a command: its nearest key)
 
 
 #: ROS 1 message type of each output topic (``package/Type``).
@@ -95,24 +96,28 @@ class TwistValue:
 
 @dataclass(frozen=True)
 class TwistMapping:
-    """How a Twist becomes one discrete operator input.
+    """How a Twist becomes the operator's continuous command.
 
-    The rule (:func:`twist_to_input`): reject the Twist if any of its six components is NaN/inf
-    or larger in magnitude than ``max_abs``; otherwise take the linear axis with the largest
-    magnitude (ties go to x, then y, then z; z is ignored in 2D) and, if that magnitude exceeds
-    ``deadband``, press ``+axis`` or ``-axis`` by its sign. If no linear component exceeds the
-    deadband and ``yaw_as_y`` is set, ``angular.z`` above the deadband presses ``±y``
-    (teleop_twist_keyboard's ``j``/``l`` turn keys: turning left is ``+y`` in a frame whose x is
-    forward). Otherwise the input is ``none``.
+    The rule (:func:`twist_to_velocity`): reject the Twist if any of its six components is
+    NaN/inf or larger in magnitude than ``max_abs``; otherwise the command is its linear
+    velocity (z dropped in 2D), or none if that vector's length is at or below ``deadband``.
+    If there is no linear command and ``yaw_as_y`` is set, ``angular.z`` above the deadband is
+    taken as a ``y`` velocity (1 m/s per rad/s; teleop_twist_keyboard's ``j``/``l`` turn keys:
+    turning left is ``+y`` in a frame whose x is forward). The loop scores the command's
+    direction with the continuous likelihood, so a diagonal Twist is diagonal evidence
+    (:meth:`~sapomdp.autonomy.loop.SharedControlLoop.step_velocity`).
 
     With teleop_twist_keyboard (default speed 0.5 m/s, turn 1.0 rad/s): ``i``/``,`` → ``±x``,
-    ``J``/``L`` (holonomic, with shift) or ``j``/``l`` → ``±y``, ``t``/``b`` → ``±z``, ``k`` → none.
+    ``J``/``L`` (holonomic, with shift) or ``j``/``l`` → ``±y``, ``t``/``b`` → ``±z``, ``u``,
+    ``o``, ``m``, ``.`` → the diagonals, ``k`` → none; every one is beyond the full speed
+    ``step_size/Δt`` (0.1 m/s), so the arm moves ``step_size`` per step.
 
     Args:
-        deadband: magnitudes at or below this are "no input" (m/s, or rad/s for ``yaw_as_y``).
+        deadband: commands this short or shorter are "no input" (m/s, or rad/s for
+            ``yaw_as_y``).
         max_abs: larger magnitudes are malformed and dropped (m/s or rad/s).
-        space_dims: 2 (x, y only; the first five inputs) or 3.
-        yaw_as_y: map ``angular.z`` to ``±y`` when no linear axis is pressed.
+        space_dims: 2 (x, y only) or 3.
+        yaw_as_y: map ``angular.z`` to ``y`` when there is no linear command.
     """
 
     deadband: float = 0.05
@@ -129,8 +134,13 @@ class TwistMapping:
             raise ValueError(f"space_dims must be 2 or 3, got {self.space_dims}")
 
 
-def twist_to_input(twist: TwistValue, mapping: TwistMapping) -> int:
-    """The operator input index (into :data:`OPERATOR_INPUTS`) a Twist presses.
+#: The command of a Twist that asks for nothing, m/s.
+NO_COMMAND: Vec3 = (0.0, 0.0, 0.0)
+
+
+def twist_to_velocity(twist: TwistValue, mapping: TwistMapping) -> Vec3:
+    """The operator's command (m/s, workspace frame) a Twist gives; :data:`NO_COMMAND` for
+    none.
 
     Raises:
         MalformedTwist: a component is NaN/inf or exceeds ``mapping.max_abs``.
@@ -145,15 +155,15 @@ def twist_to_input(twist: TwistValue, mapping: TwistMapping) -> int:
             raise MalformedTwist(
                 f"Twist component {value} exceeds the plausible limit ±{mapping.max_abs}"
             )
-    axes = twist.linear[: mapping.space_dims]
-    best_axis = max(range(len(axes)), key=lambda i: (abs(axes[i]), -i))
-    value = axes[best_axis]
-    if abs(value) > mapping.deadband:
-        return 1 + 2 * best_axis + (0 if value > 0 else 1)
+    x, y, z = twist.linear
+    if mapping.space_dims == 2:
+        z = 0.0
+    if math.sqrt(x * x + y * y + z * z) > mapping.deadband:
+        return (float(x), float(y), float(z))
     yaw = twist.angular[2]
     if mapping.yaw_as_y and abs(yaw) > mapping.deadband:
-        return OPERATOR_INPUTS.index("+y" if yaw > 0 else "-y")
-    return 0
+        return (0.0, float(yaw), 0.0)
+    return NO_COMMAND
 
 
 # --------------------------------------------------------------------------------------------

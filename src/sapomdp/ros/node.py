@@ -1,10 +1,12 @@
 """The ``sapomdp ros`` node: the shared-control loop as a ROS 1 (rospy, Noetic API) node.
 
 **Inputs.** Operator input is a ``geometry_msgs/Twist`` on ``~input_topic`` (default ``/cmd_vel``,
-teleop_twist_keyboard's topic), mapped to one discrete input by
-:func:`sapomdp.ros.bridge.twist_to_input` (largest linear axis above ``~deadband``). The latest
-valid Twist counts on every control step until it is older than ``~input_timeout`` s; then the
-input is ``none``. Malformed Twists (NaN/inf, or a component beyond ``~max_twist``) are logged
+teleop_twist_keyboard's topic): its linear velocity is the operator's continuous command
+(:func:`sapomdp.ros.bridge.twist_to_velocity`, none at or below ``~deadband`` m/s), scored by
+direction with the continuous progress likelihood
+(:meth:`~sapomdp.autonomy.loop.SharedControlLoop.step_velocity`). The latest valid Twist
+counts on every control step until it is older than ``~input_timeout`` s; then the input is
+``none``. Malformed Twists (NaN/inf, or a component beyond ``~max_twist``) are logged
 and dropped. In ``external`` mode the end-effector pose arrives as ``geometry_msgs/PoseStamped``
 on ``~pose_topic`` (position in the workspace frame, m).
 
@@ -45,6 +47,7 @@ from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.errors import UserError
 from sapomdp.ros._rospy import RosModules, load_ros
 from sapomdp.ros.bridge import (
+    NO_COMMAND,
     MalformedTwist,
     MarkerPayload,
     StepMessages,
@@ -281,10 +284,7 @@ class SapomdpNode:
         try:
             while not self.stop.is_set() and not rospy.is_shutdown():
                 if grasp_steps is None:
-                    request = self.latch.take_grasp_request()
-                    latest = self.latch.current(time.monotonic())
-                    operator_input = self.loop.model.grasp if request else latest
-                    record: StepRecord | None = self.loop.step(operator_input, self.true_goal)
+                    record: StepRecord | None = self._decision_step()
                     if self.loop.finished:
                         grasp_steps = self.loop.grasp_records(self.true_goal)
                 else:
@@ -326,6 +326,15 @@ class SapomdpNode:
                 signal.signal(sig, handler)
             rospy.signal_shutdown("sapomdp node finished")
         return 0
+
+    def _decision_step(self) -> StepRecord:
+        """One step with the operator's grasp request, Twist command, or nothing."""
+        if self.latch.take_grasp_request():
+            return self.loop.step(self.loop.model.grasp, self.true_goal)
+        command = self.latch.current(time.monotonic())
+        if command == NO_COMMAND:
+            return self.loop.step(0, self.true_goal)
+        return self.loop.step_velocity(command, self.true_goal)
 
     def _now(self) -> float:
         stamp = float(self.ros.rospy.get_rostime().to_sec())

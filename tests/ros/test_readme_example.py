@@ -1,0 +1,83 @@
+"""The README's ROS example, as a new user runs it, against a real roscore: the node, then
+``rostopic echo /sapomdp/belief`` and a two-second ``rostopic pub`` of the README's diagonal
+Twist. The belief must concentrate on the lemon while the Twist is published, and the robot
+must then finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift it,
+and start a new episode from the prior."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.ros.conftest import NodeProcess, RosMaster
+
+#: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
+pytestmark = pytest.mark.slow
+
+REPO = Path(__file__).resolve().parents[2]
+
+#: The commands of the README's ROS section, verbatim.
+ECHO = "rostopic echo /sapomdp/belief"
+PUBLISH = "timeout 2 rostopic pub -r 10 /cmd_vel geometry_msgs/Twist '{linear: {x: 0.1, y: 0.1}}'"
+
+
+def test_the_readme_commands_are_the_ones_tested() -> None:
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("## ROS 1 node") :]
+    assert "sapomdp ros --true-goal lemon" in section
+    assert ECHO in section and PUBLISH in section
+
+
+def _beliefs(text: str) -> list[list[float]]:
+    """The ``data: [...]`` of every message ``rostopic echo`` printed."""
+    return [
+        [float(v) for v in m.group(1).split(",")]
+        for m in re.finditer(r"^data: \[([^\]]*)\]", text, re.M)
+    ]
+
+
+def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped(
+    ros_master: RosMaster, tmp_path: Path
+) -> None:
+    node = NodeProcess(ros_master, tmp_path / "node.log", "--true-goal", "lemon")
+    echo_log = (tmp_path / "echo.log").open("wb")
+    echo = subprocess.Popen(
+        ["bash", "-c", ECHO], env=ros_master.env, stdout=echo_log, stderr=subprocess.STDOUT
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while not _beliefs((tmp_path / "echo.log").read_text()):
+            assert node.alive() and echo.poll() is None, node.text()
+            assert time.monotonic() < deadline, "no belief on /sapomdp/belief"
+            time.sleep(0.2)
+        prior = _beliefs((tmp_path / "echo.log").read_text())[-1]
+        assert prior == pytest.approx([0.6, 0.2, 0.2], abs=0.01)  # silent: the prior
+        published = subprocess.run(
+            ["bash", "-c", PUBLISH], env=ros_master.env, capture_output=True, timeout=30
+        )
+        assert published.returncode == 124, published  # stopped by timeout after 2 s
+        deadline = time.monotonic() + 30
+        while "grasped lemon, lifted" not in node.text():  # the Sawyer, by default
+            assert node.alive(), node.text()
+            assert time.monotonic() < deadline, node.text()
+            time.sleep(0.2)
+        # ... then the new episode starts from the prior again (after the Sawyer's reset)
+        deadline = time.monotonic() + 30
+        while _beliefs((tmp_path / "echo.log").read_text())[-1][2] > 0.5:
+            assert time.monotonic() < deadline, "no new episode after the grasp"
+            time.sleep(0.2)
+        beliefs = _beliefs((tmp_path / "echo.log").read_text())
+        lemon = [b[2] for b in beliefs]
+        assert max(lemon) > 0.99, lemon  # concentrated on the lemon
+        assert beliefs[-1] == pytest.approx([0.6, 0.2, 0.2], abs=0.01)
+        assert "new episode" in node.text()
+        assert node.interrupt() == 0, node.text()
+    finally:
+        echo.terminate()
+        echo.wait(timeout=10)
+        echo_log.close()
+        node.kill()
