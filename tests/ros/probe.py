@@ -128,7 +128,10 @@ def main() -> int:
         with lock:
             ee, p, ok = state["ee"], state["p"], state["marker_msgs"] > 0
             grasped = "grasp" in state["inputs"]
-        if ok and p >= args.threshold and (not args.grasp or grasped):
+            # the cross-entropy (of the node's true goal, --goal in these tests) comes on its
+            # own topic: wait until it has caught up with the belief
+            ce_ok = state["ce"] is None or 2.0 ** -state["ce"] >= args.threshold - 1e-9
+        if ok and p >= args.threshold and ce_ok and (not args.grasp or grasped):
             break
         if args.grasp and ee is not None and math.dist(ee, target) < 0.015:
             grasp_pub.publish(sm.Empty())
