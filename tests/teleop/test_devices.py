@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -47,3 +49,11 @@ def test_the_key_queue_hands_over_bound_keys_in_order() -> None:
 def test_device_key_maps_name_the_controls(keymap: object, expected: dict[Action, str]) -> None:
     for action, label in expected.items():
         assert keymap.keys_for(action) == [label]  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(
+    "keymap", [gamepad_keymap(GamepadConfig()), spacemouse_keymap(SpaceMouseConfig())]
+)
+def test_the_readme_shows_the_generated_device_tables(keymap: object) -> None:
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    assert keymap.markdown_table("control") in readme  # type: ignore[attr-defined]
