@@ -121,14 +121,7 @@ class GoalBeliefUpdater:
                 belief.ee, ee_after, operator_input, belief.positions
             )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
-        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_key)])
-        joint = log_normalize(joint.ravel()).reshape(joint.shape)
-        return GoalBelief(
-            np.asarray(ee_after, dtype=np.float64),
-            self._predict(joint),
-            belief.names,
-            belief.positions,
-        )
+        return self.update_with_evidence(belief, ee_after, loglik, random_key)
 
     def _predict(self, log_joint: FloatArray) -> FloatArray:
         """``b'(j) = c·b(j) + ε/(N−1)·m`` per mode (``c = 1 − εN/(N−1)``, ``m`` the mode's

@@ -542,39 +542,38 @@ def _validate_devices(t: TeleopConfig) -> None:
             f"teleop.{section}.max_speed_mps = {device.max_speed_mps} must be in "
             f"(0, {MAX_DEVICE_SPEED_MPS}] m/s",
         )
-    g = t.gamepad
-    axes = {"axis_x": g.axis_x, "axis_y": g.axis_y, "axis_plus_z": g.axis_plus_z}
-    axes["axis_minus_z"] = g.axis_minus_z
-    buttons = {f.name: getattr(g, f.name) for f in dataclasses.fields(g) if f.name[:7] == "button_"}
-    for kind, mapping in (("axis", axes), ("button", buttons)):
-        for name, value in mapping.items():
-            first = next(n for n, v in mapping.items() if v == value)
-            _require(
-                first == name,
-                f"teleop.gamepad.{name} = {value.value!r} is already {first}; "
-                f"every {kind} needs its own",
-            )
-    m = t.spacemouse
-    m_axes = {"axis_x": m.axis_x, "axis_y": m.axis_y, "axis_z": m.axis_z}
-    m_buttons = {"button_grasp": m.button_grasp, "button_assistance": m.button_assistance}
-    m_buttons["button_reset"] = m.button_reset
-    for name, axis in m_axes.items():
-        first = next(n for n, v in m_axes.items() if v == axis)
-        _require(
-            first == name,
-            f"teleop.spacemouse.{name} = {axis.value!r} is already {first}; "
-            "every axis needs its own",
-        )
-    for name, button in m_buttons.items():
+    g, m = t.gamepad, t.spacemouse
+    for name, button in _fields(m, "button_").items():
         _require(
             -1 <= button < MAX_SPACEMOUSE_BUTTONS,
             f"teleop.spacemouse.{name} = {button} must be -1 (unbound) or a button in "
             f"[0, {MAX_SPACEMOUSE_BUTTONS - 1}]",
         )
-        first = next(n for n, v in m_buttons.items() if v == button)
+    _require_distinct("teleop.gamepad", _fields(g, "axis_"), "axis")
+    _require_distinct("teleop.gamepad", _fields(g, "button_"), "button")
+    _require_distinct("teleop.spacemouse", _fields(m, "axis_"), "axis")
+    _require_distinct("teleop.spacemouse", _fields(m, "button_"), "action", unbound=-1)
+
+
+def _fields(section: Any, prefix: str) -> dict[str, Any]:
+    """The fields of a config dataclass whose names start with ``prefix``, by name."""
+    return {
+        f.name: getattr(section, f.name)
+        for f in dataclasses.fields(section)
+        if f.name.startswith(prefix)
+    }
+
+
+def _require_distinct(
+    where: str, mapping: Mapping[str, Any], kind: str, unbound: object = None
+) -> None:
+    """Each value of ``mapping`` (other than ``unbound``) belongs to one name only."""
+    for name, value in mapping.items():
+        first = next(n for n, v in mapping.items() if v == value)
+        shown = value.value if isinstance(value, Enum) else value
         _require(
-            button == -1 or first == name,
-            f"teleop.spacemouse.{name} = {button} is already {first}; every action needs its own",
+            value == unbound or first == name,
+            f"{where}.{name} = {shown!r} is already {first}; every {kind} needs its own",
         )
 
 

@@ -318,17 +318,17 @@ def read_summary(run_dir: Path) -> dict[str, Any]:
     return summary
 
 
-def read_step_lines(run_dir: Path) -> Iterator[tuple[str, dict[str, Any]]]:
-    """Each non-blank line of ``episode.jsonl`` as ``(file:line, object)``.
+def read_json_lines(path: Path, missing: str) -> Iterator[tuple[str, dict[str, Any]]]:
+    """Each non-blank line of the JSON-lines file ``path`` as ``(file:line, object)``.
 
     Raises:
-        UserError: missing or unreadable file, a line that is not a JSON object.
+        UserError: ``missing`` when there is no such file; an unreadable file, a line that is
+            not a JSON object.
     """
-    path = run_dir / EPISODE_FILE
     try:
         lines = path.read_text(encoding="utf-8").splitlines()
     except FileNotFoundError as exc:
-        raise UserError(f"{path.parent} is not a run directory: {EPISODE_FILE} is missing") from exc
+        raise UserError(missing) from exc
     except (OSError, UnicodeDecodeError) as exc:
         raise UserError(f"{path}: cannot read ({exc})") from exc
     for lineno, line in enumerate(lines, start=1):
@@ -342,6 +342,16 @@ def read_step_lines(run_dir: Path) -> Iterator[tuple[str, dict[str, Any]]]:
         if not isinstance(record, dict):
             raise UserError(f"{where}: expected a JSON object per line")
         yield where, record
+
+
+def read_step_lines(run_dir: Path) -> Iterator[tuple[str, dict[str, Any]]]:
+    """Each non-blank line of ``episode.jsonl`` as ``(file:line, object)``.
+
+    Raises:
+        UserError: missing or unreadable file, a line that is not a JSON object.
+    """
+    missing = f"{run_dir} is not a run directory: {EPISODE_FILE} is missing"
+    return read_json_lines(run_dir / EPISODE_FILE, missing)
 
 
 def read_steps(run_dir: Path) -> list[StepRecord]:

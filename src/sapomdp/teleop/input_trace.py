@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
+from sapomdp.autonomy.run_directory import read_json_lines
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputFrame, Velocity
 from sapomdp.teleop.keymap import Action
@@ -98,22 +99,9 @@ def read_trace(path: Path) -> list[TraceLine]:
         UserError: the file is missing or unreadable, or a line is malformed (one line naming
             the file, the line and what is allowed).
     """
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"input trace {path} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"input trace {path}: cannot read ({exc})") from None
     lines = []
-    for lineno, text_line in enumerate(text.splitlines(), start=1):
-        if not text_line.strip():
-            continue
-        where = f"{path}:{lineno}"
-        try:
-            raw = json.loads(text_line)
-        except json.JSONDecodeError as exc:
-            raise UserError(f"{where}: not JSON ({exc.msg})") from None
-        if not isinstance(raw, dict) or set(raw) != {"actions", "velocity_mps", "step"}:
+    for where, raw in read_json_lines(path, f"input trace {path} does not exist"):
+        if set(raw) != {"actions", "velocity_mps", "step"}:
             raise UserError(f"{where}: expected an object with actions, velocity_mps and step")
         if not isinstance(raw["step"], bool):
             raise UserError(f"{where}: step must be true or false")
