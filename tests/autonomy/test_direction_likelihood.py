@@ -184,3 +184,42 @@ def test_utilities_are_the_key_kernel_s() -> None:
     expected = -(0.01 + np.linalg.norm(GOALS[:, None] - (EE_START + 0.01 * DIRS[1:]), axis=-1))
     expected = (expected + np.linalg.norm(GOALS - EE_START, axis=1)[:, None]) / 0.01
     np.testing.assert_allclose(table, expected, rtol=1e-12)
+
+
+unit_speed = st.floats(0.0, 0.3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(unit_speed, unit_speed, unit_speed), min_size=1, max_size=40),
+    st.floats(1e-3, 0.5),
+    st.sampled_from([Space.TWO_D, Space.THREE_D]),
+)
+def test_random_continuous_commands_keep_the_belief_finite_and_normalised(
+    commands: list[tuple[float, float, float]], beta: float, space: Space
+) -> None:
+    lik = DirectionLikelihood(beta, 0.01, space)
+    updater = GoalBeliefUpdater(ProgressLikelihood(beta, 0.01, DIRS), 0.001, n_keys=6)
+    goals = GOALS.copy()
+    if space is Space.TWO_D:
+        goals[:, 2] = EE_START[2]
+    belief = GoalBelief.from_prior(
+        EE_START, CategoricalBelief.uniform(3), ("bowl", "spoon", "lemon"), goals, 0.1
+    )
+    for raw in commands:
+        v = np.array(raw) - 0.15  # every direction, some beyond full speed, some zero
+        if space is Space.TWO_D:
+            v[2] = 0.0
+        speed = float(np.linalg.norm(v))
+        if speed == 0.0:
+            continue
+        fraction = min(1.0, speed * 0.1 / 0.01)
+        loglik = lik.log_likelihood(belief.ee, v / speed, fraction, belief.positions)
+        assert np.isfinite(loglik).all()
+        ee_after = belief.ee + 0.01 * fraction * v / speed
+        belief = updater.update_with_evidence(
+            belief, ee_after, loglik, RANDOM_DIRECTION_LOG_DENSITY
+        )
+    assert np.isfinite(belief.log_joint).all()
+    p = belief.probs
+    assert p.sum() == pytest.approx(1.0) and (p > 0).all()
