@@ -24,6 +24,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "sapomdp.commands.export_bag",
     "sapomdp.commands.sweep",
     "sapomdp.commands.report",
+    "sapomdp.commands.study",
     "sapomdp.commands.bench",
 )
 

@@ -1,0 +1,125 @@
+"""``sapomdp study``: within-subject user studies.
+
+``sapomdp study run PROTOCOL --participant ID (--input viewer|terminal | --simulate KIND)
+--out DIR`` runs one participant through the protocol's conditions in counterbalanced order
+(rerun the same command to resume); ``sapomdp study report DIR`` writes ``report.md``,
+``report.json`` and plots into the study directory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TextIO
+
+from sapomdp.autonomy.config import OperatorKind
+from sapomdp.errors import UserError
+from sapomdp.experiments.userstudy.person import ParticipantInput
+from sapomdp.experiments.userstudy.report import write_report
+from sapomdp.experiments.userstudy.runner import (
+    Driver,
+    PersonDriver,
+    SimulatedDriver,
+    StudyIO,
+    run_study,
+)
+
+NAME = "study"
+HELP = "Run a participant through a user-study protocol (resumable), or report a study."
+
+
+def _add_run(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "protocol", help="study protocol: a TOML path or a shipped name (example, ...)"
+    )
+    parser.add_argument(
+        "--participant",
+        required=True,
+        metavar="ID",
+        help="pseudonymous participant ID with a digit, e.g. P01 (never a name)",
+    )
+    parser.add_argument(
+        "--index",
+        type=int,
+        default=None,
+        help="Latin-square index (default: the smallest index not yet taken in the study)",
+    )
+    how = parser.add_mutually_exclusive_group()
+    how.add_argument(
+        "--input",
+        choices=[s.value for s in ParticipantInput],
+        default=None,
+        help="a person drives: keys from the MuJoCo viewer (default) or this terminal",
+    )
+    how.add_argument(
+        "--simulate",
+        metavar="OPERATOR",
+        default=None,
+        help="a simulated operator drives (operator.kind: "
+        + ", ".join(k.value for k in OperatorKind)
+        + "); questionnaires are recorded as not asked unless --answers is given",
+    )
+    parser.add_argument(
+        "--answers",
+        type=Path,
+        default=None,
+        help="text file of scripted questionnaire answers, one per line, in the order asked",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="the study directory")
+
+
+def _add_report(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("study_dir", type=Path, help="a study directory (holds manifest.json)")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="study_command", required=True)
+    _add_run(sub.add_parser("run", help="run or resume one participant", description=HELP))
+    _add_report(
+        sub.add_parser("report", help="report.md, report.json and plots of a study directory")
+    )
+
+
+def _driver(args: argparse.Namespace) -> Driver:
+    if args.simulate is not None:
+        return SimulatedDriver(args.simulate)
+    return PersonDriver(ParticipantInput(args.input or ParticipantInput.VIEWER.value))
+
+
+def _run(args: argparse.Namespace) -> int:
+    answers: TextIO | None = None
+    if args.answers is not None:
+        try:
+            answers = args.answers.open(encoding="utf-8")
+        except OSError as exc:
+            raise UserError(f"--answers {args.answers}: cannot read ({exc.strerror})") from None
+    try:
+        outcome = run_study(
+            args.protocol,
+            args.participant,
+            args.out,
+            _driver(args),
+            StudyIO(sys.stdin, sys.stdout, answers),
+            index=args.index,
+        )
+    finally:
+        if answers is not None:
+            answers.close()
+    print(
+        f"sapomdp study: participant {outcome.participant.id}: {outcome.ran} trials run, "
+        f"{outcome.skipped} already finished, {outcome.moved_aside} interrupted kept aside",
+        file=sys.stderr,
+    )
+    print(f"manifest: {outcome.study_dir / 'manifest.json'}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    report = write_report(args.study_dir)
+    print(f"report: {report}")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    return _run(args) if args.study_command == "run" else _report(args)
