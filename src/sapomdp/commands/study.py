@@ -62,9 +62,10 @@ def _add_run(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--answers",
-        type=Path,
         default=None,
-        help="text file of scripted questionnaire answers, one per line, in the order asked",
+        metavar="FILE",
+        help="scripted questionnaire answers, one per line in the order asked ('-' = stdin); "
+        "with --simulate the questionnaires are then asked",
     )
     parser.add_argument("--out", type=Path, required=True, help="the study directory")
 
@@ -89,9 +90,11 @@ def _driver(args: argparse.Namespace) -> Driver:
 
 def _run(args: argparse.Namespace) -> int:
     answers: TextIO | None = None
-    if args.answers is not None:
+    if args.answers == "-":
+        answers = sys.stdin
+    elif args.answers is not None:
         try:
-            answers = args.answers.open(encoding="utf-8")
+            answers = Path(args.answers).open(encoding="utf-8")
         except OSError as exc:
             raise UserError(f"--answers {args.answers}: cannot read ({exc.strerror})") from None
     try:
@@ -104,7 +107,7 @@ def _run(args: argparse.Namespace) -> int:
             index=args.index,
         )
     finally:
-        if answers is not None:
+        if answers is not None and answers is not sys.stdin:
             answers.close()
     print(
         f"sapomdp study: participant {outcome.participant.id}: {outcome.ran} trials run, "

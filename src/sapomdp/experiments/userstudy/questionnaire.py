@@ -82,10 +82,14 @@ def raw_tlx(ratings: dict[str, int]) -> float:
     return sum(ratings[k] for k in TLX_KEYS) / len(TLX_KEYS)
 
 
-def _read_answer(stdin: TextIO, what: str) -> str:
+def _read_answer(stdin: TextIO, stdout: TextIO, what: str) -> str:
+    """One line of ``stdin``; echoed to ``stdout`` when it does not come from a terminal
+    (scripted answers), so the transcript shows what was answered."""
     line = stdin.readline()
     if not line:
         raise UserError(f"questionnaire: the input ended before an answer to {what}")
+    if not stdin.isatty():
+        stdout.write(line if line.endswith("\n") else line + "\n")
     return line.strip()
 
 
@@ -95,7 +99,7 @@ def ask_rating(item: TlxItem, stdin: TextIO, stdout: TextIO) -> int:
     while True:
         stdout.write(f"  0 = {item.low} ... 100 = {item.high}; your rating (0-100): ")
         stdout.flush()
-        text = _read_answer(stdin, item.name)
+        text = _read_answer(stdin, stdout, item.name)
         if text.isdigit() and 0 <= int(text) <= 100:
             return int(text)
         stdout.write(f"  {text!r} is not a whole number from 0 to 100; please answer again.\n")
@@ -120,7 +124,7 @@ def ask_ranking(labels: Sequence[str], stdin: TextIO, stdout: TextIO) -> tuple[s
     while True:
         stdout.write(f"  the {len(labels)} labels separated by spaces, best first: ")
         stdout.flush()
-        words = _read_answer(stdin, "the preference ranking").replace(",", " ").split()
+        words = _read_answer(stdin, stdout, "the preference ranking").replace(",", " ").split()
         ranking = [by_key.get(w.casefold()) for w in words]
         if len(ranking) == len(labels) and None not in ranking and len(set(ranking)) == len(labels):
             return tuple(r for r in ranking if r is not None)

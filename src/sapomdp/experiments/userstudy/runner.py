@@ -40,7 +40,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.config import OperatorKind, SAConfig
 from sapomdp.autonomy.run_directory import SUMMARY_FILE, EpisodeSummary
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.counterbalancing import balanced_latin_square
@@ -100,7 +100,12 @@ class SimulatedDriver:
         return {"operator.kind": self.kind}
 
     def check(self) -> None:
-        """Nothing to check beyond the configs."""
+        """``kind`` must be an :class:`~sapomdp.autonomy.config.OperatorKind` value."""
+        kinds = [k.value for k in OperatorKind]
+        if self.kind not in kinds:
+            raise UserError(
+                f"--simulate {self.kind!r} is not an operator kind; one of {', '.join(kinds)}"
+            )
 
     def run(
         self, config: SAConfig, out_dir: Path, trial: TrialSpec, io: StudyIO, limit_s: float | None

@@ -1,0 +1,87 @@
+"""The manifest round-trips, is replaced atomically, and one session holds the directory."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sapomdp.errors import UserError
+from sapomdp.experiments.userstudy.manifest import (
+    MANIFEST_FILE,
+    Manifest,
+    ParticipantEntry,
+    Preference,
+    Questionnaire,
+    Session,
+    StudyLock,
+    TrialEntry,
+    TrialStatus,
+    read_manifest,
+    write_manifest,
+)
+
+
+def _manifest() -> Manifest:
+    trial = TrialEntry(1, "01-a-paper-1", "a", "paper", 1, False, 7, "lemon", "participants/P1/01")
+    done = TrialEntry(
+        2, "02-b", "b", "paper", 1, True, 8, "bowl", "participants/P1/02",
+        TrialStatus.FINISHED, "t0", "t1", "abc", ("participants/P1/02.interrupted-1",),
+    )  # fmt: skip
+    entry = ParticipantEntry(
+        id="P1",
+        index=0,
+        row=0,
+        order=("a", "b"),
+        mode="simulate:rational",
+        trials=(trial, done),
+        questionnaires={
+            "a": Questionnaire(False, "nobody"),
+            "b": Questionnaire(True, None, {"mental": 5}, 5.0, "t2"),
+        },
+        preference=Preference(True, None, ("b", "a"), "t3"),
+        sessions=(Session("t0", "sapomdp 0.1.0", "3.11", "linux", "t4"),),
+    )
+    return Manifest(
+        protocol_id="p1",
+        protocol_file="x.toml",
+        protocol_text="...",
+        description="d",
+        baseline="a",
+        conditions=({"name": "a"}, {"name": "b"}),
+        latin_square=(("a", "b"), ("b", "a")),
+        participants={"P1": entry},
+    )
+
+
+def test_round_trip_and_no_temporary_left(tmp_path: Path) -> None:
+    manifest = _manifest()
+    write_manifest(tmp_path, manifest)
+    assert read_manifest(tmp_path) == manifest
+    assert sorted(p.name for p in tmp_path.iterdir()) == [MANIFEST_FILE]
+    write_manifest(tmp_path, manifest)
+    assert read_manifest(tmp_path) == manifest
+
+
+def test_no_manifest_and_bad_manifests(tmp_path: Path) -> None:
+    assert read_manifest(tmp_path) is None
+    (tmp_path / MANIFEST_FILE).write_text("{")
+    with pytest.raises(UserError, match="not JSON"):
+        read_manifest(tmp_path)
+    (tmp_path / MANIFEST_FILE).write_text(json.dumps({"format": "other"}))
+    with pytest.raises(UserError, match="not a sapomdp study manifest"):
+        read_manifest(tmp_path)
+    raw = _manifest().to_json()
+    del raw["participants"]["P1"]["order"]
+    (tmp_path / MANIFEST_FILE).write_text(json.dumps(raw))
+    with pytest.raises(UserError, match="malformed manifest"):
+        read_manifest(tmp_path)
+
+
+def test_a_second_session_is_refused_while_the_first_holds_the_lock(tmp_path: Path) -> None:
+    with StudyLock(tmp_path), pytest.raises(UserError, match="in use by another"):
+        with StudyLock(tmp_path):
+            pass
+    with StudyLock(tmp_path):  # released
+        pass
