@@ -81,7 +81,6 @@ def test_no_manifest_and_bad_manifests(tmp_path: Path) -> None:
 
 def test_a_second_session_is_refused_while_the_first_holds_the_lock(tmp_path: Path) -> None:
     with StudyLock(tmp_path), pytest.raises(UserError, match="in use by another"):
-        with StudyLock(tmp_path):
-            pass
+        StudyLock(tmp_path).__enter__()
     with StudyLock(tmp_path):  # released
         pass
