@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 from typing import TextIO
@@ -88,27 +89,28 @@ def _driver(args: argparse.Namespace) -> Driver:
     return PersonDriver(ParticipantInput(args.input or ParticipantInput.VIEWER.value))
 
 
-def _run(args: argparse.Namespace) -> int:
-    answers: TextIO | None = None
+def _answers(args: argparse.Namespace, stack: contextlib.ExitStack) -> TextIO | None:
+    """The ``--answers`` stream (``-``: stdin), closed with ``stack``."""
+    if args.answers is None:
+        return None
     if args.answers == "-":
-        answers = sys.stdin
-    elif args.answers is not None:
-        try:
-            answers = Path(args.answers).open(encoding="utf-8")
-        except OSError as exc:
-            raise UserError(f"--answers {args.answers}: cannot read ({exc.strerror})") from None
+        return sys.stdin
     try:
+        return stack.enter_context(Path(args.answers).open(encoding="utf-8"))
+    except OSError as exc:
+        raise UserError(f"--answers {args.answers}: cannot read ({exc.strerror})") from None
+
+
+def _run(args: argparse.Namespace) -> int:
+    with contextlib.ExitStack() as stack:
         outcome = run_study(
             args.protocol,
             args.participant,
             args.out,
             _driver(args),
-            StudyIO(sys.stdin, sys.stdout, answers),
+            StudyIO(sys.stdin, sys.stdout, _answers(args, stack)),
             index=args.index,
         )
-    finally:
-        if answers is not None and answers is not sys.stdin:
-            answers.close()
     print(
         f"sapomdp study: participant {outcome.participant.id}: {outcome.ran} trials run, "
         f"{outcome.skipped} already finished, {outcome.moved_aside} interrupted kept aside",
