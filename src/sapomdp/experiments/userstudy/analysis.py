@@ -12,7 +12,8 @@ finished *measured* trials (practice and interrupted attempts left out):
 - ``raw_tlx``: the condition's raw NASA-TLX (undefined when not asked).
 
 Per condition: success and wrong grasps as proportions over all trials (95 % Wilson
-intervals); the other metrics as means over participants (95 % Student-t intervals).
+intervals); the other metrics as means over participants (95 % Student-t intervals; for the
+TLX and the preference rank clipped to their scales, 0–100 and 1..n).
 
 Paired comparisons against the baseline: per participant the difference condition − baseline
 (participants with the metric defined in both), then the paired t test
@@ -189,6 +190,13 @@ def participant_cells(
     return tuple(out)
 
 
+def _clipped(iv: Interval, low: float, high: float) -> Interval:
+    """``iv`` with its bounds clipped to a bounded scale (TLX 0–100, ranks 1..n)."""
+    if iv.low is None or iv.high is None:
+        return iv
+    return replace(iv, low=max(low, iv.low), high=min(high, iv.high))
+
+
 def _defined(values: Sequence[float | int | None]) -> list[float]:
     return [float(v) for v in values if v is not None]
 
@@ -214,12 +222,14 @@ def condition_summaries(
                 time_to_grasp_s=mean_interval(_defined([x.time_to_grasp_s for x in mine])),
                 operator_inputs=mean_interval([x.operator_inputs for x in mine]),
                 wrong_grasp=wilson_interval(sum(t.wrong_grasp for t in own), len(own)),
-                raw_tlx=mean_interval(_defined([x.raw_tlx for x in mine])),
+                raw_tlx=_clipped(mean_interval(_defined([x.raw_tlx for x in mine])), 0, 100),
                 tlx_items={
-                    k: mean_interval([float(x.tlx[k]) for x in mine if x.tlx is not None])
+                    k: _clipped(
+                        mean_interval([float(x.tlx[k]) for x in mine if x.tlx is not None]), 0, 100
+                    )
                     for k in TLX_KEYS
                 },
-                preference_rank=mean_interval(ranks),
+                preference_rank=_clipped(mean_interval(ranks), 1, len(manifest.conditions)),
                 ranked_first=sum(r == 1 for r in ranks),
             )
         )
