@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 from tests.experiments.conftest import cli_command, cli_env
-from tests.experiments.userstudy.conftest import SMALL, write_protocol
+from tests.experiments.userstudy.conftest import SMALL, conditions, write_protocol
 
 from sapomdp.cli import main
 
@@ -65,15 +65,7 @@ scenarios = ["paper"]
 trials_per_condition = 2
 [set]
 "episode.max_steps" = 6000
-[[conditions]]
-name = "teleop"
-[conditions.set]
-"planner.kind" = "teleop"
-[[conditions]]
-name = "blend"
-[conditions.set]
-"planner.kind" = "blend"
-"""
+""" + conditions("teleop", "blend")
 
 
 def _steps(path: Path) -> int:

@@ -24,11 +24,20 @@ from sapomdp.experiments.userstudy.manifest import (
 
 
 def _manifest() -> Manifest:
-    trial = TrialEntry(1, "01-a-paper-1", "a", "paper", 1, False, 7, "lemon", "participants/P1/01")
+    plan = {"condition": "a", "scenario": "paper", "repetition": 1, "seed": 7, "target": "lemon"}
+    trial = TrialEntry(number=1, practice=False, name="01-a", dir="participants/P1/01-a", **plan)
     done = TrialEntry(
-        2, "02-b", "b", "paper", 1, True, 8, "bowl", "participants/P1/02",
-        TrialStatus.FINISHED, "t0", "t1", "abc", ("participants/P1/02.interrupted-1",),
-    )  # fmt: skip
+        number=2,
+        practice=True,
+        name="02-a",
+        dir="participants/P1/02-a",
+        status=TrialStatus.FINISHED,
+        started_at="t0",
+        finished_at="t1",
+        config_sha256="abc",
+        interrupted=("participants/P1/02-a.interrupted-1",),
+        **plan,
+    )
     entry = ParticipantEntry(
         id="P1",
         index=0,

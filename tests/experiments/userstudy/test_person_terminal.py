@@ -17,7 +17,7 @@ import pytest
 from sapomdp.autonomy.run_directory import EpisodeSummary, read_step_lines, read_summary
 from sapomdp.experiments.userstudy.person import SESSION_FILE
 from tests.experiments.conftest import cli_command, cli_env
-from tests.experiments.userstudy.conftest import write_protocol
+from tests.experiments.userstudy.conftest import conditions, write_protocol
 
 PROTOCOL = """
 instructions = "Steer the arm with the keys shown."
@@ -26,15 +26,7 @@ trials_per_condition = 1
 targets = ["lemon"]
 [set]
 "planner.budget_simulations" = 100
-[[conditions]]
-name = "teleop"
-[conditions.set]
-"planner.kind" = "teleop"
-[[conditions]]
-name = "pomcp"
-[conditions.set]
-"planner.kind" = "pomcp"
-"""
+""" + conditions("teleop", "pomcp")
 
 
 class Terminal:

@@ -13,7 +13,7 @@ import pytest
 
 from sapomdp.autonomy.run_directory import EpisodeSummary, read_step_lines, read_summary
 from tests.experiments.conftest import cli_command
-from tests.experiments.userstudy.conftest import write_protocol
+from tests.experiments.userstudy.conftest import conditions, write_protocol
 from tests.teleop.conftest import teleop_env, xdotool
 from tests.teleop.conftest import xvfb as xvfb  # the fixture
 
@@ -25,15 +25,7 @@ trials_per_condition = 1
 trial_seconds = 8
 [set]
 "planner.budget_simulations" = 100
-[[conditions]]
-name = "teleop"
-[conditions.set]
-"planner.kind" = "teleop"
-[[conditions]]
-name = "blend"
-[conditions.set]
-"planner.kind" = "blend"
-"""
+""" + conditions("teleop", "blend")
 
 
 def _wait(predicate: object, what: str, timeout_s: float = 120) -> None:

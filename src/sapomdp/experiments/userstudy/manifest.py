@@ -28,6 +28,7 @@ from typing import IO, Any
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.run_directory import config_to_json
 from sapomdp.errors import UserError
+from sapomdp.experiments.userstudy.schedule import TrialSpec
 
 MANIFEST_FILE = "manifest.json"
 LOCK_FILE = ".lock"
@@ -51,17 +52,11 @@ class TrialStatus(StrEnum):
 
 
 @dataclass(frozen=True)
-class TrialEntry:
-    """One trial of a participant; ``dir`` is relative to the study directory."""
+class TrialEntry(TrialSpec):
+    """One trial of a participant as the manifest records it: the planned
+    :class:`~sapomdp.experiments.userstudy.schedule.TrialSpec`, its directory (relative to the
+    study directory) and what happened to it."""
 
-    number: int
-    name: str
-    condition: str
-    scenario: str
-    repetition: int
-    practice: bool
-    seed: int
-    target: str
     dir: str
     status: TrialStatus = TrialStatus.PLANNED
     started_at: str | None = None

@@ -241,17 +241,7 @@ def _new_participant(
     row = index % len(manifest.latin_square)
     order = manifest.latin_square[row]
     trials = tuple(
-        TrialEntry(
-            number=t.number,
-            name=t.name,
-            condition=t.condition,
-            scenario=t.scenario,
-            repetition=t.repetition,
-            practice=t.practice,
-            seed=t.seed,
-            target=t.target,
-            dir=f"{PARTICIPANTS_DIR}/{pid}/{t.name}",
-        )
+        TrialEntry(**dataclasses.asdict(t), dir=f"{PARTICIPANTS_DIR}/{pid}/{t.name}")
         for t in participant_trials(protocol, order, index)
     )
     return ParticipantEntry(pid, index, row, order, mode, trials)
