@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 from pathlib import Path
@@ -10,7 +11,12 @@ import pytest
 
 from sapomdp.autonomy.run_directory import EpisodeSummary, read_steps, read_summary
 from sapomdp.errors import UserError
-from sapomdp.experiments.userstudy.manifest import TrialStatus, config_sha256, read_manifest
+from sapomdp.experiments.userstudy.manifest import (
+    TrialStatus,
+    config_sha256,
+    read_manifest,
+    write_manifest,
+)
 from sapomdp.experiments.userstudy.person import ParticipantInput
 from sapomdp.experiments.userstudy.protocol import load_protocol
 from sapomdp.experiments.userstudy.runner import (
@@ -184,3 +190,22 @@ def test_a_person_without_a_display_is_refused_before_any_trial(
             quiet(),
         )
     assert not (tmp_path / "s").exists()
+
+
+def test_a_trial_finished_just_before_a_kill_is_not_run_again(tmp_path: Path) -> None:
+    """Killed after the trial's rename but before the manifest recorded it."""
+    spec = write_protocol(tmp_path)
+    study = tmp_path / "study"
+    run_study(spec, "P01", study, RATIONAL, quiet())
+    manifest = read_manifest(study)
+    assert manifest is not None
+    entry = manifest.participants["P01"]
+    trials = list(entry.trials)
+    trials[8] = dataclasses.replace(trials[8], status=TrialStatus.PLANNED, finished_at=None)
+    entry = dataclasses.replace(entry, trials=tuple(trials), preference=None)
+    write_manifest(study, dataclasses.replace(manifest, participants={"P01": entry}))
+    outcome = run_study(spec, "P01", study, RATIONAL, quiet())
+    assert (outcome.ran, outcome.skipped) == (0, 9)
+    last = outcome.participant.trials[8]
+    assert last.status is TrialStatus.FINISHED and last.finished_at is not None
+    assert outcome.participant.preference is not None  # recorded again (not asked)

@@ -35,9 +35,14 @@ LOCK_FILE = ".lock"
 FORMAT = "sapomdp-study/1"
 
 
-def utc_now() -> str:
-    """The time now, ISO 8601 in UTC to the second."""
-    return dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+def utc_now(timestamp_s: float | None = None) -> str:
+    """The time now (or at the POSIX ``timestamp_s``), ISO 8601 in UTC to the second."""
+    when = (
+        dt.datetime.now(dt.UTC)
+        if timestamp_s is None
+        else dt.datetime.fromtimestamp(timestamp_s, dt.UTC)
+    )
+    return when.strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def config_sha256(config: SAConfig) -> str:

@@ -139,7 +139,7 @@ class PersonDriver:
         viewer ends it after ``limit_s`` wall-clock seconds, if given)."""
         io.say(
             f"Grasp the {trial.target.upper()}, then press {quit_key(self.source, config)} to "
-            "end the trial. Press Enter when you are ready."
+            "end the trial. The trial starts when you press Enter (the robot may move at once)."
         )
         wait_until_ready(io.stdin)
         return run_person_trial(config, out_dir, self.source, limit_s)
@@ -387,9 +387,13 @@ class _Session:
         final = self.study_dir / entry.dir
         if (final / SUMMARY_FILE).is_file():
             if entry.status is not TrialStatus.FINISHED:  # killed between rename and manifest
+                finished = utc_now((final / SUMMARY_FILE).stat().st_mtime)
                 self.set_trial(
                     dataclasses.replace(
-                        entry, status=TrialStatus.FINISHED, config_sha256=config_sha256(config)
+                        entry,
+                        status=TrialStatus.FINISHED,
+                        finished_at=finished,
+                        config_sha256=config_sha256(config),
                     )
                 )
             self.skipped += 1
