@@ -25,6 +25,7 @@ from sapomdp.experiments.userstudy.runner import (
     StudyIO,
     run_study,
 )
+from sapomdp.resources import ConfigKind, available
 
 NAME = "study"
 HELP = "Run a participant through a user-study protocol (resumable), or report a study."
@@ -32,7 +33,10 @@ HELP = "Run a participant through a user-study protocol (resumable), or report a
 
 def _add_run(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "protocol", help="study protocol: a TOML path or a shipped name (example, ...)"
+        "protocol",
+        help="study protocol: a TOML path or a shipped name ("
+        + ", ".join(available(ConfigKind.STUDIES))
+        + ")",
     )
     parser.add_argument(
         "--participant",
@@ -76,11 +80,11 @@ def _add_report(parser: argparse.ArgumentParser) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    sub = parser.add_subparsers(dest="study_command", required=True)
-    _add_run(sub.add_parser("run", help="run or resume one participant", description=HELP))
-    _add_report(
-        sub.add_parser("report", help="report.md, report.json and plots of a study directory")
-    )
+    sub = parser.add_subparsers(dest="study_command", metavar="{run,report}", required=True)
+    run_help = "run or resume one participant through a protocol (rerun the command to resume)"
+    _add_run(sub.add_parser("run", help=run_help, description=run_help))
+    report_help = "write report.md, report.json and plots into a study directory"
+    _add_report(sub.add_parser("report", help=report_help, description=report_help))
 
 
 def _driver(args: argparse.Namespace) -> Driver:
