@@ -99,3 +99,10 @@ def test_analysis_of_a_simulated_study(tmp_path: Path) -> None:
 def test_an_empty_study_has_nothing_to_report(tmp_path: Path) -> None:
     with pytest.raises(UserError, match="not a study directory"):
         analyse(tmp_path)
+
+
+def test_differences_equal_up_to_rounding_count_as_constant() -> None:
+    base = [6.2, 7.3]
+    cond = [b - 1.1 for b in base]  # 6.2 - 1.1 and 7.3 - 1.1 differ from -1.1 in the last bits
+    shift = paired_test("time", "a", "b", cond, base)
+    assert shift.t_statistic is None and "the same" in shift.note

@@ -12,8 +12,8 @@ finished *measured* trials (practice and interrupted attempts left out):
 - ``raw_tlx``: the condition's raw NASA-TLX (undefined when not asked).
 
 Per condition: success and wrong grasps as proportions over all trials (95 % Wilson
-intervals); the other metrics as means over participants (95 % Student-t intervals; for the
-TLX and the preference rank clipped to their scales, 0–100 and 1..n).
+intervals); the other metrics as means over participants (95 % Student-t intervals, clipped
+to the metric's range: ≥ 0 for times and inputs, 0–100 for the TLX, 1..n for the rank).
 
 Paired comparisons against the baseline: per participant the difference condition − baseline
 (participants with the metric defined in both), then the paired t test
@@ -191,7 +191,7 @@ def participant_cells(
 
 
 def _clipped(iv: Interval, low: float, high: float) -> Interval:
-    """``iv`` with its bounds clipped to a bounded scale (TLX 0–100, ranks 1..n)."""
+    """``iv`` with its bounds clipped to the metric's range (times ≥ 0, TLX 0–100, ...)."""
     if iv.low is None or iv.high is None:
         return iv
     return replace(iv, low=max(low, iv.low), high=min(high, iv.high))
@@ -219,8 +219,12 @@ def condition_summaries(
                 participants=len(mine),
                 trials=len(own),
                 success=wilson_interval(sum(t.success for t in own), len(own)),
-                time_to_grasp_s=mean_interval(_defined([x.time_to_grasp_s for x in mine])),
-                operator_inputs=mean_interval([x.operator_inputs for x in mine]),
+                time_to_grasp_s=_clipped(
+                    mean_interval(_defined([x.time_to_grasp_s for x in mine])), 0, math.inf
+                ),
+                operator_inputs=_clipped(
+                    mean_interval([x.operator_inputs for x in mine]), 0, math.inf
+                ),
                 wrong_grasp=wilson_interval(sum(t.wrong_grasp for t in own), len(own)),
                 raw_tlx=_clipped(mean_interval(_defined([x.raw_tlx for x in mine])), 0, 100),
                 tlx_items={
@@ -270,7 +274,7 @@ def paired_test(
     if all(d == 0.0 for d in diffs):
         return _with_note(empty, "no differences")
     sd = float(np.std(diffs, ddof=1))
-    if sd == 0.0:
+    if sd <= 1e-9 * max(1.0, abs(float(np.mean(diffs)))):  # equal up to rounding
         t_stat = t_p = dz = None
         note = "every difference is the same: t and d_z undefined"
     else:
