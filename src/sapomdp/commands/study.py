@@ -16,15 +16,10 @@ from typing import TextIO
 
 from sapomdp.autonomy.config import OperatorKind
 from sapomdp.errors import UserError
+from sapomdp.experiments.userstudy.drivers import Driver, PersonDriver, SimulatedDriver, StudyIO
 from sapomdp.experiments.userstudy.person import ParticipantInput
 from sapomdp.experiments.userstudy.report import write_report
-from sapomdp.experiments.userstudy.runner import (
-    Driver,
-    PersonDriver,
-    SimulatedDriver,
-    StudyIO,
-    run_study,
-)
+from sapomdp.experiments.userstudy.runner import run_study
 from sapomdp.resources import ConfigKind, available
 
 NAME = "study"

@@ -14,7 +14,8 @@ from scipy import stats
 
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.analysis import analyse, paired_test, rank_biserial
-from sapomdp.experiments.userstudy.runner import SimulatedDriver, StudyIO, run_study
+from sapomdp.experiments.userstudy.drivers import SimulatedDriver, StudyIO
+from sapomdp.experiments.userstudy.runner import run_study
 from tests.experiments.userstudy.conftest import write_protocol
 
 

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import matplotlib.image
 
+from sapomdp.experiments.userstudy.drivers import SimulatedDriver, StudyIO
 from sapomdp.experiments.userstudy.report import FIGURES, write_report
-from sapomdp.experiments.userstudy.runner import SimulatedDriver, StudyIO, run_study
+from sapomdp.experiments.userstudy.runner import run_study
 from tests.experiments.userstudy.conftest import write_protocol
 
 

@@ -11,6 +11,7 @@ import pytest
 
 from sapomdp.autonomy.run_directory import EpisodeSummary, read_steps, read_summary
 from sapomdp.errors import UserError
+from sapomdp.experiments.userstudy.drivers import PersonDriver, SimulatedDriver, StudyIO
 from sapomdp.experiments.userstudy.manifest import (
     TrialStatus,
     config_sha256,
@@ -19,12 +20,7 @@ from sapomdp.experiments.userstudy.manifest import (
 )
 from sapomdp.experiments.userstudy.person import ParticipantInput
 from sapomdp.experiments.userstudy.protocol import load_protocol
-from sapomdp.experiments.userstudy.runner import (
-    PersonDriver,
-    SimulatedDriver,
-    StudyIO,
-    run_study,
-)
+from sapomdp.experiments.userstudy.runner import run_study
 from sapomdp.experiments.userstudy.schedule import participant_trials, trial_config
 from tests.experiments.userstudy.conftest import SMALL, write_protocol
 

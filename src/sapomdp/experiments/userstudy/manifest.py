@@ -19,9 +19,13 @@ import fcntl
 import hashlib
 import json
 import os
+import platform
+import subprocess
+import sys
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from enum import StrEnum
+from importlib import metadata
 from pathlib import Path
 from typing import IO, Any
 
@@ -222,6 +226,33 @@ def write_manifest(study_dir: Path, manifest: Manifest) -> None:
         os.fsync(f.fileno())
     os.replace(tmp, path)
     fsync_dir(study_dir)
+
+
+def software_version() -> str:
+    """``sapomdp <version>``, plus the git commit (``+dirty`` with local changes) when the
+    package is imported from a git checkout."""
+    try:
+        version = metadata.version("sapomdp")
+    except metadata.PackageNotFoundError:
+        version = "not installed"
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"],
+            capture_output=True, text=True, timeout=10, check=True,
+        ).stdout.strip()  # fmt: skip
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True, text=True, timeout=10, check=True,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return f"sapomdp {version}"  # not a git checkout (an installed wheel), or no git
+    return f"sapomdp {version} (git {commit}{'+dirty' if dirty else ''})"
+
+
+def current_session() -> Session:
+    """A :class:`Session` starting now, with this process's software and platform."""
+    return Session(utc_now(), software_version(), sys.version.split()[0], platform.platform())
 
 
 class StudyLock:

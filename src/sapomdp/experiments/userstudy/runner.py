@@ -30,20 +30,16 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import platform
-import subprocess
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Any, TextIO
 
-from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import OperatorKind, SAConfig
+from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.run_directory import SUMMARY_FILE, EpisodeSummary
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.counterbalancing import balanced_latin_square
+from sapomdp.experiments.userstudy.drivers import Driver, StudyIO
 from sapomdp.experiments.userstudy.manifest import (
     LOCK_FILE,
     MANIFEST_FILE,
@@ -51,24 +47,17 @@ from sapomdp.experiments.userstudy.manifest import (
     ParticipantEntry,
     Preference,
     Questionnaire,
-    Session,
     StudyLock,
     TrialEntry,
     TrialStatus,
     config_sha256,
+    current_session,
     fsync_dir,
     read_manifest,
     utc_now,
     write_manifest,
 )
 from sapomdp.experiments.userstudy.participant import check_participant_id
-from sapomdp.experiments.userstudy.person import (
-    ParticipantInput,
-    check_input_available,
-    quit_key,
-    run_person_trial,
-    wait_until_ready,
-)
 from sapomdp.experiments.userstudy.protocol import StudyProtocol, load_protocol
 from sapomdp.experiments.userstudy.questionnaire import ask_ranking, ask_tlx, raw_tlx
 from sapomdp.experiments.userstudy.schedule import (
@@ -84,85 +73,6 @@ INTERRUPTED_SUFFIX = ".interrupted-"
 
 
 @dataclass(frozen=True)
-class SimulatedDriver:
-    """Trials driven by the simulated operator ``kind`` (any ``operator.kind`` value; the
-    config validation names the valid ones)."""
-
-    kind: str
-
-    @property
-    def mode(self) -> str:
-        return f"simulate:{self.kind}"
-
-    asks_people = False
-
-    def overrides(self) -> dict[str, Any]:
-        return {"operator.kind": self.kind}
-
-    def check(self) -> None:
-        """``kind`` must be an :class:`~sapomdp.autonomy.config.OperatorKind` value."""
-        kinds = [k.value for k in OperatorKind]
-        if self.kind not in kinds:
-            raise UserError(
-                f"--simulate {self.kind!r} is not an operator kind; one of {', '.join(kinds)}"
-            )
-
-    def run(
-        self, config: SAConfig, out_dir: Path, trial: TrialSpec, io: StudyIO, limit_s: float | None
-    ) -> EpisodeSummary:
-        """Run the trial's episode into ``out_dir`` (``limit_s`` is for people only)."""
-        return run_config(config, out_dir).summary
-
-
-@dataclass(frozen=True)
-class PersonDriver:
-    """Trials driven by a person through the teleop session on the Sawyer."""
-
-    source: ParticipantInput
-
-    @property
-    def mode(self) -> str:
-        return f"person:{self.source.value}"
-
-    asks_people = True
-
-    def overrides(self) -> dict[str, Any]:
-        return {"episode.backend": "robosuite"}
-
-    def check(self) -> None:
-        check_input_available(self.source)
-
-    def run(
-        self, config: SAConfig, out_dir: Path, trial: TrialSpec, io: StudyIO, limit_s: float | None
-    ) -> EpisodeSummary:
-        """Tell the participant the target, wait for Enter, run the teleop session (the
-        viewer ends it after ``limit_s`` wall-clock seconds, if given)."""
-        io.say(
-            f"Grasp the {trial.target.upper()}, then press {quit_key(self.source, config)} to "
-            "end the trial. The trial starts when you press Enter (the robot may move at once)."
-        )
-        wait_until_ready(io.stdin)
-        return run_person_trial(config, out_dir, self.source, limit_s)
-
-
-Driver = SimulatedDriver | PersonDriver
-
-
-@dataclass(frozen=True)
-class StudyIO:
-    """Where prompts go and answers come from: ``answers`` (scripted responses) replaces
-    ``stdin`` for the questionnaires when given."""
-
-    stdin: TextIO
-    stdout: TextIO
-    answers: TextIO | None = None
-
-    def say(self, text: str) -> None:
-        self.stdout.write(text + "\n")
-        self.stdout.flush()
-
-
-@dataclass(frozen=True)
 class StudyRunOutcome:
     """What :func:`run_study` did for the participant."""
 
@@ -171,28 +81,6 @@ class StudyRunOutcome:
     ran: int
     skipped: int
     moved_aside: int
-
-
-def software_version() -> str:
-    """``sapomdp <version>``, plus the git commit (``+dirty`` with local changes) when the
-    package is imported from a git checkout."""
-    try:
-        version = metadata.version("sapomdp")
-    except metadata.PackageNotFoundError:
-        version = "not installed"
-    here = Path(__file__).resolve().parent
-    try:
-        commit = subprocess.run(
-            ["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"],
-            capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()  # fmt: skip
-        dirty = subprocess.run(
-            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()  # fmt: skip
-    except (OSError, subprocess.SubprocessError):
-        return f"sapomdp {version}"  # not a git checkout (an installed wheel), or no git
-    return f"sapomdp {version} (git {commit}{'+dirty' if dirty else ''})"
 
 
 def new_manifest(protocol: StudyProtocol) -> Manifest:
@@ -359,10 +247,7 @@ class _Session:
         self.save(trials=tuple(trials))
 
     def run(self, specs: tuple[TrialSpec, ...], configs: list[SAConfig]) -> StudyRunOutcome:
-        session = Session(
-            utc_now(), software_version(), sys.version.split()[0], platform.platform()
-        )
-        self.save(sessions=(*self.entry.sessions, session))
+        self.save(sessions=(*self.entry.sessions, current_session()))
         order = ", ".join(
             f"{name} ({self.protocol.condition(name).label})" for name in self.entry.order
         )
