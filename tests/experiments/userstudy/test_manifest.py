@@ -10,6 +10,7 @@ import pytest
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.manifest import (
     MANIFEST_FILE,
+    ConditionRecord,
     Manifest,
     ParticipantEntry,
     Preference,
@@ -58,7 +59,10 @@ def _manifest() -> Manifest:
         protocol_text="...",
         description="d",
         baseline="a",
-        conditions=({"name": "a"}, {"name": "b"}),
+        conditions=(
+            ConditionRecord("a", "A", "teleop", "", {"paper": "0" * 64}),
+            ConditionRecord("b", "B", "pomcp", "", {"paper": "1" * 64}),
+        ),
         latin_square=(("a", "b"), ("b", "a")),
         participants={"P1": entry},
     )

@@ -206,16 +206,16 @@ def condition_summaries(
 ) -> tuple[ConditionSummary, ...]:
     out = []
     for c in manifest.conditions:
-        name = c["name"]
+        name = c.name
         own = [t for t in trials if t.condition == name]
         mine = [x for x in cells if x.condition == name]
         ranks = _defined([x.preference_rank for x in mine])
         out.append(
             ConditionSummary(
                 name=name,
-                label=c["label"],
-                planner=c["planner"],
-                description=c["description"],
+                label=c.label,
+                planner=c.planner,
+                description=c.description,
                 participants=len(mine),
                 trials=len(own),
                 success=wilson_interval(sum(t.success for t in own), len(own)),
@@ -313,7 +313,7 @@ def paired_tests(
     by_key = {(x.participant, x.condition): x for x in cells}
     out = []
     for c in manifest.conditions:
-        name = c["name"]
+        name = c.name
         if name == baseline:
             continue
         for attr, label in PAIRED_METRICS:

@@ -125,6 +125,18 @@ class ParticipantEntry:
 
 
 @dataclass(frozen=True)
+class ConditionRecord:
+    """A protocol condition as the manifest records it; ``config_sha256`` maps each scenario
+    to the SHA-256 of the condition's config there (before a trial's seed and target)."""
+
+    name: str
+    label: str
+    planner: str
+    description: str
+    config_sha256: dict[str, str]
+
+
+@dataclass(frozen=True)
 class Manifest:
     """The whole ``manifest.json``; participants in order of first appearance."""
 
@@ -133,8 +145,7 @@ class Manifest:
     protocol_text: str
     description: str
     baseline: str | None
-    #: per condition: name, label, planner, description, config_sha256 {scenario: hash}
-    conditions: tuple[dict[str, Any], ...]
+    conditions: tuple[ConditionRecord, ...]
     latin_square: tuple[tuple[str, ...], ...]
     participants: dict[str, ParticipantEntry] = field(default_factory=dict)
     format: str = FORMAT
@@ -179,7 +190,7 @@ def manifest_from_json(raw: Any, where: str) -> Manifest:
             protocol_text=raw["protocol_text"],
             description=raw["description"],
             baseline=raw["baseline"],
-            conditions=tuple(raw["conditions"]),
+            conditions=tuple(ConditionRecord(**c) for c in raw["conditions"]),
             latin_square=tuple(tuple(r) for r in raw["latin_square"]),
             participants={k: _participant(v) for k, v in raw["participants"].items()},
         )

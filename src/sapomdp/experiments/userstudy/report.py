@@ -104,7 +104,7 @@ def markdown(analysis: StudyAnalysis, figures: Sequence[str]) -> str:
     ]
     lines += _table(
         ["condition", "label (shown to participants)", "planner", "description"],
-        [[c["name"], c["label"], c["planner"], c["description"]] for c in m.conditions],
+        [[c.name, c.label, c.planner, c.description] for c in m.conditions],
     )
     lines += ["", "Latin square (row = participant index mod rows):", ""]
     lines += _table(

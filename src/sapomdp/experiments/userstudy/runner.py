@@ -43,6 +43,7 @@ from sapomdp.experiments.userstudy.drivers import Driver, StudyIO
 from sapomdp.experiments.userstudy.manifest import (
     LOCK_FILE,
     MANIFEST_FILE,
+    ConditionRecord,
     Manifest,
     ParticipantEntry,
     Preference,
@@ -93,13 +94,13 @@ def new_manifest(protocol: StudyProtocol) -> Manifest:
         description=protocol.description,
         baseline=protocol.baseline,
         conditions=tuple(
-            {
-                "name": c.name,
-                "label": c.label,
-                "planner": c.planner,
-                "description": c.description,
-                "config_sha256": {s: config_sha256(cfg) for s, cfg in c.configs.items()},
-            }
+            ConditionRecord(
+                c.name,
+                c.label,
+                c.planner,
+                c.description,
+                {s: config_sha256(cfg) for s, cfg in c.configs.items()},
+            )
             for c in protocol.conditions
         ),
         latin_square=tuple(tuple(names[i] for i in row) for row in rows),
