@@ -99,6 +99,8 @@ def test_a_person_runs_the_protocol_from_the_terminal(tmp_path: Path) -> None:
         os.close(master)
     term.wait_for("manifest:", timeout_s=10)
     assert term.text.count("is not a whole number from 0 to 100") == 2
+    assert "condition order condition A, condition B" in term.text
+    assert "pomcp" not in term.text  # the participant is told labels, not planners
     entry = json.loads((study / "manifest.json").read_text())["participants"]["P05"]
     assert entry["mode"] == "person:terminal"
     assert entry["order"] == ["teleop", "pomcp"]

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -164,12 +163,12 @@ def _move_aside(partial: Path, final: Path) -> Path:
     return aside
 
 
-def _trial_line(pid: str, total: int, t: TrialSpec, s: EpisodeSummary) -> str:
+def _trial_line(pid: str, total: int, t: TrialSpec, condition: str, s: EpisodeSummary) -> str:
     kind = f"practice {t.repetition}" if t.practice else f"#{t.repetition}"
     outcome = "success" if s.success else ("wrong grasp" if s.wrong_grasp else "no grasp")
     grasped = f", grasped {s.grasped}" if s.grasped else ""
     return (
-        f"{pid} trial {t.number}/{total} {t.condition} {scenario_label(t.scenario)} {kind}: "
+        f"{pid} trial {t.number}/{total} {condition} {scenario_label(t.scenario)} {kind}: "
         f"{outcome}{grasped}, {s.time_s:.1f} s, {s.user_inputs} inputs"
     )
 
@@ -182,7 +181,6 @@ def run_study(
     io: StudyIO,
     *,
     index: int | None = None,
-    on_trial: Callable[[TrialEntry], None] | None = None,
 ) -> StudyRunOutcome:
     """Run (or resume) ``participant`` through the protocol into ``study_dir``.
 
@@ -213,9 +211,7 @@ def run_study(
             entry = _new_participant(manifest, protocol, pid, index, driver.mode)
         specs = participant_trials(protocol, entry.order, entry.index)
         configs = [trial_config(protocol, t, driver.overrides()) for t in specs]
-        return _Session(protocol, manifest, entry, study_dir, driver, io, on_trial).run(
-            specs, configs
-        )
+        return _Session(protocol, manifest, entry, study_dir, driver, io).run(specs, configs)
 
 
 class _Session:
@@ -230,10 +226,9 @@ class _Session:
         study_dir: Path,
         driver: Driver,
         io: StudyIO,
-        on_trial: Callable[[TrialEntry], None] | None,
     ) -> None:
         self.protocol, self.manifest, self.entry = protocol, manifest, entry
-        self.study_dir, self.driver, self.io, self.on_trial = study_dir, driver, io, on_trial
+        self.study_dir, self.driver, self.io = study_dir, driver, io
         self.ran = self.skipped = self.moved_aside = 0
 
     def save(self, **changes: Any) -> None:
@@ -247,11 +242,15 @@ class _Session:
         trials[trial.number - 1] = trial
         self.save(trials=tuple(trials))
 
+    def shown(self, condition: str) -> str:
+        """How the terminal names a condition: by its label when a person is watching (the
+        participant is not told the planner), else ``name (label)``."""
+        label = self.protocol.condition(condition).label
+        return f"condition {label}" if self.driver.asks_people else f"{condition} ({label})"
+
     def run(self, specs: tuple[TrialSpec, ...], configs: list[SAConfig]) -> StudyRunOutcome:
         self.save(sessions=(*self.entry.sessions, current_session()))
-        order = ", ".join(
-            f"{name} ({self.protocol.condition(name).label})" for name in self.entry.order
-        )
+        order = ", ".join(self.shown(name) for name in self.entry.order)
         self.io.say(
             f"participant {self.entry.id}: index {self.entry.index}, Latin-square row "
             f"{self.entry.row}, condition order {order}; {self.driver.mode}"
@@ -294,8 +293,7 @@ class _Session:
         self.set_trial(entry)
         if self.driver.asks_people:
             kind = "Practice trial" if spec.practice else "Trial"
-            label = self.protocol.condition(spec.condition).label
-            self.io.say(f"\n{kind} {spec.number} of {total}, condition {label}.")
+            self.io.say(f"\n{kind} {spec.number} of {total}, {self.shown(spec.condition)}.")
         partial.parent.mkdir(parents=True, exist_ok=True)
         summary = self.driver.run(config, partial, spec, self.io, self.protocol.trial_seconds)
         _fsync_tree(partial)
@@ -309,9 +307,7 @@ class _Session:
         )
         self.set_trial(entry)
         self.ran += 1
-        self.io.say(_trial_line(self.entry.id, total, spec, summary))
-        if self.on_trial is not None:
-            self.on_trial(entry)
+        self.io.say(_trial_line(self.entry.id, total, spec, self.shown(spec.condition), summary))
 
     def _answers(self) -> TextIO | None:
         if self.io.answers is not None:
