@@ -10,6 +10,7 @@ import pytest
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.manifest import (
     MANIFEST_FILE,
+    AnswerSource,
     ConditionRecord,
     Manifest,
     ParticipantEntry,
@@ -48,9 +49,9 @@ def _manifest() -> Manifest:
         trials=(trial, done),
         questionnaires={
             "a": Questionnaire(False, "nobody"),
-            "b": Questionnaire(True, None, {"mental": 5}, 5.0, "t2"),
+            "b": Questionnaire(True, None, {"mental": 5}, 5.0, "t2", AnswerSource.SCRIPTED),
         },
-        preference=Preference(True, None, ("b", "a"), "t3"),
+        preference=Preference(True, None, ("b", "a"), "t3", AnswerSource.PERSON),
         sessions=(Session("t0", "sapomdp 0.1.0", "3.11", "linux", "t4"),),
     )
     return Manifest(

@@ -108,6 +108,8 @@ def test_a_person_runs_the_protocol_from_the_terminal(tmp_path: Path) -> None:
     assert entry["questionnaires"]["teleop"]["raw_tlx"] == 35.0
     assert entry["questionnaires"]["pomcp"]["raw_tlx"] == 5.0
     assert entry["preference"]["ranking"] == ["pomcp", "teleop"]
+    assert entry["preference"]["source"] == "person"
+    assert {q["source"] for q in entry["questionnaires"].values()} == {"person"}
     teleop_dir, pomcp_dir = (study / t["dir"] for t in entry["trials"])
     for run_dir in (teleop_dir, pomcp_dir):
         summary = EpisodeSummary.from_json(read_summary(run_dir))

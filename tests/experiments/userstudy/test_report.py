@@ -29,6 +29,7 @@ def test_report_with_answered_and_unanswered_questionnaires(tmp_path: Path) -> N
     assert "## Paired comparisons against teleop" in text
     assert "not asked" in text  # P01's questionnaires
     assert "NASA-TLX subscales" in text  # P02 answered
+    assert "The questionnaire answers of P02 are **scripted**" in text
     payload = json.loads((study / "report.json").read_text())
     by_name = {c["name"]: c for c in payload["conditions"]}
     assert by_name["blend"]["raw_tlx"]["estimate"] == 70.0

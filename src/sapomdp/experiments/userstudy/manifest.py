@@ -75,16 +75,24 @@ class TrialEntry(TrialSpec):
     interrupted: tuple[str, ...] = ()
 
 
+class AnswerSource(StrEnum):
+    """Who answered a questionnaire."""
+
+    PERSON = "person"  #: typed by the participant
+    SCRIPTED = "scripted"  #: read from ``--answers`` (a pilot of the prompts, not a person)
+
+
 @dataclass(frozen=True)
 class Questionnaire:
     """The raw NASA-TLX of one condition. ``asked`` false with a ``reason`` when nobody could
-    answer (a simulated operator): then ``ratings`` and ``raw_tlx`` are ``None``."""
+    answer (a simulated operator): then ``ratings``, ``raw_tlx`` and ``source`` are ``None``."""
 
     asked: bool
     reason: str | None = None
     ratings: dict[str, int] | None = None
     raw_tlx: float | None = None
     answered_at: str | None = None
+    source: AnswerSource | None = None
 
 
 @dataclass(frozen=True)
@@ -95,6 +103,7 @@ class Preference:
     reason: str | None = None
     ranking: tuple[str, ...] | None = None
     answered_at: str | None = None
+    source: AnswerSource | None = None
 
 
 @dataclass(frozen=True)
@@ -160,6 +169,11 @@ def _trial(raw: Mapping[str, Any]) -> TrialEntry:
     )
 
 
+def _sourced(raw: Mapping[str, Any]) -> dict[str, Any]:
+    source = raw["source"]
+    return {**raw, "source": None if source is None else AnswerSource(source)}
+
+
 def _participant(raw: Mapping[str, Any]) -> ParticipantEntry:
     pref = raw.get("preference")
     return ParticipantEntry(
@@ -169,11 +183,14 @@ def _participant(raw: Mapping[str, Any]) -> ParticipantEntry:
         order=tuple(raw["order"]),
         mode=raw["mode"],
         trials=tuple(_trial(t) for t in raw["trials"]),
-        questionnaires={k: Questionnaire(**v) for k, v in raw["questionnaires"].items()},
+        questionnaires={k: Questionnaire(**_sourced(v)) for k, v in raw["questionnaires"].items()},
         preference=None
         if pref is None
         else Preference(
-            **{**pref, "ranking": None if pref["ranking"] is None else tuple(pref["ranking"])}
+            **{
+                **_sourced(pref),
+                "ranking": None if pref["ranking"] is None else tuple(pref["ranking"]),
+            }
         ),
         sessions=tuple(Session(**s) for s in raw["sessions"]),
     )

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from sapomdp.experiments.report.markdown import fmt
 from sapomdp.experiments.userstudy.analysis import PairedTest, StudyAnalysis, analyse
-from sapomdp.experiments.userstudy.manifest import TrialStatus
+from sapomdp.experiments.userstudy.manifest import AnswerSource, TrialStatus
 from sapomdp.experiments.userstudy.plots import plot_conditions, plot_participants
 from sapomdp.experiments.userstudy.questionnaire import TLX_ITEMS
 
@@ -154,6 +154,17 @@ def markdown(analysis: StudyAnalysis, figures: Sequence[str]) -> str:
             "Questionnaires were **not asked** for participants driven by a simulated "
             f"operator ({'; '.join(not_asked)}): their TLX and preference are recorded as "
             "null and left out of the TLX columns.",
+        ]
+    scripted = [
+        p.id
+        for p in m.participants.values()
+        if any(q.source is AnswerSource.SCRIPTED for q in p.questionnaires.values())
+    ]
+    if scripted:
+        lines += [
+            "",
+            f"The questionnaire answers of {', '.join(scripted)} are **scripted** (`--answers`),"
+            " not a person's: they test the prompts, not workload.",
         ]
     if any(c.raw_tlx.n for c in analysis.conditions):
         lines += ["", "### NASA-TLX subscales (0 = low workload, 100 = high)", ""]

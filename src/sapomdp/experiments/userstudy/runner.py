@@ -42,6 +42,7 @@ from sapomdp.experiments.userstudy.drivers import Driver, StudyIO
 from sapomdp.experiments.userstudy.manifest import (
     LOCK_FILE,
     MANIFEST_FILE,
+    AnswerSource,
     ConditionRecord,
     Manifest,
     ParticipantEntry,
@@ -309,30 +310,33 @@ class _Session:
         self.ran += 1
         self.io.say(_trial_line(self.entry.id, total, spec, self.shown(spec.condition), summary))
 
-    def _answers(self) -> TextIO | None:
+    def _answers(self) -> tuple[TextIO, AnswerSource] | None:
+        """Where answers come from: scripted answers if given, else a person's typing."""
         if self.io.answers is not None:
-            return self.io.answers
-        return self.io.stdin if self.driver.asks_people else None
+            return self.io.answers, AnswerSource.SCRIPTED
+        return (self.io.stdin, AnswerSource.PERSON) if self.driver.asks_people else None
 
     def questionnaire(self, condition: str) -> None:
         if condition in self.entry.questionnaires:
             return
-        stream = self._answers()
-        if stream is None:
+        answers = self._answers()
+        if answers is None:
             q = Questionnaire(asked=False, reason=f"{self.driver.mode}: no person to answer")
         else:
+            stream, source = answers
             ratings = ask_tlx(self.protocol.condition(condition).label, stream, self.io.stdout)
-            q = Questionnaire(True, None, ratings, raw_tlx(ratings), utc_now())
+            q = Questionnaire(True, None, ratings, raw_tlx(ratings), utc_now(), source)
         self.save(questionnaires={**self.entry.questionnaires, condition: q})
 
     def preference(self) -> None:
         if self.entry.preference is not None:
             return
-        stream = self._answers()
-        if stream is None:
+        answers = self._answers()
+        if answers is None:
             pref = Preference(asked=False, reason=f"{self.driver.mode}: no person to answer")
         else:
+            stream, source = answers
             by_label = {self.protocol.condition(n).label: n for n in self.entry.order}
             ranking = ask_ranking(list(by_label), stream, self.io.stdout)
-            pref = Preference(True, None, tuple(by_label[r] for r in ranking), utc_now())
+            pref = Preference(True, None, tuple(by_label[r] for r in ranking), utc_now(), source)
         self.save(preference=pref)
