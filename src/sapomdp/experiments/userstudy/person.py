@@ -47,9 +47,8 @@ class ParticipantInput(StrEnum):
 
 def quit_key(source: ParticipantInput, config: SAConfig) -> str:
     """How the help text names the key that ends a trial."""
-    keymap = VIEWER_KEYMAP if source is ParticipantInput.VIEWER else None
-    if keymap is None:
-        keymap = terminal_keymap(config.teleop.terminal_keys)
+    viewer = source is ParticipantInput.VIEWER
+    keymap = VIEWER_KEYMAP if viewer else terminal_keymap(config.teleop.terminal_keys)
     return " / ".join(keymap.keys_for(Action.QUIT))
 
 
