@@ -33,6 +33,18 @@ from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
 from sapomdp.core.policy import Policy
 
+#: An action from outside the loop: an action index, a direction (3,) of norm ≤ 1 in units of
+#: the step size, or ``None`` for the planned action.
+RobotAction = int | FloatArray | None
+
+#: ``robot_action`` of a step driven by a continuous direction.
+CONTINUOUS = "continuous"
+
+
+def _is_index(action: RobotAction) -> bool:
+    """An action index (a Python or NumPy integer), not a direction."""
+    return isinstance(action, int | np.integer)
+
 
 def make_likelihood(config: SAConfig, model: SharedAutonomyPOMDP) -> IntentLikelihood:
     beta = config.belief.temperature
@@ -124,29 +136,60 @@ class SharedControlLoop:
         """A grasp was decided: the episode is over once :meth:`grasp_records` has run."""
         return self.grasping is not None
 
+    def _check_robot_action(self, robot_action: RobotAction) -> None:
+        if robot_action is None:
+            return
+        if _is_index(robot_action):
+            if not 0 <= robot_action < self.model.n_actions:
+                raise ValueError(
+                    f"robot action {robot_action} is not one of 0..{self.model.n_actions - 1}"
+                )
+            return
+        a = np.asarray(robot_action, dtype=np.float64)
+        if a.shape != (3,) or not np.all(np.isfinite(a)) or float(np.linalg.norm(a)) > 1 + 1e-9:
+            raise ValueError(
+                f"robot direction {robot_action!r} must be 3 finite numbers of norm <= 1"
+            )
+
     def _plan(self) -> None:
         start = time.perf_counter()
         self._info: dict[str, Any]
         self._action, self._info = self.policy.action_info(self._belief)
         self._planning_ms = 1000.0 * (time.perf_counter() - start)
 
-    def command_for(self, operator_input: int) -> FloatArray:
-        """The displacement (m) arbitration gives for this input and the planned action when
-        nothing is grasped (a grasp request or action counts as ``none`` / ``stay``)."""
+    def command_for(self, operator_input: int, robot_action: RobotAction = None) -> FloatArray:
+        """The displacement (m) arbitration gives for this input and the robot's action (the
+        planned one unless ``robot_action`` is given) when nothing is grasped (a grasp request
+        or action counts as ``none`` / ``stay``)."""
         dirs, step, grasp = self.model.directions, self.model.step_size, self.model.grasp
         key = 0 if operator_input == grasp else operator_input
-        u, a = dirs[key], dirs[0 if self._action == grasp else self._action]
+        action = self._action if robot_action is None else robot_action
+        u = dirs[key]
+        if _is_index(action):
+            a = dirs[0 if action == grasp else action]
+        else:
+            a = np.asarray(action, dtype=np.float64)
         if self.arbitration is ArbitrationMode.OPERATOR_ONLY:
             return step * u
         if self.arbitration is ArbitrationMode.CONFIDENCE:
             return blend_with_weight(u, a, float(self._info["arbitration_weight"]), step)
         return fixed_blend(u, a, key != 0, self.config.arbitration.weight, step)
 
-    def step(self, operator_input: int, true_goal: int | None = None) -> StepRecord:
+    def step(
+        self,
+        operator_input: int,
+        true_goal: int | None = None,
+        *,
+        robot_action: RobotAction = None,
+    ) -> StepRecord:
         """Advance one control step with the operator's input index (0 = none).
 
+        ``robot_action`` replaces the planned action for this step, for an agent outside the
+        loop (the Gymnasium environment): an action index of the model, or a direction (3,)
+        of norm ≤ 1 in units of ``model.step_size`` (a continuous motion, never a grasp).
+
         Raises:
-            ValueError: not an input index of the model.
+            ValueError: not an input index of the model, or not a valid ``robot_action``.
             RuntimeError: a grasp ended the episode (:meth:`reset` first).
         """
         if not 0 <= operator_input < self.model.n_observations:
@@ -155,13 +198,15 @@ class SharedControlLoop:
             )
         if self.finished:
             raise RuntimeError("the episode ended with a grasp; reset() to start another")
-        applied = self._action
+        self._check_robot_action(robot_action)
+        applied = self._action if robot_action is None else robot_action
         ee = self._belief.ee
-        robot = applied if self.arbitration is not ArbitrationMode.OPERATOR_ONLY else 0
+        index = int(applied) if _is_index(applied) else 0  # a direction is a motion
+        robot = index if self.arbitration is not ArbitrationMode.OPERATOR_ONLY else 0
         target = self.model.grasp_outcome(ee, robot, operator_input)
         ignored = operator_input == self.model.grasp and self.model.reached(ee) is None
         if target is None:
-            command = self.command_for(operator_input)
+            command = self.command_for(operator_input, applied)
             achieved = self.arm.apply(command)
         else:
             command, achieved = np.zeros(3), ee.copy()
@@ -178,7 +223,7 @@ class SharedControlLoop:
             command,
             operator_input,
             true_goal,
-            applied,
+            self.model.action_names()[int(applied)] if _is_index(applied) else CONTINUOUS,
             reached=None if reached is None else self.names[reached],
             grasp=None if target is None else self.names[target],
             grasp_ignored=ignored,
@@ -202,7 +247,7 @@ class SharedControlLoop:
                 np.zeros(3),
                 0,
                 true_goal,
-                self.model.grasp,
+                self.model.action_names()[self.model.grasp],
                 reached=name,
                 grasp=name,
                 grasp_phase=grasp_step.phase.value,
@@ -215,7 +260,7 @@ class SharedControlLoop:
         command: FloatArray,
         operator_input: int,
         true_goal: int | None,
-        applied: int,
+        robot_action: str,
         *,
         reached: str | None,
         grasp: str | None,
@@ -230,7 +275,7 @@ class SharedControlLoop:
             ee_position=(float(achieved[0]), float(achieved[1]), float(achieved[2])),
             operator_input=names[operator_input],
             operator_goal=None if true_goal is None else self.names[true_goal],
-            robot_action=self.model.action_names()[applied],
+            robot_action=robot_action,
             command=(float(command[0]), float(command[1]), float(command[2])),
             belief=self._belief.as_dict(),
             entropy_bits=entropy_bits(goals),

@@ -242,19 +242,27 @@ class SharedAutonomyPOMDP:
         operator_input = self.sample_input(ee, goal, rng)
         grasped = self.grasp_outcome(ee, action, operator_input)
         if grasped is not None:
-            rw = self.rewards
-            reward = rw.goal_reward if grasped == goal else -rw.wrong_goal_penalty
-            return Step(state, operator_input, reward, True)
+            return Step(state, operator_input, self.grasp_reward(grasped, goal), True)
         next_ee = self.move(ee, action, operator_input)
-        goal_pt = self.environment.goals[goal]
-        # distances() sums the squares in a fixed order, which the compiled kernel reproduces
-        progress = float(distances(ee, goal_pt) - distances(next_ee, goal_pt))
-        reward = self.rewards.progress_reward * progress - self.rewards.step_cost
+        reward = self.move_reward(ee, next_ee, goal)
         next_goal = goal
         n = self.n_goals
         if n > 1 and rng.random() < self.goal_switch_probability:
             next_goal = int((goal + 1 + rng.integers(n - 1)) % n)
         return Step(SAState(next_ee, next_goal), operator_input, reward, False)
+
+    def grasp_reward(self, grasped: int, goal: int) -> float:
+        """Reward of grasping object ``grasped`` when the operator wants ``goal``."""
+        rw = self.rewards
+        return rw.goal_reward if grasped == goal else -rw.wrong_goal_penalty
+
+    def move_reward(self, ee: FloatArray, next_ee: FloatArray, goal: int) -> float:
+        """Reward of moving from ``ee`` to ``next_ee`` (m): ``progress_reward`` per m of
+        progress toward ``goal``'s point, minus ``step_cost``."""
+        goal_pt = self.environment.goals[goal]
+        # distances() sums the squares in a fixed order, which the compiled kernel reproduces
+        progress = float(distances(ee, goal_pt) - distances(next_ee, goal_pt))
+        return self.rewards.progress_reward * progress - self.rewards.step_cost
 
     def compiled_model(self) -> CompiledModel:
         """This model as arrays for the compiled POMCP backend (same step, same draws)."""

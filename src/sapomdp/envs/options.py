@@ -1,0 +1,63 @@
+"""The options of the Gymnasium environment: closed sets as enums, parsed with one-line errors."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import TypeVar
+
+from sapomdp.autonomy.config import SAConfig
+from sapomdp.errors import UserError
+from sapomdp.experiments.scenarios import available_scenarios, load_scenario
+
+E = TypeVar("E", bound=StrEnum)
+
+
+class ActionKind(StrEnum):
+    """What the agent's action is."""
+
+    DISCRETE = "discrete"  #: the SAPOMDP's actions: stay, the axis motions, grasp
+    CONTINUOUS = "continuous"  #: a direction (x, y, z) and a grasp score, each in [-1, 1]
+
+
+class GoalSampling(StrEnum):
+    """Where the simulated operator's goal comes from at each reset."""
+
+    CONFIG = "config"  #: the operator's goals as configured (the scenario's story)
+    UNIFORM = "uniform"  #: ``operator.goal`` drawn uniformly from the objects at each reset
+
+
+class RenderMode(StrEnum):
+    RGB_ARRAY = "rgb_array"  #: ``render()`` returns the Sawyer scene as an H×W×3 uint8 frame
+    HUMAN = "human"  #: the MuJoCo viewer window, updated every step (needs a display)
+
+
+def parse_option(name: str, value: object, enum: type[E]) -> E:
+    """``enum(value)``, or a :class:`UserError` naming ``name`` and the valid choices."""
+    allowed = [m.value for m in enum]
+    if value not in allowed:
+        raise UserError(f"{name} = {value!r} is not one of {', '.join(map(repr, allowed))}")
+    return enum(value)
+
+
+def resolve_config(config: SAConfig | str | Path | None, scenario: str | None) -> SAConfig:
+    """The environment's configuration: ``config`` (an :class:`SAConfig` or a TOML path), else
+    the shipped ``scenario`` by name, else the paper's scenario.
+
+    Raises:
+        UserError: both given, or an unknown scenario / unreadable or invalid file.
+    """
+    if config is not None and scenario is not None:
+        raise UserError("give config= or scenario=, not both")
+    if isinstance(config, SAConfig):
+        return config
+    if config is not None:
+        if not isinstance(config, str | Path):
+            raise UserError(f"config = {config!r} must be an SAConfig or a TOML path")
+        return load_scenario(Path(config))
+    if scenario is None:
+        return load_scenario("paper")
+    if scenario not in available_scenarios():
+        known = ", ".join(available_scenarios())
+        raise UserError(f"scenario = {scenario!r} is not one of {known}")
+    return load_scenario(scenario)

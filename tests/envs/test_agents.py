@@ -1,0 +1,40 @@
+"""sapomdp's policies through the adapter, and the evaluation loop shared with learned agents."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import pytest
+
+import sapomdp.envs
+from sapomdp.envs.agents import PolicyAgent, RandomAgent, run_episodes
+from sapomdp.envs.shared_autonomy import SharedAutonomyEnv
+from sapomdp.errors import UserError
+
+
+def _env(env_id: str = sapomdp.envs.DISCRETE_ID) -> SharedAutonomyEnv:
+    env = gym.make(env_id, scenario="paper", backend="kinematic").unwrapped
+    assert isinstance(env, SharedAutonomyEnv)
+    return env
+
+
+@pytest.mark.parametrize("env_id", [sapomdp.envs.DISCRETE_ID, sapomdp.envs.CONTINUOUS_ID])
+def test_pomcp_through_the_adapter_grasps_the_paper_goal(env_id: str) -> None:
+    env = _env(env_id)
+    [outcome] = run_episodes(env, PolicyAgent.from_config(env, "pomcp"), 1, seed=0)
+    assert outcome.true_goal == "lemon"  # the switching operator's final goal
+    assert outcome.grasped == "lemon" and outcome.success
+    assert outcome.steps < env.config.episode.max_steps and outcome.episode_return > 10
+
+
+def test_every_policy_and_a_random_agent_run_in_the_same_loop() -> None:
+    env = _env()
+    for planner in ("hindsight", "blend", "teleop"):
+        outcomes = run_episodes(env, PolicyAgent.from_config(env, planner), 2, seed=1)
+        assert len(outcomes) == 2 and all(o.steps >= 1 for o in outcomes)
+    random_outcomes = run_episodes(env, RandomAgent(env), 3, seed=1)
+    assert random_outcomes == run_episodes(env, RandomAgent(env), 3, seed=1)  # reproducible
+
+
+def test_unknown_planner_is_a_user_error() -> None:
+    with pytest.raises(UserError, match="planner = 'mcts' is not one of 'pomcp'"):
+        PolicyAgent.from_config(_env(), "mcts")
