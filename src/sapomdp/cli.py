@@ -22,6 +22,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "sapomdp.commands.evaluate",
     "sapomdp.commands.ros",
     "sapomdp.commands.export_bag",
+    "sapomdp.commands.export_dataset",
     "sapomdp.commands.sweep",
     "sapomdp.commands.report",
     "sapomdp.commands.bench",

@@ -1,0 +1,41 @@
+"""``sapomdp export-dataset``: write recorded runs as a Minari, LeRobot or robomimic dataset."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "export-dataset"
+HELP = (
+    "Write the episodes of demo or teleop run directories as a learning dataset: Minari, "
+    "LeRobot (v2.1: parquet + mp4) or robomimic (HDF5), with the operator's intent per step."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from sapomdp.experiments.datasets import DatasetFormat
+
+    parser.add_argument(
+        "run_dirs",
+        type=Path,
+        nargs="+",
+        metavar="RUN_DIR",
+        help="run directories of `sapomdp demo` or `sapomdp teleop` (sweeps keep no steps)",
+    )
+    parser.add_argument(
+        "--format",
+        required=True,
+        choices=[f.value for f in DatasetFormat],
+        help="minari: MINARI_DATASETS_PATH=OUT minari.load_dataset(...); lerobot: a v2.1 "
+        "dataset directory; robomimic: OUT/sapomdp.hdf5",
+    )
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
+
+
+def run(args: argparse.Namespace) -> int:
+    from sapomdp.experiments.datasets import DatasetFormat, export_dataset
+
+    fmt = DatasetFormat(args.format)
+    result = export_dataset(args.run_dirs, fmt, args.out)
+    print(f"{fmt.value}: {result.episodes} episodes, {result.steps} steps -> {result.path}")
+    return 0
