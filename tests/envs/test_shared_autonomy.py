@@ -6,6 +6,11 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import shutil
+import subprocess
+import sys
+import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -26,8 +31,8 @@ def _env(**kwargs: object) -> SharedAutonomyEnv:
 
 @pytest.mark.parametrize("env_id", [sapomdp.envs.DISCRETE_ID, sapomdp.envs.CONTINUOUS_ID])
 def test_gymnasium_checker_passes(env_id: str) -> None:
-    with __import__("warnings").catch_warnings():
-        __import__("warnings").simplefilter("error")  # the checker's warnings are failures too
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings are failures too
         check_env(gym.make(env_id).unwrapped)
         check_env(gym.make(env_id, observe_belief=True, goal_sampling="uniform").unwrapped)
 
@@ -145,6 +150,7 @@ def test_options_goal_and_uniform_sampling() -> None:
         ({"config": "missing.toml"}, "does not exist"),
     ],
 )
+@pytest.mark.filterwarnings("ignore:.*not in the possible render_modes")  # Gymnasium's, for 'ascii'
 def test_bad_options_are_one_line_user_errors(kwargs: dict[str, object], message: str) -> None:
     with pytest.raises(UserError, match=message) as info:
         gym.make(sapomdp.envs.DISCRETE_ID, **kwargs)
@@ -174,3 +180,32 @@ def test_rgb_array_renders_the_sawyer_scene() -> None:
     assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
     assert first.std() > 10  # a scene, not a blank frame
     assert np.abs(first.astype(int) - later.astype(int)).mean() > 0.1  # the arm moved
+
+
+HUMAN_SCRIPT = """
+import gymnasium as gym, sapomdp.envs
+env = gym.make("sapomdp/SharedAutonomy-v0", backend="robosuite", render_mode="human").unwrapped
+env.reset(seed=0)
+for _ in range(5):
+    env.step(3)
+assert env._viewer is not None and env._viewer.is_running()
+env.close()
+print("viewer ok")
+"""
+
+
+@pytest.mark.slow
+def test_human_mode_opens_the_mujoco_viewer_under_xvfb() -> None:
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run is not installed (scripts/install-system-deps.sh installs xvfb)")
+    src = str(Path(__file__).resolve().parents[2] / "src")
+    env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    out = subprocess.run(
+        ["xvfb-run", "-a", sys.executable, "-c", HUMAN_SCRIPT],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert out.returncode == 0 and "viewer ok" in out.stdout, out.stderr[-2000:]

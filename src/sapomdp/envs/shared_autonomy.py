@@ -146,6 +146,7 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
         )
         self._operator: SimulatedOperator = self._run.operator
         self._viewer: Any = None
+        self._framed_for = (0, 0)  # the viewer window size the camera was framed for, px
         self.observation_space = self._observation_space()
         self.action_space = self._action_space()
         self._t = 0
@@ -311,7 +312,14 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
             )
             with self._viewer.lock():
                 self._viewer.opt.geomgroup[0] = 0  # hide robosuite's collision geoms
+        from sapomdp.teleop.framing import OPERATOR_VIEW, apply_view, fitted_view
+
+        rect = self._viewer.viewport
+        size = (0, 0) if rect is None else (int(rect.width), int(rect.height))
         with self._viewer.lock():
+            if size != self._framed_for and min(size) > 0:  # the operator's view, refitted
+                apply_view(self._viewer.cam, fitted_view(OPERATOR_VIEW, *size))
+                self._framed_for = size
             arm.set_tints(belief_tints(belief))
         self._viewer.sync()
         return None
