@@ -52,6 +52,11 @@ from sapomdp.envs.options import (
     parse_option,
     resolve_config,
 )
+from sapomdp.envs.spaces import (
+    continuous_action_space,
+    discrete_action_space,
+    observation_space,
+)
 from sapomdp.errors import UserError
 
 #: Control rate of the loop, frames/s (1 / Δt at the paper's Δt = 0.1 s).
@@ -147,7 +152,7 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
         self._operator: SimulatedOperator = self._run.operator
         self._viewer: Any = None
         self._framed_for = (0, 0)  # the viewer window size the camera was framed for, px
-        self.observation_space = self._observation_space()
+        self.observation_space = observation_space(self.model, observe_belief)
         self.action_space = self._action_space()
         self._t = 0
         self._last_input = 0
@@ -155,26 +160,10 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
 
     # -- spaces ------------------------------------------------------------------------------
 
-    def _observation_space(self) -> spaces.Dict:
-        env = self.model.environment
-        low = env.workspace_low.astype(np.float32)
-        high = env.workspace_high.astype(np.float32)
-        n = self.model.n_goals
-        parts: dict[str, spaces.Space[Any]] = {
-            "ee_position": spaces.Box(low, high, dtype=np.float32),
-            "goal_positions": spaces.Box(
-                np.tile(low, (n, 1)), np.tile(high, (n, 1)), dtype=np.float32
-            ),
-            "operator_input": spaces.Discrete(self.model.n_observations),
-        }
-        if self.observe_belief:
-            parts["belief"] = spaces.Box(0.0, 1.0, (n,), dtype=np.float32)
-        return spaces.Dict(parts)
-
     def _action_space(self) -> spaces.Space[Any]:
         if self.action_kind is ActionKind.DISCRETE:
-            return spaces.Discrete(self.model.n_actions)
-        return spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
+            return discrete_action_space(self.model)
+        return continuous_action_space()
 
     # -- the loop's state --------------------------------------------------------------------
 

@@ -19,31 +19,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 
+from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.envs.spaces import discrete_action_space, observation_space
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import DatasetEpisode
 
 #: Minari's id of an exported dataset (namespace/name-version).
 DEFAULT_DATASET_ID = "sapomdp/shared-autonomy-v0"
 DATASETS_PATH_VARIABLE = "MINARI_DATASETS_PATH"
-
-
-def observation_space(episode: DatasetEpisode) -> spaces.Dict:
-    """The environment's observation space with the belief (float32, workspace frame, m)."""
-    low = np.asarray(episode.config.scene.workspace_low, dtype=np.float32)
-    high = np.asarray(episode.config.scene.workspace_high, dtype=np.float32)
-    n = len(episode.object_names)
-    return spaces.Dict(
-        {
-            "ee_position": spaces.Box(low, high, dtype=np.float32),
-            "goal_positions": spaces.Box(
-                np.tile(low, (n, 1)), np.tile(high, (n, 1)), dtype=np.float32
-            ),
-            "operator_input": spaces.Discrete(len(episode.input_names)),
-            "belief": spaces.Box(0.0, 1.0, (n,), dtype=np.float32),
-        }
-    )
 
 
 def _buffer(episode: DatasetEpisode, index: int) -> Any:
@@ -100,6 +84,7 @@ def write_minari(
     import minari
 
     first = episodes[0]
+    model = SharedAutonomyPOMDP.from_config(first.config)
     target = out / dataset_id
     if target.exists():
         raise UserError(f"{target} exists; choose another --out or remove it")
@@ -110,8 +95,8 @@ def write_minari(
         minari.create_dataset_from_buffers(
             dataset_id=dataset_id,
             buffer=[_buffer(e, i) for i, e in enumerate(episodes)],
-            observation_space=observation_space(first),
-            action_space=spaces.Discrete(len(first.action_names)),
+            observation_space=observation_space(model, observe_belief=True),
+            action_space=discrete_action_space(model),
             algorithm_name=", ".join(sorted({e.config.planner.kind.value for e in episodes})),
             author="sapomdp export-dataset",
             description=(

@@ -29,13 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from sapomdp.autonomy.run_directory import config_to_json
+from sapomdp.envs import DISCRETE_ID
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import DatasetEpisode, summary_of
 
 FILE_NAME = "sapomdp.hdf5"
 #: robomimic's ``EnvType.GYM_TYPE``.
 GYM_ENV_TYPE = 2
-ENV_NAME = "sapomdp/SharedAutonomy-v0"
 
 
 def _observations(episode: DatasetEpisode) -> dict[str, np.ndarray]:
@@ -64,7 +64,7 @@ def write_robomimic(episodes: Sequence[DatasetEpisode], out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     first = episodes[0]
     env_args = {
-        "env_name": ENV_NAME,
+        "env_name": DISCRETE_ID,
         "type": GYM_ENV_TYPE,
         "env_kwargs": {
             "backend": first.config.episode.backend.value,
