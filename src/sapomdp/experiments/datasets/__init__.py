@@ -3,12 +3,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
-from sapomdp.experiments.datasets.episodes import read_episodes
+from sapomdp.errors import UserError
+from sapomdp.experiments.datasets.episodes import DatasetEpisode, read_episodes
 
 
 class DatasetFormat(StrEnum):
@@ -27,18 +28,38 @@ class ExportResult:
 
 
 def export_dataset(run_dirs: Sequence[Path], fmt: DatasetFormat, out: Path) -> ExportResult:
-    """Write the episodes of ``run_dirs`` as a ``fmt`` dataset under ``out``."""
+    """Write the episodes of ``run_dirs`` as a ``fmt`` dataset under ``out``.
+
+    Raises:
+        UserError: unreadable runs, an existing output, or the format's library missing.
+    """
     episodes = read_episodes(run_dirs)
+    try:
+        writer = _writer(fmt)
+    except ImportError as exc:
+        raise UserError(
+            f"--format {fmt.value} needs {exc.name}: pip install 'sapomdp[learn]'"
+        ) from None
+    path = writer(episodes, out)
+    return ExportResult(path, len(episodes), sum(e.steps for e in episodes))
+
+
+def _writer(fmt: DatasetFormat) -> Callable[[Sequence[DatasetEpisode], Path], Path]:
+    """The format's writer (importing its library: minari, pyarrow or h5py)."""
     if fmt is DatasetFormat.MINARI:
+        import minari  # noqa: F401 (fail here, before anything is written)
+
         from sapomdp.experiments.datasets.minari_format import write_minari
 
-        path = write_minari(episodes, out)
-    elif fmt is DatasetFormat.LEROBOT:
+        return write_minari
+    if fmt is DatasetFormat.LEROBOT:
+        import pyarrow  # noqa: F401
+
         from sapomdp.experiments.datasets.lerobot_format import write_lerobot
 
-        path = write_lerobot(episodes, out)
-    else:
-        from sapomdp.experiments.datasets.robomimic_format import write_robomimic
+        return write_lerobot
+    import h5py  # noqa: F401
 
-        path = write_robomimic(episodes, out)
-    return ExportResult(path, len(episodes), sum(e.steps for e in episodes))
+    from sapomdp.experiments.datasets.robomimic_format import write_robomimic
+
+    return write_robomimic
