@@ -209,3 +209,27 @@ def test_human_mode_opens_the_mujoco_viewer_under_xvfb() -> None:
         check=False,
     )
     assert out.returncode == 0 and "viewer ok" in out.stdout, out.stderr[-2000:]
+
+
+@pytest.mark.slow
+def test_gymnasium_checker_passes_on_the_sawyer(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)  # headless: rgb_array is the usable mode
+    env = _env(backend="robosuite", render_mode="rgb_array")
+    assert env.metadata["render_modes"] == ["rgb_array"]
+    try:
+        check_env(env)
+    finally:
+        env.close()
+
+
+@pytest.mark.slow
+def test_a_grasp_on_the_sawyer_lifts_the_object_inside_the_terminal_step() -> None:
+    env = _env(config=_silent(), backend="robosuite")
+    try:
+        env.reset(seed=0)
+        _drive_to(env, 0)  # the bowl, the silent operator's goal
+        _, reward, terminated, _, info = env.step(env.model.grasp)
+    finally:
+        env.close()
+    assert (reward, terminated, info["grasped"]) == (10.0, True, "bowl")
+    assert info["lift_height_m"] is not None and info["lift_height_m"] > 0.05

@@ -27,6 +27,7 @@ Observation (a ``Dict``; positions in the workspace frame, m, float32):
 from __future__ import annotations
 
 import dataclasses
+import os
 from pathlib import Path
 from typing import Any
 
@@ -104,7 +105,7 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
         UserError: an invalid option, naming it and the valid choices.
     """
 
-    #: rendering on the Sawyer; an instance on the kinematic arm lists no render modes
+    #: rendering on the Sawyer; an instance lists the modes it can use (see ``__init__``)
     metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's class attribute)
         "render_modes": [m.value for m in RenderMode],
         "render_fps": RENDER_FPS,
@@ -127,8 +128,12 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
         if not isinstance(observe_belief, bool):
             raise UserError(f"observe_belief = {observe_belief!r} must be True or False")
         self.observe_belief = observe_belief
-        if arm_kind is not ArmKind.ROBOSUITE:  # nothing to draw: say so to Gymnasium's checks
-            self.metadata = {**self.metadata, "render_modes": []}
+        # the modes usable here, for Gymnasium's checks: none on the kinematic arm (nothing to
+        # draw), human only with a display
+        usable = [] if arm_kind is not ArmKind.ROBOSUITE else [RenderMode.RGB_ARRAY.value]
+        if usable and os.environ.get("DISPLAY"):
+            usable.append(RenderMode.HUMAN.value)
+        self.metadata = {**self.metadata, "render_modes": usable}
         self.render_mode = None
         if render_mode is not None:
             self.render_mode = parse_option("render_mode", render_mode, RenderMode).value

@@ -43,3 +43,16 @@ def teleop_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
         session.step()
     session.close()
     return out
+
+
+@pytest.fixture(scope="session")
+def teleop_grasp_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A teleop episode started over the lemon that ends with the grasp key."""
+    out = tmp_path_factory.mktemp("teleop-grasp") / "run"
+    config = load_scenario("paper", [KINEMATIC, "scene.ee_start=[0.7, 0.16, 0.885]"])
+    session = TeleopSession(config, make_arm(config), out)
+    session.step()
+    session.handle(Action.GRASP)
+    session.step()
+    session.close()
+    return out

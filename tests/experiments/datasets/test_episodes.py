@@ -69,3 +69,10 @@ def test_runs_of_different_scenes_are_refused(demo_run: Path, tmp_path: Path) ->
     run_config(load_scenario("paper-2d", ['episode.backend="kinematic"']), tmp_path / "2d")
     with pytest.raises(UserError, match=r"6 actions differ from .*8\); export runs of one scene"):
         read_episodes([demo_run, tmp_path / "2d"])
+
+
+def test_a_grasp_by_a_person_labels_the_intent_in_hindsight(teleop_grasp_run: Path) -> None:
+    [episode] = read_run_episodes(teleop_grasp_run)
+    assert episode.intent_source is IntentSource.HINDSIGHT and episode.grasped == "lemon"
+    assert (episode.intent == 2).all() and episode.terminated
+    assert episode.reward[-1] == 10.0
