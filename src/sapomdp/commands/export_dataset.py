@@ -37,5 +37,10 @@ def run(args: argparse.Namespace) -> int:
 
     fmt = DatasetFormat(args.format)
     result = export_dataset(args.run_dirs, fmt, args.out)
-    print(f"{fmt.value}: {result.episodes} episodes, {result.steps} steps -> {result.path}")
+    videos = ""
+    if result.recorded_videos:
+        videos = f", {result.written_videos} of {result.recorded_videos} recorded videos"
+        if result.written_videos < result.recorded_videos:
+            videos += " (LeRobot keeps videos when every episode has one; robomimic, Minari none)"
+    print(f"{fmt.value}: {result.episodes} episodes, {result.steps} steps{videos} -> {result.path}")
     return 0

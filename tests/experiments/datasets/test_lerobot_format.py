@@ -78,7 +78,9 @@ def test_a_non_empty_output_is_refused(demo_run: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_the_sawyer_demos_video_goes_with_its_frames(tmp_path: Path) -> None:
+def test_the_sawyer_demos_video_goes_with_its_frames(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     from sapomdp.cli import main
 
     run = tmp_path / "sawyer"
@@ -94,6 +96,7 @@ def test_the_sawyer_demos_video_goes_with_its_frames(tmp_path: Path) -> None:
     assert main(["demo", *config, "--out", str(run)]) == 0
     out = tmp_path / "lerobot"
     assert main(["export-dataset", str(run), "--format", "lerobot", "--out", str(out)]) == 0
+    assert ", 1 of 1 recorded videos -> " in capsys.readouterr().out
     info = _check_layout(out)
     video = out / info["video_path"].format(episode_chunk=0, video_key=VIDEO_KEY, episode_index=0)
     frames = video_frames(video)

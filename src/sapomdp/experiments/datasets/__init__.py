@@ -20,11 +20,15 @@ class DatasetFormat(StrEnum):
 
 @dataclass(frozen=True)
 class ExportResult:
-    """Where the dataset is (its directory, or the HDF5 file) and how much went in."""
+    """Where the dataset is (its directory, or the HDF5 file) and how much went in: episodes,
+    steps, the runs' videos and those the dataset holds (LeRobot's only, when every episode
+    has one)."""
 
     path: Path
     episodes: int
     steps: int
+    recorded_videos: int
+    written_videos: int
 
 
 def export_dataset(run_dirs: Sequence[Path], fmt: DatasetFormat, out: Path) -> ExportResult:
@@ -41,7 +45,14 @@ def export_dataset(run_dirs: Sequence[Path], fmt: DatasetFormat, out: Path) -> E
             f"--format {fmt.value} needs {exc.name}: pip install 'sapomdp[learn]'"
         ) from None
     path = writer(episodes, out)
-    return ExportResult(path, len(episodes), sum(e.steps for e in episodes))
+    written = len(list(path.glob("videos/*/*/*.mp4"))) if path.is_dir() else 0
+    return ExportResult(
+        path,
+        len(episodes),
+        sum(e.steps for e in episodes),
+        recorded_videos=sum(e.video is not None for e in episodes),
+        written_videos=written,
+    )
 
 
 def _writer(fmt: DatasetFormat) -> Callable[[Sequence[DatasetEpisode], Path], Path]:

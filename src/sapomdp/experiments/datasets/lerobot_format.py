@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from sapomdp.autonomy.config import ArmKind
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import DatasetEpisode
 
@@ -42,6 +43,8 @@ CHUNKS_SIZE = 1000
 DATA_PATH = "data/chunk-{episode_chunk:03d}/episode_{episode_index:06d}.parquet"
 VIDEO_PATH = "videos/chunk-{episode_chunk:03d}/{video_key}/episode_{episode_index:06d}.mp4"
 VIDEO_KEY = "observation.images.front"
+#: ``robot_type`` by arm
+ROBOT_TYPES = {ArmKind.ROBOSUITE: "sawyer", ArmKind.KINEMATIC: "kinematic_point_arm"}
 TASK = "assist the operator in grasping the object they intend (a hidden goal)"
 
 
@@ -222,7 +225,7 @@ def write_lerobot(episodes: Sequence[DatasetEpisode], out: Path) -> Path:
         offset += episode.steps
     info = {
         "codebase_version": CODEBASE_VERSION,
-        "robot_type": episodes[0].config.episode.backend.value,
+        "robot_type": ROBOT_TYPES[episodes[0].config.episode.backend],
         "total_episodes": len(episodes),
         "total_frames": offset,
         "total_tasks": 1,
