@@ -39,13 +39,16 @@ def render_status(status: SessionStatus, keymap: KeyMap, show_help: bool) -> Gro
 
 
 class LiveTerminalDisplay:
-    """Redraws :func:`render_status` in place after every control step."""
+    """Prints the key help once, then redraws :func:`render_status` in place after every
+    control step."""
 
     def __init__(self, keymap: KeyMap, console: Console | None = None) -> None:
         self.keymap = keymap
+        shown = Console() if console is None else console
+        shown.print("sapomdp teleop keys:\n" + keymap.help_text(), markup=False, highlight=False)
         self._live = Live(
             Text("sapomdp teleop: starting"),
-            console=console,
+            console=shown,
             auto_refresh=False,
             transient=False,
         )

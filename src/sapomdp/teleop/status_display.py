@@ -26,7 +26,7 @@ class LineDisplay:
 
     def __init__(self, keymap: KeyMap) -> None:
         self.keymap = keymap
-        print("sapomdp teleop controls:\n" + keymap.help_text(), flush=True)
+        print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
 
     def update(self, session: TeleopSession, record: StepRecord | None) -> None:
         if record is not None and record.operator_input != "none":
