@@ -8,7 +8,8 @@ import ctypes
 import os
 from pathlib import Path
 
-import pygame
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+import pygame  # after the variable that silences its greeting
 
 #: SDL_JOYSTICK_TYPE_GAMECONTROLLER: SDL gives it the standard controller mapping.
 _TYPE_GAMECONTROLLER = 1

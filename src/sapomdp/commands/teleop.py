@@ -46,6 +46,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "trace", nargs="?", type=Path, default=None, metavar="FILE", help="with --input replay"
     )
     parser.add_argument(
+        "--view",
+        action="store_true",
+        help="with --input gamepad or spacemouse: drive in the MuJoCo viewer window",
+    )
+    parser.add_argument(
         "--backend",
         choices=[k.value for k in ArmKind],
         default=None,
@@ -99,13 +104,27 @@ def run(args: argparse.Namespace) -> int:
     hold = [] if args.hold_steps is None else [f"teleop.hold_steps={args.hold_steps}"]
     backend = args.backend or ArmKind.ROBOSUITE.value
     config = config_from_args(args, [f"episode.backend={backend}", *hold])
-    if source is InputSource.VIEWER:
+    analog = source in (InputSource.GAMEPAD, InputSource.SPACEMOUSE)
+    if args.view and not analog:
+        raise UserError("--view goes with --input gamepad or spacemouse")
+    if source is InputSource.VIEWER or args.view:
         if config.episode.backend is not ArmKind.ROBOSUITE:
-            raise UserError("--input viewer shows the robosuite Sawyer: use --backend robosuite")
+            raise UserError("the viewer shows the robosuite Sawyer: use --backend robosuite")
         from sapomdp.teleop.viewer import require_display, run_viewer_teleop
 
         require_display()  # before loading MuJoCo: fail fast with one line
-        summary = run_viewer_teleop(config, out_dir, max_seconds=args.max_seconds)
+        device, device_keymap = None, None
+        if args.view:
+            from sapomdp.teleop.runner import open_device
+
+            device, device_keymap = open_device(source, config)
+        summary = run_viewer_teleop(
+            config,
+            out_dir,
+            max_seconds=args.max_seconds,
+            device=device,
+            device_keymap=device_keymap,
+        )
     else:
         from sapomdp.teleop.runner import open_device, run_device_teleop
 

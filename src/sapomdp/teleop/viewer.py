@@ -25,7 +25,7 @@ from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.robot.sawyer import CameraView
 from sapomdp.robot.video import belief_tints
-from sapomdp.teleop.devices import KeyQueue
+from sapomdp.teleop.devices import InputDevice, KeyQueue
 from sapomdp.teleop.framing import OPERATOR_VIEW, apply_view, fitted_view
 from sapomdp.teleop.keymap import VIEWER_KEYMAP, KeyMap
 from sapomdp.teleop.overlay import draw_overlay, panel_lines
@@ -74,11 +74,15 @@ def run_viewer_teleop(
     out_dir: Path,
     keymap: KeyMap = VIEWER_KEYMAP,
     max_seconds: float | None = None,
+    device: InputDevice | None = None,
+    device_keymap: KeyMap | None = None,
 ) -> dict[str, object]:
     """Run a session until quit, the window closes, or ``max_seconds`` (wall clock) pass.
 
-    Prints the key help first and the frame rate the viewer was given at the end. Returns the
-    session summary (also written to ``out_dir/summary.json``).
+    ``device`` (a gamepad or SpaceMouse, named in the overlay by ``device_keymap``) is polled
+    once per control step beside the keypad. Prints the key help first and the frame rate the
+    viewer was given at the end. Returns the session summary (also written to
+    ``out_dir/summary.json``).
     """
     require_display()
     import mujoco.viewer
@@ -87,8 +91,9 @@ def run_viewer_teleop(
 
     arm = RobosuiteSawyerArm.from_config(config)
     keys = KeyQueue(keymap)
+    shown_keymap = keymap if device_keymap is None else device_keymap
     session = TeleopSession(config, arm, out_dir)
-    print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
+    print("sapomdp teleop keys:\n" + shown_keymap.help_text(), flush=True)
     dt = config.model.dt
     frames = 0
     start = shown_at = time.monotonic()
@@ -120,8 +125,10 @@ def run_viewer_teleop(
                         apply_view(viewer.cam, fitted_view(OPERATOR_VIEW, *size))
                         framed_for = size
                     if tick:
+                        if device is not None:
+                            session.apply(device.poll())
                         session.step()
-                    _redraw(viewer, arm, session, keymap)
+                    _redraw(viewer, arm, session, shown_keymap)
                 viewer.sync()
                 frames += 1
                 if tick:
@@ -132,5 +139,7 @@ def run_viewer_teleop(
         shown_s = max(1e-9, time.monotonic() - shown_at)
         summary = session.close()
         arm.close()
+        if device is not None:
+            device.close()
     print(f"viewer: {frames} frames in {shown_s:.1f} s ({frames / shown_s:.1f} frames/s)")
     return summary
