@@ -1,7 +1,8 @@
 """``sapomdp teleop``: drive the simulated Sawyer from the MuJoCo viewer with shared autonomy.
 
 The passive viewer (``mujoco.viewer.launch_passive``) shows the robosuite scene; its key
-callback pushes presses onto a queue; this thread runs one control step per ``dt`` (real time),
+callback pushes presses onto a :class:`~sapomdp.teleop.devices.KeyQueue` (the viewer's input
+device); this thread runs one control step per ``dt`` (real time),
 tints each object by its belief (grey → green) and redraws the overlay
 (:mod:`sapomdp.teleop.overlay`: belief, entropy, mode, last input, what happened, help) under
 ``viewer.lock()``, then calls ``viewer.sync()`` — the viewer draws only what the last ``sync``
@@ -24,10 +25,11 @@ from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.robot.sawyer import CameraView
 from sapomdp.robot.video import belief_tints
+from sapomdp.teleop.devices import InputDevice, KeyQueue
 from sapomdp.teleop.framing import OPERATOR_VIEW, apply_view, fitted_view
 from sapomdp.teleop.keymap import VIEWER_KEYMAP, KeyMap
 from sapomdp.teleop.overlay import draw_overlay, panel_lines
-from sapomdp.teleop.session import PressQueue, TeleopSession
+from sapomdp.teleop.session import TeleopSession
 from sapomdp.teleop.status import session_status
 
 if TYPE_CHECKING:
@@ -72,11 +74,15 @@ def run_viewer_teleop(
     out_dir: Path,
     keymap: KeyMap = VIEWER_KEYMAP,
     max_seconds: float | None = None,
+    device: InputDevice | None = None,
+    device_keymap: KeyMap | None = None,
 ) -> dict[str, object]:
     """Run a session until quit, the window closes, or ``max_seconds`` (wall clock) pass.
 
-    Prints the key help first and the frame rate the viewer was given at the end. Returns the
-    session summary (also written to ``out_dir/summary.json``).
+    ``device`` (a gamepad or SpaceMouse, named in the overlay by ``device_keymap``) is polled
+    once per control step beside the keypad. Prints the key help first and the frame rate the
+    viewer was given at the end. Returns the session summary (also written to
+    ``out_dir/summary.json``).
     """
     require_display()
     import mujoco.viewer
@@ -84,21 +90,20 @@ def run_viewer_teleop(
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
 
     arm = RobosuiteSawyerArm.from_config(config)
-    presses = PressQueue()
-
-    def on_key(code: int) -> None:
-        action = keymap.action_for(code)
-        if action is not None:
-            presses.push(action)
-
+    keys = KeyQueue(keymap)
+    shown_keymap = keymap if device_keymap is None else device_keymap
     session = TeleopSession(config, arm, out_dir)
-    print("sapomdp teleop keys:\n" + keymap.help_text(), flush=True)
+    print("sapomdp teleop keys:\n" + shown_keymap.help_text(), flush=True)
     dt = config.model.dt
     frames = 0
     start = shown_at = time.monotonic()
     try:
         with mujoco.viewer.launch_passive(
-            arm.mj_model, arm.mj_data, key_callback=on_key, show_left_ui=False, show_right_ui=False
+            arm.mj_model,
+            arm.mj_data,
+            key_callback=keys.push_code,
+            show_left_ui=False,
+            show_right_ui=False,
         ) as viewer:
             with viewer.lock():
                 viewer.opt.geomgroup[0] = 0  # hide robosuite's collision geoms (group 0)
@@ -108,12 +113,11 @@ def run_viewer_teleop(
                 now = time.monotonic()
                 if max_seconds is not None and now - start > max_seconds:
                     break
-                actions = presses.drain()
-                for action in actions:
-                    session.handle(action)
+                frame = keys.poll()
+                session.apply(frame)
                 size = _viewport_size(viewer)
                 tick = now >= next_tick
-                if not (tick or actions or size != framed_for):
+                if not (tick or frame.actions or size != framed_for):
                     time.sleep(min(0.02, max(0.0, next_tick - now)))
                     continue
                 with viewer.lock():  # the viewer thread reads model, data, camera and user_scn
@@ -121,8 +125,10 @@ def run_viewer_teleop(
                         apply_view(viewer.cam, fitted_view(OPERATOR_VIEW, *size))
                         framed_for = size
                     if tick:
+                        if device is not None:
+                            session.apply(device.poll())
                         session.step()
-                    _redraw(viewer, arm, session, keymap)
+                    _redraw(viewer, arm, session, shown_keymap)
                 viewer.sync()
                 frames += 1
                 if tick:
@@ -133,5 +139,7 @@ def run_viewer_teleop(
         shown_s = max(1e-9, time.monotonic() - shown_at)
         summary = session.close()
         arm.close()
+        if device is not None:
+            device.close()
     print(f"viewer: {frames} frames in {shown_s:.1f} s ({frames / shown_s:.1f} frames/s)")
     return summary

@@ -102,9 +102,11 @@ def run_person_trial(
 
         run_viewer_teleop(config, out_dir, max_seconds=max_seconds)
     else:
-        from sapomdp.teleop.terminal import run_terminal_teleop
+        from sapomdp.teleop.devices import InputSource
+        from sapomdp.teleop.runner import open_device, run_device_teleop
 
-        run_terminal_teleop(config, out_dir)
+        device, keymap = open_device(InputSource.TERMINAL, config)
+        run_device_teleop(config, out_dir, device, keymap)
     wall_s = time.perf_counter() - start
     os.replace(out_dir / SUMMARY_FILE, out_dir / SESSION_FILE)
     summary = first_episode_summary(config, out_dir, wall_s)
