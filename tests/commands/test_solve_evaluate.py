@@ -106,6 +106,10 @@ def test_bad_inputs_exit_2_with_one_line_in_a_subprocess(
         (["solve", str(TIGER), "--time", "0"], "--time must be positive"),
         (["evaluate", str(TIGER), "--policy", "nonexistent"], "not one of: qmdp, pomcp, random"),
         (["evaluate", str(TIGER), "--policy", "qmdp", "--runs", "0"], "at least 1"),
+        (["evaluate", str(TIGER), "--policy", "pomcp", "--planning-time", "0"], "--planning-time"),
+        (["evaluate", str(TIGER), "--policy", "pomcp", "--planning-time", "nan"], "(0, 3600]"),
+        (["evaluate", str(TIGER), "--policy", "pomcp", "--simulations", "0"], "--simulations"),
+        (["evaluate", str(TIGER), "--policy", "pomcp", "--depth", "0"], "--depth"),
     ],
 )
 def test_bad_inputs_exit_2_in_process(
@@ -143,6 +147,27 @@ def test_evaluate_pomcp_on_tiger_earns_a_positive_return(
     result = json.loads(capsys.readouterr().out)
     assert result["policy"] == "pomcp" and result["runs"] == 12
     assert result["mean"] > 0  # a random policy loses about 30 per step
+
+
+@pytest.mark.parametrize("name", ["tag.pomdp", "rocksample_7_8.pomdp"])
+def test_evaluate_compiled_pomcp_on_sparse_files_for_a_planning_time(
+    name: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = TIGER.parent / name
+    argv = ["evaluate", str(path), "--policy", "pomcp", "--planning-time", "0.02", "--runs", "2"]
+    result = _json(capsys, [*argv, "--max-steps", "4", "--json"])
+    assert result["runs"] == 2 and result["pomcp"]["planning_time_s"] == 0.02  # type: ignore[index]
+    assert result["pomcp"]["backend"] == "numba"  # type: ignore[index]
+
+
+def test_evaluate_pomcp_backends_agree_for_a_simulation_budget(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["evaluate", str(TIGER), "--policy", "pomcp", "--simulations", "200", "--runs", "3"]
+    argv += ["--max-steps", "6", "--json"]
+    numba = _json(capsys, argv)
+    python = _json(capsys, [*argv, "--pomcp-backend", "python"])
+    assert numba["mean"] == python["mean"]
 
 
 def test_lookahead_execution_and_sparse_models(

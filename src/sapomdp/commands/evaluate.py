@@ -4,7 +4,12 @@ updates; prints the mean discounted return and its 95 % Student-t confidence int
 
 Alpha-vector policies run as ``--execution best-vector`` (the action of the vector best at the
 belief) or ``--execution lookahead`` (one-step lookahead on the vectors, as APPL does). Sparse
-models (large ``.pomdp`` files) use the sparse exact updater."""
+models (large ``.pomdp`` files) use the sparse exact updater.
+
+``--policy pomcp`` replans online from the exact belief with the compiled POMCP
+(:mod:`sapomdp.solvers.tabular_compiled`; ``--pomcp-backend python`` runs the reference search),
+rolling out the MDP-greedy action, for a simulation budget or ``--planning-time`` seconds per
+decision."""
 
 from __future__ import annotations
 
@@ -21,30 +26,47 @@ from sapomdp.core.evaluate import evaluate
 from sapomdp.core.policy import Policy
 from sapomdp.core.simulate import Updater
 from sapomdp.core.sparse import SparseTabularPOMDP, SparseUpdater, TabularModel
-from sapomdp.core.tabular import DiscreteUpdater, TabularPOMDP
+from sapomdp.core.tabular import DiscreteUpdater
 from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import AlphaVectorPolicy, read_policy
 from sapomdp.solvers.baseline import RandomPolicy
 from sapomdp.solvers.lookahead import LookaheadPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
-from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy
+from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
 from sapomdp.solvers.qmdp import QMDPSolver
 
 NAME = "evaluate"
 HELP = "Evaluate a policy on a .pomdp model by simulation (mean return, 95 percent CI)."
 
-#: Built-in policies by name: each builds a policy for the model from the parsed arguments.
-BUILTIN_POLICIES: dict[str, Callable[[TabularPOMDP, argparse.Namespace], Policy[Any]]] = {
-    "qmdp": lambda model, args: QMDPSolver().solve(model),
-    # POMCP replans online from the evaluator's exact belief, rolling out the MDP-greedy action.
-    "pomcp": lambda model, args: POMCPSolver(
-        max_simulations=1000,
-        max_depth=20,
-        exploration_constant=20.0,
+#: POMCP's simulations per decision when only ``--planning-time`` bounds the search.
+TIME_BOUNDED_SIMULATIONS = 10**9
+#: Longest ``--planning-time``, s (an hour per decision is a typo, not a plan).
+MAX_PLANNING_TIME_S = 3600.0
+
+
+def _pomcp(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
+    """POMCP replanning online from the evaluator's exact belief, rolling out the MDP-greedy
+    action, on the compiled kernel unless ``--pomcp-backend python``."""
+    simulations = args.simulations
+    if simulations is None:
+        simulations = 1000 if args.planning_time is None else TIME_BOUNDED_SIMULATIONS
+    solver = POMCPSolver(
+        max_simulations=simulations,
+        max_time_s=args.planning_time,
+        max_depth=args.depth,
+        exploration_constant=args.exploration,
         rollout=RolloutPolicy.MODEL,
         seed=args.seed,
-    ).solve(MDPRolloutModel.from_model(model)),
+        backend=SearchBackend(args.pomcp_backend),
+    )
+    return solver.solve(MDPRolloutModel.from_model(model))
+
+
+#: Built-in policies by name: each builds a policy for the model from the parsed arguments.
+BUILTIN_POLICIES: dict[str, Callable[[TabularModel, argparse.Namespace], Policy[Any]]] = {
+    "qmdp": lambda model, args: QMDPSolver().solve(model),
+    "pomcp": _pomcp,
     "random": lambda model, args: RandomPolicy(
         model.n_actions, np.random.default_rng([args.seed, 2**31])
     ),
@@ -69,7 +91,54 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="how an alpha-vector policy (file or qmdp) acts: the best vector's action, or "
         "one-step lookahead on the vectors (APPL's way; never below the solver's lower bound)",
     )
+    parser.add_argument(
+        "--planning-time",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="pomcp: wall-clock seconds per decision (default: a simulation budget only)",
+    )
+    parser.add_argument(
+        "--simulations",
+        type=int,
+        default=None,
+        metavar="N",
+        help="pomcp: simulations per decision (default 1000; unbounded with a planning time)",
+    )
+    parser.add_argument(
+        "--depth", type=int, default=20, metavar="D", help="pomcp: search depth, steps"
+    )
+    parser.add_argument(
+        "--exploration",
+        type=float,
+        default=20.0,
+        metavar="C",
+        help="pomcp: UCB1 exploration constant (reward units)",
+    )
+    parser.add_argument(
+        "--pomcp-backend",
+        choices=[b.value for b in SearchBackend],
+        default=SearchBackend.NUMBA.value,
+        help="pomcp: compiled search or the pure-Python reference (same tree for a seed)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _check_pomcp_arguments(args: argparse.Namespace) -> None:
+    """One-line errors for the pomcp options."""
+    time_s = args.planning_time
+    if time_s is not None and not (0 < time_s <= MAX_PLANNING_TIME_S):
+        raise UserError(
+            f"--planning-time must be in (0, {MAX_PLANNING_TIME_S:g}] seconds, got {time_s}"
+        )
+    if args.simulations is not None and not 1 <= args.simulations <= TIME_BOUNDED_SIMULATIONS:
+        raise UserError(
+            f"--simulations must be in 1..{TIME_BOUNDED_SIMULATIONS}, got {args.simulations}"
+        )
+    if not 1 <= args.depth <= 10_000:
+        raise UserError(f"--depth must be in 1..10000 steps, got {args.depth}")
+    if not 0 <= args.exploration < float("inf"):
+        raise UserError(f"--exploration must be a finite number >= 0, got {args.exploration}")
 
 
 def _policy(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
@@ -85,9 +154,7 @@ def _policy(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
 
 def _vectors_or_builtin(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
     if args.policy in BUILTIN_POLICIES:
-        if args.policy == "pomcp" and not isinstance(model, TabularPOMDP):
-            raise UserError("--policy pomcp needs a dense model; this one was read sparsely")
-        return BUILTIN_POLICIES[args.policy](model, args)  # type: ignore[arg-type]
+        return BUILTIN_POLICIES[args.policy](model, args)
     if not Path(args.policy).is_file():
         raise UserError(
             f"--policy {args.policy}: no such policy file, and not one of: "
@@ -99,6 +166,7 @@ def _vectors_or_builtin(model: TabularModel, args: argparse.Namespace) -> Policy
 def run(args: argparse.Namespace) -> int:
     if args.runs < 1 or args.max_steps < 1:
         raise UserError("--runs and --max-steps must be at least 1")
+    _check_pomcp_arguments(args)
     model = read_pomdp(args.model)
     policy = _policy(model, args)
     belief: CategoricalBelief = model.initial_belief()
@@ -119,6 +187,14 @@ def run(args: argparse.Namespace) -> int:
             "seed": result.seed,
             "max_steps": result.max_steps,
         }
+        if args.policy == "pomcp":
+            report["pomcp"] = {
+                "backend": args.pomcp_backend,
+                "planning_time_s": args.planning_time,
+                "simulations": args.simulations,
+                "depth": args.depth,
+                "exploration": args.exploration,
+            }
         print(json.dumps(report))
     else:
         print(

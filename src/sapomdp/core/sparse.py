@@ -233,7 +233,8 @@ class SparseTabularPOMDP:
 
     # --- GenerativePOMDP ---------------------------------------------------------------------
     def step(self, state: int, action: int, rng: np.random.Generator) -> Step[int]:
-        """Sample ``s' ~ T[a][s]``, ``o ~ O[a][s']``; the reward is the expected ``R[a, s]``."""
+        """Sample ``s' ~ T[a][s]``, ``o ~ O[a][s']`` (one uniform each, none for a row with a
+        single entry); the reward is the expected ``R[a, s]``."""
         nxt = _sample_row(self.T[action], state, rng)
         obs = _sample_row(self.O[action], nxt, rng)
         return Step(nxt, obs, float(self.R[action, state]), bool(self.terminal[nxt]))
@@ -304,7 +305,11 @@ class SparseTabularPOMDP:
 
 
 def _sample_row(matrix: CSR, row: int, rng: np.random.Generator) -> int:
+    """A column of ``matrix[row]`` drawn by inverse CDF from one uniform; a row with a single
+    entry (a deterministic transition or observation) takes no draw."""
     lo, hi = matrix.indptr[row], matrix.indptr[row + 1]
+    if hi - lo == 1:
+        return int(matrix.indices[lo])
     cum = np.cumsum(matrix.data[lo:hi])
     k = min(int(np.searchsorted(cum, rng.random() * cum[-1], side="right")), hi - lo - 1)
     return int(matrix.indices[lo + k])

@@ -38,6 +38,7 @@ from sapomdp.core.belief import CategoricalBelief, FloatArray
 from sapomdp.core.pomdp import Step
 from sapomdp.core.sparse import SparseTabularPOMDP
 from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.solvers.compiled_model import CompiledModel
 
 IntArray = NDArray[np.int64]
 
@@ -146,7 +147,10 @@ class RockSample:
         nxt = int(self.next_state[action, state])
         obs = OBS_NONE
         if action >= FIRST_CHECK and nxt != self.terminal_state:
-            obs = OBS_GOOD if rng.random() < self.O[action, nxt, OBS_GOOD] else OBS_BAD
+            p_good = self.O[action, nxt, OBS_GOOD]
+            # a sure reading (at the rock) takes no draw, as the sparse form's one-entry rows
+            sure = p_good in (0.0, 1.0)
+            obs = OBS_GOOD if (p_good == 1.0 if sure else rng.random() < p_good) else OBS_BAD
         return Step(nxt, obs, float(self.R[action, state]), nxt == self.terminal_state)
 
     def is_terminal(self, state: int) -> bool:
@@ -198,6 +202,14 @@ class RockSample:
             action_labels=self.action_names(),
             observation_labels=OBSERVATION_NAMES,
         )
+
+    def compiled_model(self) -> CompiledModel:
+        """This model for the compiled POMCP backend (its sparse form: same steps, same draws;
+        random rollouts; wrap it in :class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel` for
+        MDP-greedy ones)."""
+        from sapomdp.solvers.tabular_compiled import tabular_compiled_model  # lazy: numba
+
+        return tabular_compiled_model(self.to_sparse())
 
     def to_sparse(self) -> SparseTabularPOMDP:
         """The model as a :class:`SparseTabularPOMDP` (one non-zero per T row), any size."""

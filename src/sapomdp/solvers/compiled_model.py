@@ -22,11 +22,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+#: A model parameter array: float64, or int64 for indices and row pointers.
+ParamArray = NDArray[np.float64] | NDArray[np.int64]
 
 
-def frozen_array(a: Any, shape: tuple[int, ...] | None = None) -> FloatArray:
-    """A read-only contiguous float64 copy of ``a`` (optionally reshaped)."""
-    out = np.ascontiguousarray(a, dtype=np.float64).copy()
+def frozen_array(a: Any, shape: tuple[int, ...] | None = None) -> ParamArray:
+    """A read-only contiguous copy of ``a`` (optionally reshaped): int64 for integer arrays
+    (indices, row pointers), else float64."""
+    out: ParamArray
+    if np.issubdtype(np.asarray(a).dtype, np.integer):
+        out = np.ascontiguousarray(a, dtype=np.int64).copy()
+    else:
+        out = np.ascontiguousarray(a, dtype=np.float64).copy()
     if shape is not None:
         out = out.reshape(shape)
     out.setflags(write=False)
@@ -57,7 +64,7 @@ class CompiledModel:
     discount: float
     n_actions: int
     n_observations: int
-    data: tuple[FloatArray, ...]
+    data: tuple[ParamArray, ...]
     search: Callable[..., tuple[int, int]]
     state_size: int = 3
     scratch_size: int = 1
@@ -82,13 +89,22 @@ class HasCompiledModel(Protocol):
 
 
 def compile_model(model: object) -> CompiledModel:
-    """``model.compiled_model()``.
+    """``model.compiled_model()``; dense and sparse tabular models compile through
+    :func:`~sapomdp.solvers.tabular_compiled.tabular_compiled_model` (random rollouts only:
+    wrap one in :class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel` for MDP-greedy ones).
 
     Raises:
         TypeError: the model has no compiled form (use the python POMCP backend).
     """
+    from sapomdp.core.sparse import SparseTabularPOMDP
+    from sapomdp.core.tabular import TabularPOMDP
+
     if isinstance(model, HasCompiledModel):
         return model.compiled_model()
+    if isinstance(model, TabularPOMDP | SparseTabularPOMDP):
+        from sapomdp.solvers.tabular_compiled import tabular_compiled_model  # lazy: numba
+
+        return tabular_compiled_model(model)
     raise TypeError(
         f"{type(model).__name__} has no compiled form (no compiled_model()); "
         "use the python POMCP backend"

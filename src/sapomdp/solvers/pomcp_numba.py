@@ -40,11 +40,16 @@ def _seed(seed: int) -> None:
 
 @njit(cache=True, error_model="numpy")
 def _choice(cdf: NDArray[np.float64], n: int, u: float) -> int:
-    """``searchsorted(cdf[:n], u, side="right")``."""
-    i = 0
-    while i < n and cdf[i] <= u:
-        i += 1
-    return i
+    """``searchsorted(cdf[:n], u, side="right")`` by bisection (``cdf`` non-decreasing): the
+    first index whose entry exceeds ``u``, or ``n``."""
+    lo, hi = 0, n
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if cdf[mid] <= u:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 def model_step(
@@ -71,11 +76,30 @@ def model_is_terminal(data: Any, x: NDArray[np.float64]) -> bool:
     raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
 
 
-def register_dynamics(data_class: type, step: Any, rollout_action: Any, is_terminal: Any) -> None:
-    """Make the kernel's :func:`model_step`, :func:`model_rollout_action` and
-    :func:`model_is_terminal` call these ``@njit`` functions when ``data`` is a
-    ``data_class`` (a ``NamedTuple`` of arrays, one class per model: numba types a named tuple
-    by its class, so the kernel is specialised per model like a multiple-dispatch method)."""
+def model_hidden_terminal(data: Any, hidden: int) -> bool:
+    """Whether a root state drawn with hidden index ``hidden`` is terminal (its simulation is
+    skipped, as the Python reference skips terminal samples); :func:`register_dynamics`."""
+    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
+
+
+@njit(cache=True, error_model="numpy")
+def _never_terminal(data: Any, hidden: int) -> bool:
+    return False
+
+
+def register_dynamics(
+    data_class: type,
+    step: Any,
+    rollout_action: Any,
+    is_terminal: Any,
+    hidden_terminal: Any = _never_terminal,
+) -> None:
+    """Make the kernel's :func:`model_step`, :func:`model_rollout_action`,
+    :func:`model_is_terminal` and :func:`model_hidden_terminal` call these ``@njit`` functions
+    when ``data`` is a ``data_class`` (a ``NamedTuple`` of arrays, one class per model: numba
+    types a named tuple by its class, so the kernel is specialised per model like a
+    multiple-dispatch method). ``hidden_terminal`` defaults to "no hidden index is terminal"
+    (models whose terminal states show in the known part ``x``)."""
 
     def matches(data: Any) -> bool:
         return (
@@ -85,14 +109,14 @@ def register_dynamics(data_class: type, step: Any, rollout_action: Any, is_termi
 
     # the implementations repeat the typing functions' parameters exactly (numba compares
     # them, annotations included)
-    @overload(model_step, jit_options={"error_model": "numpy"})
+    @overload(model_step, jit_options={"error_model": "numpy"}, inline="always")
     def _step(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
         def impl(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
             return step(data, x, hidden, action, x_out, scratch)
 
         return impl if matches(data) else None
 
-    @overload(model_rollout_action, jit_options={"error_model": "numpy"})
+    @overload(model_rollout_action, jit_options={"error_model": "numpy"}, inline="always")
     def _rollout_action(data: Any, x: Any, hidden: Any) -> Any:
         def impl(data: Any, x: Any, hidden: Any) -> Any:
             return rollout_action(data, x, hidden)
@@ -105,6 +129,20 @@ def register_dynamics(data_class: type, step: Any, rollout_action: Any, is_termi
             return is_terminal(data, x)
 
         return impl if matches(data) else None
+
+    @overload(model_hidden_terminal, jit_options={"error_model": "numpy"})
+    def _hidden_terminal(data: Any, hidden: Any) -> Any:
+        def impl(data: Any, hidden: Any) -> Any:
+            return hidden_terminal(data, hidden)
+
+        return impl if matches(data) else None
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _copy(src: NDArray[np.float64], dst: NDArray[np.float64]) -> None:
+    """``dst[:] = src`` as a plain loop (a slice assignment costs more than a short state)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -180,9 +218,9 @@ def search_tree(
     while done < n_sims and size < capacity:
         hidden = _choice(root_cdf, n_hidden, np.random.random())
         done += 1
-        if root_terminal:
+        if root_terminal or model_hidden_terminal(data, hidden):
             continue
-        x[:] = root_x
+        _copy(root_x, x)
         node, depth, length = 0, 0, 0
         leaf = 0.0
         while depth < max_depth:
@@ -203,7 +241,7 @@ def search_tree(
                 size += 1
                 # rollout from (x_next, hidden) at depth + 1
                 disc, rollout_depth = 1.0, depth + 1
-                cur[:] = x_next
+                _copy(x_next, cur)
                 while rollout_depth < max_depth:
                     if greedy:
                         rollout = model_rollout_action(data, cur, hidden)
@@ -212,7 +250,7 @@ def search_tree(
                     hidden, _, reward, terminal = model_step(
                         data, cur, hidden, rollout, buf, scratch
                     )
-                    cur[:] = buf
+                    _copy(buf, cur)
                     leaf += disc * reward
                     if terminal:
                         break
@@ -220,7 +258,7 @@ def search_tree(
                     rollout_depth += 1
                 break
             node = child
-            x[:] = x_next
+            _copy(x_next, x)
             depth += 1
         total = leaf
         for i in range(length - 1, -1, -1):

@@ -1,0 +1,216 @@
+"""Dense and sparse tabular POMDPs compiled for the numba POMCP kernel
+(:mod:`sapomdp.solvers.pomcp_numba`), draw for draw like their Python ``step``.
+
+The tables become CSR arrays over rows ``a·S + s``: for ``T`` the successors ``s'`` of ``(a, s)``
+with their cumulative probabilities, for ``O`` the observations of ``(a, s')`` likewise. A row is
+sampled by bisection on one uniform draw, exactly as the Python models do it:
+
+- :class:`~sapomdp.core.tabular.TabularPOMDP`: ``searchsorted(cumsum(row), u, "right")`` over the
+  full row, clipped to the last index; its cumulative sums only grow at non-zero entries, so the
+  same search over the non-zero entries' sums picks the same index. Every row takes a draw.
+- :class:`~sapomdp.core.sparse.SparseTabularPOMDP`: the same search for ``u·Σrow`` over the
+  row's stored entries, clipped to the last one; a row with a single entry takes no draw.
+
+The reward is the expected ``R[a, s]``; the hidden index of a compiled state is the state itself
+(the known part ``x`` is empty) and a root drawn in a terminal state is skipped, as the Python
+reference skips it. With ``rollout_actions`` (one action per state, e.g. the MDP-greedy one of
+:class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel`) the model has a rollout policy.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
+from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.solvers.compiled_model import CompiledModel
+from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
+
+IntArray = NDArray[np.int64]
+FloatArray = NDArray[np.float64]
+
+# Indices into TabularData.sampling.
+_SCALE_BY_TOTAL, _DRAW_ON_SINGLE_ENTRY, _CLIP_TO_LAST_COLUMN, _N_OBSERVATIONS = 0, 1, 2, 3
+
+
+class TabularData(NamedTuple):
+    """CSR tables over rows ``a·S + s`` (``t_*``: successors, ``o_*``: observations of the end
+    state), ``reward[a, s]``, ``terminal[s]`` (0/1), ``rollout[s]`` (the rollout action) and
+    ``sampling = [scale u by the row total, draw on one-entry rows, clip to the last column
+    (not the last entry), number of observations]``, all 0/1 flags but the last."""
+
+    t_ptr: IntArray
+    t_idx: IntArray
+    t_cum: FloatArray
+    o_ptr: IntArray
+    o_idx: IntArray
+    o_cum: FloatArray
+    reward: FloatArray
+    terminal: IntArray
+    rollout: IntArray
+    sampling: IntArray
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _sample_row(
+    ptr: IntArray, idx: IntArray, cum: FloatArray, row: int, n_cols: int, sampling: IntArray
+) -> int:
+    lo, hi = ptr[row], ptr[row + 1]
+    if hi - lo == 1 and sampling[_DRAW_ON_SINGLE_ENTRY] == 0:
+        return idx[lo]
+    u = np.random.random()
+    if sampling[_SCALE_BY_TOTAL] != 0:
+        u *= cum[hi - 1]
+    a, b = lo, hi  # first entry whose cumulative sum exceeds u
+    while a < b:
+        mid = (a + b) >> 1
+        if cum[mid] <= u:
+            a = mid + 1
+        else:
+            b = mid
+    if a < hi:
+        return idx[a]
+    return n_cols - 1 if sampling[_CLIP_TO_LAST_COLUMN] != 0 else idx[hi - 1]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _step(
+    data: Any,
+    x: NDArray[np.float64],
+    hidden: int,
+    action: int,
+    x_out: NDArray[np.float64],
+    scratch: NDArray[np.float64],
+) -> tuple[int, int, float, bool]:
+    n_states = data.reward.shape[1]
+    sampling = data.sampling
+    nxt = _sample_row(
+        data.t_ptr, data.t_idx, data.t_cum, action * n_states + hidden, n_states, sampling
+    )
+    obs = _sample_row(
+        data.o_ptr,
+        data.o_idx,
+        data.o_cum,
+        action * n_states + nxt,
+        sampling[_N_OBSERVATIONS],
+        sampling,
+    )
+    return nxt, obs, data.reward[action, hidden], data.terminal[nxt] != 0
+
+
+@njit(cache=True, error_model="numpy")
+def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
+    return data.rollout[hidden]
+
+
+@njit(cache=True, error_model="numpy")
+def _is_terminal(data: Any, x: NDArray[np.float64]) -> bool:
+    return False  # the known part is empty; terminal roots are caught by their state
+
+
+@njit(cache=True, error_model="numpy")
+def _hidden_terminal(data: Any, hidden: int) -> bool:
+    return data.terminal[hidden] != 0
+
+
+register_dynamics(TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal)
+
+
+@njit(cache=True, error_model="numpy")
+def _search(
+    data: Any,
+    scratch_size: int,
+    discount: float,
+    root_cdf: NDArray[np.float64],
+    root_x: NDArray[np.float64],
+    n_sims: int,
+    max_depth: int,
+    c: float,
+    greedy: bool,
+    node_visits: NDArray[np.int64],
+    action_visits: NDArray[np.int64],
+    action_values: NDArray[np.float64],
+    children: NDArray[np.int32],
+    size: int,
+) -> tuple[int, int]:
+    return search_tree(
+        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
+        node_visits, action_visits, action_values, children, size,
+    )  # fmt: skip
+
+
+def row_cumsums(indptr: IntArray, values: FloatArray) -> FloatArray:
+    """``np.cumsum`` of each CSR row's ``values`` (the same sequential sums, bit for bit),
+    vectorised over rows one position at a time."""
+    out = np.array(values, dtype=np.float64)
+    starts, lengths = indptr[:-1], np.diff(indptr)
+    for j in range(1, int(lengths.max(initial=0))):
+        rows = np.flatnonzero(lengths > j)
+        at = starts[rows] + j
+        out[at] = out[at - 1] + values[at]
+    return out
+
+
+def _stack_csr(matrices: tuple[Any, ...]) -> tuple[IntArray, IntArray, FloatArray]:
+    """One CSR over rows ``a·S + s`` from per-action CSR matrices: (indptr, indices, data)."""
+    indptr = [np.zeros(1, np.int64)]
+    offset = 0
+    for m in matrices:
+        indptr.append(np.asarray(m.indptr[1:], np.int64) + offset)
+        offset += int(m.nnz)
+    ptr = np.concatenate(indptr)
+    idx = np.concatenate([np.asarray(m.indices, np.int64) for m in matrices])
+    return ptr, idx, row_cumsums(ptr, np.concatenate([m.data for m in matrices]))
+
+
+def _dense_csr(table: FloatArray) -> tuple[IntArray, IntArray, FloatArray]:
+    """CSR of an ``(A, S, N)`` table's non-zero entries over rows ``a·S + s``, with the dense
+    model's own cumulative sums at those entries."""
+    rows, cols = np.nonzero(table.reshape(-1, table.shape[2]))
+    ptr = np.zeros(table.shape[0] * table.shape[1] + 1, np.int64)
+    np.add.at(ptr, rows + 1, 1)
+    cum = np.cumsum(table, axis=2).reshape(-1, table.shape[2])
+    return np.cumsum(ptr), cols.astype(np.int64), cum[rows, cols]
+
+
+def tabular_compiled_model(
+    model: TabularModel, rollout_actions: ArrayLike | None = None
+) -> CompiledModel:
+    """``model`` for the compiled POMCP kernel; ``rollout_actions[s]`` (ints in
+    ``0 .. A−1``), when given, is the rollout policy."""
+    n_a, n_s, n_o = model.n_actions, model.n_states, model.n_observations
+    if isinstance(model, SparseTabularPOMDP):
+        t, o = _stack_csr(model.T), _stack_csr(model.O)
+        sampling = [1, 0, 0, n_o]
+    elif isinstance(model, TabularPOMDP):
+        t, o = _dense_csr(model.T), _dense_csr(model.O)
+        sampling = [0, 1, 1, n_o]
+    else:
+        raise TypeError(f"not a tabular model: {type(model).__name__}")
+    rollout = np.zeros(n_s, np.int64)
+    if rollout_actions is not None:
+        rollout = np.asarray(rollout_actions, np.int64)
+        if rollout.shape != (n_s,) or rollout.min() < 0 or rollout.max() >= n_a:
+            raise ValueError(f"rollout_actions must be {n_s} actions in 0..{n_a - 1}")
+    data = TabularData(
+        *t,
+        *o,
+        np.asarray(model.R, np.float64),
+        np.asarray(model.terminal, np.int64),
+        rollout,
+        np.asarray(sampling, np.int64),
+    )
+    return CompiledModel(
+        f"tabular ({n_s} states)",
+        float(model.discount),
+        n_a,
+        n_o,
+        data,
+        _search,
+        state_size=0,
+        has_rollout_policy=rollout_actions is not None,
+    )
