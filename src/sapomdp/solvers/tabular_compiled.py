@@ -33,48 +33,50 @@ from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
 
-# Indices into TabularData.sampling.
-_SCALE_BY_TOTAL, _DRAW_ON_SINGLE_ENTRY, _CLIP_TO_LAST_COLUMN, _N_OBSERVATIONS = 0, 1, 2, 3
+#: Header of ``TabularData.ints``: sizes, sampling flags and where each table starts.
+(
+    _N_STATES, _N_OBSERVATIONS,
+    _SCALE_BY_TOTAL, _DRAW_ON_SINGLE_ENTRY, _CLIP_TO_LAST_COLUMN,
+    _T_PTR, _T_IDX, _O_PTR, _O_IDX, _TERMINAL, _ROLLOUT,
+    _T_CUM, _O_CUM, _REWARD,
+    _HEADER,
+) = range(15)  # fmt: skip
 
 
 class TabularData(NamedTuple):
-    """CSR tables over rows ``a·S + s`` (``t_*``: successors, ``o_*``: observations of the end
-    state), ``reward[a, s]``, ``terminal[s]`` (0/1), ``rollout[s]`` (the rollout action) and
-    ``sampling = [scale u by the row total, draw on one-entry rows, clip to the last column
-    (not the last entry), number of observations]``, all 0/1 flags but the last."""
+    """A tabular model in two flat arrays (numba pays per array it takes out of a named tuple,
+    so the step reads two): ``ints`` = a header (sizes; the sampling flags "scale u by the row
+    total", "draw on one-entry rows", "clip to the last column, not the last entry"; offsets)
+    followed by the CSR row pointers and column indices of ``T`` and ``O`` over rows ``a·S + s``,
+    ``terminal[s]`` (0/1) and ``rollout[s]``; ``floats`` = the CSR rows' cumulative
+    probabilities of ``T`` and ``O`` and ``R[a, s]`` (row-major)."""
 
-    t_ptr: IntArray
-    t_idx: IntArray
-    t_cum: FloatArray
-    o_ptr: IntArray
-    o_idx: IntArray
-    o_cum: FloatArray
-    reward: FloatArray
-    terminal: IntArray
-    rollout: IntArray
-    sampling: IntArray
+    ints: IntArray
+    floats: FloatArray
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sample_row(
-    ptr: IntArray, idx: IntArray, cum: FloatArray, row: int, n_cols: int, sampling: IntArray
-) -> int:
-    lo, hi = ptr[row], ptr[row + 1]
-    if hi - lo == 1 and sampling[_DRAW_ON_SINGLE_ENTRY] == 0:
-        return idx[lo]
+def _sample_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
+    """A column of CSR row ``row`` of ``table`` (``_T_PTR`` or ``_O_PTR``; its indices and
+    cumulative sums follow at the next header slots) from at most one uniform draw."""
+    ptr, idx = ints[table], ints[table + 1]
+    cum = ints[_T_CUM if table == _T_PTR else _O_CUM]
+    lo, hi = ints[ptr + row], ints[ptr + row + 1]
+    if hi - lo == 1 and ints[_DRAW_ON_SINGLE_ENTRY] == 0:
+        return ints[idx + lo]
     u = np.random.random()
-    if sampling[_SCALE_BY_TOTAL] != 0:
-        u *= cum[hi - 1]
+    if ints[_SCALE_BY_TOTAL] != 0:
+        u *= floats[cum + hi - 1]
     a, b = lo, hi  # first entry whose cumulative sum exceeds u
     while a < b:
         mid = (a + b) >> 1
-        if cum[mid] <= u:
+        if floats[cum + mid] <= u:
             a = mid + 1
         else:
             b = mid
     if a < hi:
-        return idx[a]
-    return n_cols - 1 if sampling[_CLIP_TO_LAST_COLUMN] != 0 else idx[hi - 1]
+        return ints[idx + a]
+    return n_cols - 1 if ints[_CLIP_TO_LAST_COLUMN] != 0 else ints[idx + hi - 1]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -86,25 +88,18 @@ def _step(
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
 ) -> tuple[int, int, float, bool]:
-    n_states = data.reward.shape[1]
-    sampling = data.sampling
-    nxt = _sample_row(
-        data.t_ptr, data.t_idx, data.t_cum, action * n_states + hidden, n_states, sampling
-    )
-    obs = _sample_row(
-        data.o_ptr,
-        data.o_idx,
-        data.o_cum,
-        action * n_states + nxt,
-        sampling[_N_OBSERVATIONS],
-        sampling,
-    )
-    return nxt, obs, data.reward[action, hidden], data.terminal[nxt] != 0
+    ints, floats = data.ints, data.floats
+    n_states = ints[_N_STATES]
+    nxt = _sample_row(ints, floats, _T_PTR, action * n_states + hidden, n_states)
+    obs = _sample_row(ints, floats, _O_PTR, action * n_states + nxt, ints[_N_OBSERVATIONS])
+    reward = floats[ints[_REWARD] + action * n_states + hidden]
+    return nxt, obs, reward, ints[ints[_TERMINAL] + nxt] != 0
 
 
 @njit(cache=True, error_model="numpy")
 def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
-    return data.rollout[hidden]
+    ints = data.ints
+    return ints[ints[_ROLLOUT] + hidden]
 
 
 @njit(cache=True, error_model="numpy")
@@ -114,7 +109,8 @@ def _is_terminal(data: Any, x: NDArray[np.float64]) -> bool:
 
 @njit(cache=True, error_model="numpy")
 def _hidden_terminal(data: Any, hidden: int) -> bool:
-    return data.terminal[hidden] != 0
+    ints = data.ints
+    return ints[ints[_TERMINAL] + hidden] != 0
 
 
 register_dynamics(TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal)
@@ -185,10 +181,10 @@ def tabular_compiled_model(
     n_a, n_s, n_o = model.n_actions, model.n_states, model.n_observations
     if isinstance(model, SparseTabularPOMDP):
         t, o = _stack_csr(model.T), _stack_csr(model.O)
-        sampling = [1, 0, 0, n_o]
+        flags = (1, 0, 0)
     elif isinstance(model, TabularPOMDP):
         t, o = _dense_csr(model.T), _dense_csr(model.O)
-        sampling = [0, 1, 1, n_o]
+        flags = (0, 1, 1)
     else:
         raise TypeError(f"not a tabular model: {type(model).__name__}")
     rollout = np.zeros(n_s, np.int64)
@@ -196,14 +192,18 @@ def tabular_compiled_model(
         rollout = np.asarray(rollout_actions, np.int64)
         if rollout.shape != (n_s,) or rollout.min() < 0 or rollout.max() >= n_a:
             raise ValueError(f"rollout_actions must be {n_s} actions in 0..{n_a - 1}")
-    data = TabularData(
-        *t,
-        *o,
-        np.asarray(model.R, np.float64),
-        np.asarray(model.terminal, np.int64),
-        rollout,
-        np.asarray(sampling, np.int64),
+    int_parts = (t[0], t[1], o[0], o[1], np.asarray(model.terminal, np.int64), rollout)
+    float_parts = (t[2], o[2], np.asarray(model.R, np.float64).ravel())
+    header = np.zeros(_HEADER, np.int64)
+    header[[_N_STATES, _N_OBSERVATIONS]] = n_s, n_o
+    header[[_SCALE_BY_TOTAL, _DRAW_ON_SINGLE_ENTRY, _CLIP_TO_LAST_COLUMN]] = flags
+    header[[_T_PTR, _T_IDX, _O_PTR, _O_IDX, _TERMINAL, _ROLLOUT]] = _HEADER + np.concatenate(
+        [[0], np.cumsum([len(p) for p in int_parts])[:-1]]
     )
+    header[[_T_CUM, _O_CUM, _REWARD]] = np.concatenate(
+        [[0], np.cumsum([len(p) for p in float_parts])[:-1]]
+    )
+    data = TabularData(np.concatenate([header, *int_parts]), np.concatenate(float_parts))
     return CompiledModel(
         f"tabular ({n_s} states)",
         float(model.discount),
