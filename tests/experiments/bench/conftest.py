@@ -20,6 +20,9 @@ TINY = BenchSettings(
     model_horizon=4,
     decision_s=0.002,
     cold_compile=False,
+    toolkit_sims=100,
+    tag_solve_s=0.5,
+    rocksample_solve_s=0.5,
 )
 
 

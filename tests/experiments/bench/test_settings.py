@@ -12,6 +12,7 @@ def test_model_episodes_include_the_closed_loop_seeds(s: BenchSettings) -> None:
 
 
 def test_quick_is_smaller_than_full() -> None:
-    for size in ("tiger_sims", "tiger_sims_python", "sa_sims", "sa_sims_python", "episodes"):
+    sizes = ("tiger_sims", "tiger_sims_python", "sa_sims", "sa_sims_python", "episodes")
+    for size in (*sizes, "toolkit_sims", "tag_solve_s", "rocksample_solve_s"):
         assert getattr(QUICK, size) < getattr(FULL, size)
     assert not QUICK.cold_compile and FULL.cold_compile

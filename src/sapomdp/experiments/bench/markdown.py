@@ -24,6 +24,16 @@ def markdown(r: dict[str, Any]) -> str:
         lines.append(
             f"| {label} | {nb:,.0f} | {py:,.0f} | {pp:,.0f} | {_ratio(nb, pp)} | {_ratio(nb, py)} |"
         )
+    for label, key in (("RockSample(7,8) POMCP, simulations/s", "rocksample"),
+                       ("Tag POMCP, simulations/s", "tag")):  # fmt: skip
+        nb, pp = r[f"{key}_sims_per_s"], r[f"{key}_sims_per_s_pomdp_py"]
+        lines.append(f"| {label} | {nb:,.0f} | – | {pp:,.0f} | {_ratio(nb, pp)} | – |")
+    cy = r["rocksample_sims_per_s_pomdp_py_cython"]
+    lines.append(
+        f"| RockSample(7,8) POMCP vs pomdp-py's Cython build, simulations/s | "
+        f"{r['rocksample_sims_per_s']:,.0f} | – | {cy:,.0f} | "
+        f"{_ratio(r['rocksample_sims_per_s'], cy)} | – |"
+    )
     for label, key, fmt in (
         ("discounted return in the model @ 0.1 s/decision (± s.e.)", "model_return", "{:.3f}"),
         ("closed-loop discounted return @ 0.1 s/decision (± s.e.)", "return", "{:.3f}"),
@@ -49,7 +59,18 @@ def markdown(r: dict[str, Any]) -> str:
         f"| SAPOMDP simulations in one 0.1 s decision (numba) | "
         f"{r['sims_per_decision_100ms']:,.0f} |",
         f"| SAPOMDP search depth, steps | {r['sapomdp_depth']} |",
+        f"| RockSample(7,8) simulations in one 0.1 s decision (numba, depth "
+        f"{r['toolkit_depth']}, random rollouts) | "
+        f"{r['rocksample_sims_per_decision_100ms']:,.0f} |",
+        f"| Tag simulations in one 0.1 s decision (numba, depth {r['toolkit_depth']}, random "
+        f"rollouts) | {r['tag_sims_per_decision_100ms']:,.0f} |",
     ]
+    for name, t in r["sparse"].items():
+        lines.append(
+            f"| {name}: read {t['states']:,} states, s / tables, MB / HSVI bounds after "
+            f"{t['budget_s']:g} s | {t['read_s']:.2f} / {t['table_bytes'] / 1e6:.1f} / "
+            f"[{t['lower']:.3f}, {t['upper']:.3f}] |"
+        )
     for n in (3, 100, 10_000):
         lines.append(f"| belief update, {n:,} goals, ms | {r[f'belief_update_{n}_ms']:.3f} |")
     pbvi = r["pbvi_tiger"]

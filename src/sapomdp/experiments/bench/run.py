@@ -17,6 +17,9 @@ from sapomdp.experiments.bench.pbvi import pbvi_tiger
 from sapomdp.experiments.bench.real_time_factor import real_time_factors
 from sapomdp.experiments.bench.settings import FULL, QUICK
 from sapomdp.experiments.bench.simulation_rates import sa_rates, tiger_rates
+from sapomdp.experiments.bench.sparse_models import sparse_timings
+from sapomdp.experiments.bench.toolkit_rates import DEPTH as TOOLKIT_DEPTH
+from sapomdp.experiments.bench.toolkit_rates import rocksample_rates, tag_rates
 
 
 def run_bench(quick: bool, progress: Callable[[str], None] = print) -> dict[str, Any]:
@@ -40,6 +43,9 @@ def run_bench(quick: bool, progress: Callable[[str], None] = print) -> dict[str,
     result["compile"] = timed("compile time", lambda: compile_times(s.cold_compile))
     tiger = timed("Tiger simulations/s", lambda: tiger_rates(s))
     sa = timed("SAPOMDP simulations/s", lambda: sa_rates(s, config))
+    rock = timed("RockSample(7,8) simulations/s", lambda: rocksample_rates(s))
+    tag = timed("Tag simulations/s", lambda: tag_rates(s))
+    sparse = timed("sparse models: read and HSVI", lambda: sparse_timings(s))
     quality = timed("decision quality", lambda: decision_quality(s, config))
     belief = timed(
         "belief updates",
@@ -58,6 +64,15 @@ def run_bench(quick: bool, progress: Callable[[str], None] = print) -> dict[str,
             "sapomdp_sims_per_s_pomdp_py": sa["pomdp_py"],
             "sapomdp_depth": int(sa["depth"]),
             "sims_per_decision_100ms": sa["sims_per_decision_100ms"],
+            "rocksample_sims_per_s": rock["numba"],
+            "rocksample_sims_per_s_pomdp_py": rock["pomdp_py"],
+            "rocksample_sims_per_s_pomdp_py_cython": rock["pomdp_py_cython"],
+            "rocksample_sims_per_decision_100ms": rock["sims_per_decision_100ms"],
+            "tag_sims_per_s": tag["numba"],
+            "tag_sims_per_s_pomdp_py": tag["pomdp_py"],
+            "tag_sims_per_decision_100ms": tag["sims_per_decision_100ms"],
+            "toolkit_depth": TOOLKIT_DEPTH,
+            "sparse": sparse,
             "quality": quality,
             "belief_update_3_ms": belief[3],
             "belief_update_100_ms": belief[100],

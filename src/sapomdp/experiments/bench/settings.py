@@ -20,6 +20,9 @@ class BenchSettings:
         model_horizon: steps of each model episode (γ^horizon of the return is left out).
         decision_s: planning budget per decision for the quality comparison, s.
         cold_compile: also time a compile into a fresh numba cache (a subprocess, ~10 s).
+        toolkit_sims: simulations per RockSample(7, 8) and Tag decision (numba and pomdp-py).
+        tag_solve_s: HSVI's budget on the sparse Tag model, s.
+        rocksample_solve_s: HSVI's budget on the sparse RockSample(7, 8) model, s.
     """
 
     tiger_sims: int
@@ -32,7 +35,10 @@ class BenchSettings:
     model_horizon: int
     decision_s: float
     cold_compile: bool
+    toolkit_sims: int
+    tag_solve_s: float
+    rocksample_solve_s: float
 
 
-FULL = BenchSettings(20_000, 5_000, 10_000, 1_000, 5, 8, 16, 20, 0.1, True)
-QUICK = BenchSettings(5_000, 1_000, 1_000, 200, 3, 1, 2, 12, 0.1, False)
+FULL = BenchSettings(20_000, 5_000, 10_000, 1_000, 5, 8, 16, 20, 0.1, True, 2_000, 30.0, 60.0)
+QUICK = BenchSettings(5_000, 1_000, 1_000, 200, 3, 1, 2, 12, 0.1, False, 300, 2.0, 2.0)
