@@ -26,8 +26,10 @@ def test_backup_matches_the_definition(model: TabularPOMDP, seed: int) -> None:
     rng = np.random.default_rng(seed)
     alphas = rng.normal(size=(3, model.n_states))
     beliefs = rng.dirichlet(np.ones(model.n_states), size=4)
-    vecs, acts, vals = backup(model, alphas, beliefs)
-    for b, vec, act, val in zip(beliefs, vecs, acts, vals, strict=True):
+    vecs, acts, vals, choices = backup(model, alphas, beliefs)
+    for b, vec, act, val, choice in zip(beliefs, vecs, acts, vals, choices, strict=True):
+        future = (model.O[act].T * alphas[choice]).sum(axis=0)  # the plan the vector encodes
+        np.testing.assert_allclose(vec, model.R[act] + model.discount * model.T[act] @ future)
         expected, _ = _naive_backup(model, alphas, b)
         assert abs(val - expected) < 1e-9
         assert abs(vec @ b - val) < 1e-9  # the vector attains the backed-up value at b

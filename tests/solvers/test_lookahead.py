@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from tests.conftest import models
 
@@ -15,12 +14,6 @@ from sapomdp.solvers.lookahead import LookaheadPolicy, lookahead_q
 from sapomdp.solvers.pbvi import PBVISolver
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug (issue #14 part 4): PBVI/HSVI prune vectors not best at any point of B, "
-    "which later backups were computed against, so the kept set can lose uniform improvability "
-    "(off by ~5e-3 on small random models); fix: prune only pointwise-dominated vectors",
-)
 @settings(max_examples=25, deadline=None)
 @given(models)
 def test_alpha_sets_are_uniformly_improvable(model: TabularPOMDP) -> None:

@@ -27,8 +27,11 @@ def test_sparse_primitives_match_the_dense_ones(model: TabularPOMDP) -> None:
         bounds.successors(model, beliefs), sparse_bounds.successors(sparse, beliefs), strict=True
     ):
         np.testing.assert_allclose(sparse_out, dense_out, atol=1e-12)
-    _, _, val = bounds.backup(model, alphas, beliefs)
-    s_vec, _, s_val = sparse_bounds.backup(sparse, alphas, beliefs)
+    _, _, val, _ = bounds.backup(model, alphas, beliefs)
+    s_vec, s_act, s_val, s_choice = sparse_bounds.backup(sparse, alphas, beliefs)
+    for vec, act, choice in zip(s_vec, s_act, s_choice, strict=True):  # the plan it encodes
+        future = (model.O[act].T * alphas[choice]).sum(axis=0)
+        np.testing.assert_allclose(vec, model.R[act] + model.discount * model.T[act] @ future)
     np.testing.assert_allclose(s_val, val, atol=1e-9)
     np.testing.assert_allclose((s_vec * beliefs).sum(axis=1), s_val, atol=1e-9)
     if model.discount < 1:

@@ -105,13 +105,15 @@ def successors(model: TabularModel, beliefs: FloatArray) -> tuple[FloatArray, Fl
 
 def backup(
     model: TabularModel, alphas: FloatArray, beliefs: FloatArray
-) -> tuple[FloatArray, IntArray, FloatArray]:
+) -> tuple[FloatArray, IntArray, FloatArray, IntArray]:
     """Point-based Bellman backup of the alpha set ``(K, S)`` at each belief ``(n, S)``.
 
     For each action, the best vector per observation is chosen by projecting the belief forward
     (``(b T_a) ∘ O_a[:, o] · α_k``), so the cost is O(A·n·(O·S·K + S²)). Returns the new vectors
-    ``(n, S)``, their actions ``(n,)`` and their values at the beliefs ``(n,)``. Sparse models
-    use :func:`sapomdp.solvers.sparse_bounds.backup`.
+    ``(n, S)``, their actions ``(n,)``, their values at the beliefs ``(n,)`` and the vectors they
+    were built from (``(n, O)`` indices into ``alphas``, one per observation: the plan's
+    continuation, see :mod:`sapomdp.solvers.vector_set`). Sparse models use
+    :func:`sapomdp.solvers.sparse_bounds.backup`.
     """
     if isinstance(model, SparseTabularPOMDP):
         return sparse_bounds.backup(model, alphas, beliefs)
@@ -120,6 +122,7 @@ def backup(
     best_vec = np.empty((n, n_s))
     best_val = np.full(n, -np.inf)
     best_act = np.zeros(n, dtype=np.int64)
+    best_choice = np.zeros((n, model.n_observations), dtype=np.int64)
     for a in range(n_a):
         weighted = (beliefs @ model.T[a])[:, None, :] * model.O[a].T[None]  # (n, o, s')
         scores = weighted @ alphas.T  # (n, o, k)
@@ -129,7 +132,8 @@ def backup(
         val = beliefs @ model.R[a] + model.discount * scores.max(axis=2).sum(axis=1)
         better = val > best_val
         best_vec[better], best_val[better], best_act[better] = vec[better], val[better], a
-    return best_vec, best_act, best_val
+        best_choice[better] = choice[better]
+    return best_vec, best_act, best_val, best_choice
 
 
 class SawtoothUpperBound:

@@ -5,8 +5,9 @@ Each trial descends from ``b0``: at belief ``b`` (depth ``t``) it stops when
 ``U(b) − L(b) ≤ ε·γ^(−t)``, otherwise takes the action with the best upper-bound Q value and the
 observation with the largest weighted excess gap ``P(o|b,a)·(U − L − ε·γ^(−t−1))``; on the way back
 it backs up the alpha-vector lower bound and the sawtooth upper bound at every visited belief.
-``ε`` shrinks with the gap at ``b0`` down to :attr:`HSVISolver.target_gap`. Lower vectors not
-maximal at any visited belief are pruned.
+``ε`` shrinks with the gap at ``b0`` down to :attr:`HSVISolver.target_gap`. Lower vectors neither
+maximal at any visited belief nor continued with by one that is are pruned
+(:mod:`sapomdp.solvers.vector_set`: the set stays uniformly improvable).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from sapomdp.solvers.bounds import (
     require_discounted,
     successors,
 )
+from sapomdp.solvers.vector_set import VectorSet
 
 
 @dataclass(frozen=True)
@@ -55,16 +57,15 @@ class HSVISolver:
         start = time.perf_counter()
         deadline = start + self.max_time_s
         gamma, b0 = model.discount, model.initial
-        alphas = blind_lower_bound(model)
-        actions = np.arange(model.n_actions)
+        vectors = VectorSet.blind(model, blind_lower_bound(model))
         q_upper = mdp_q_values(model, 1e-6, 10_000)
         upper = SawtoothUpperBound(fast_informed_bound(model, q_upper, deadline).max(axis=0))
         sparse = isinstance(model, SparseTabularPOMDP)  # keep visited beliefs as CSR rows
         visited: list[Any] = [sp.csr_matrix(b0) if sparse else b0]
-        pruned_at = alphas.shape[0]
+        pruned_at = vectors.size
         trace: list[BoundPoint] = []
         trials = 0
-        lower, up = float((alphas @ b0).max()), float(upper.value(b0[None])[0])
+        lower, up = float((vectors.alphas @ b0).max()), float(upper.value(b0[None])[0])
         while up - lower > self.target_gap and trials < self.max_trials:
             if time.perf_counter() >= deadline:
                 break
@@ -80,29 +81,27 @@ class HSVISolver:
                 u_next[live] = upper.value(nxt.reshape(-1, n_s)[live])
                 u_next = u_next.reshape(n_a, n_o)
                 q_u = model.R @ b + gamma * (p_obs * u_next).sum(axis=1)
-                if q_u.max() - (alphas @ b).max() <= threshold:
+                if q_u.max() - (vectors.alphas @ b).max() <= threshold:
                     break
                 a = int(np.argmax(q_u))
-                l_next = (nxt[a] @ alphas.T).max(axis=1)
+                l_next = (nxt[a] @ vectors.alphas.T).max(axis=1)
                 threshold /= gamma
                 excess = np.where(
                     p_obs[a] > 0, p_obs[a] * (u_next[a] - l_next - threshold), -np.inf
                 )
                 path.append(nxt[a, int(np.argmax(excess))])
             for b in reversed(path):
-                vec, act, _ = backup(model, alphas, b[None])
-                alphas, actions = np.vstack([alphas, vec]), np.append(actions, act)
+                vec, act, _, choice = backup(model, vectors.alphas, b[None])
+                vectors = vectors.with_backups(vec, act, choice, first=False)
                 upper.add(b, float(upper.q_values(model, b[None]).max()))
             visited.extend(sp.csr_matrix(b) if sparse else b for b in path[1:])
-            if alphas.shape[0] > 2 * pruned_at:
-                points = sp.vstack(visited) if sparse else np.array(visited)
-                keep = np.unique(np.asarray(points @ alphas.T).argmax(axis=1))
-                alphas, actions = alphas[keep], actions[keep]
-                pruned_at = alphas.shape[0]
+            if vectors.size > 2 * pruned_at:
+                vectors = vectors.pruned(sp.vstack(visited) if sparse else np.array(visited))
+                pruned_at = vectors.size
             trials += 1
-            lower, up = float((alphas @ b0).max()), float(upper.value(b0[None])[0])
+            lower, up = float((vectors.alphas @ b0).max()), float(upper.value(b0[None])[0])
             trace.append(BoundPoint(time.perf_counter() - start, trials, lower, up))
         stats = SolveStats(
             "hsvi", lower, up, time.perf_counter() - start, trials, len(visited), tuple(trace)
         )
-        return AlphaVectorPolicy(alphas, actions, stats)
+        return AlphaVectorPolicy(vectors.alphas, vectors.actions, stats)

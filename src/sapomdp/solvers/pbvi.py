@@ -10,11 +10,13 @@ initial belief by expansion:
   largest expected error bound ``ε(b') = Σ_s (b'(s) − b(s))·(R̄/(1−γ) − α(s))`` (R̄ = max or min
   reward by the sign), against the nearest point of ``B``, and add its worst successor.
 
-Each backup sweep keeps, of the new and the previous vectors, those best at some point of ``B``, so
-the lower bound at ``b0`` never decreases. The upper bound starts as the fast informed bound and is
-improved by sawtooth backups at the points of ``B`` (and the corners they can reach), given at most
-as much time as the lower bound. The solver is anytime: it stops at the time or iteration limit or
-when ``upper − lower ≤ target_gap`` at the initial belief, and reports both bounds.
+Each backup sweep keeps, of the new and the previous vectors, those best at some point of ``B``
+and the vectors they were built from (:mod:`sapomdp.solvers.vector_set`), so the lower bound at
+``b0`` never decreases and the set stays uniformly improvable. The upper bound starts as the fast
+informed bound and is improved by sawtooth backups at the points of ``B`` (and the corners they can
+reach), given at most as much time as the lower bound. The solver is anytime: it stops at the time
+or iteration limit or when ``upper − lower ≤ target_gap`` at the initial belief, and reports both
+bounds.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from sapomdp.solvers.bounds import (
     require_discounted,
     successors,
 )
+from sapomdp.solvers.vector_set import VectorSet
 
 Expansion = Literal["ssea", "ssra", "ger"]
 
@@ -74,8 +77,7 @@ class PBVISolver:
         rng = np.random.default_rng(self.seed)
         b0 = model.initial
         beliefs = b0[None, :].copy()
-        alphas = blind_lower_bound(model)
-        actions = np.arange(model.n_actions)
+        vectors = VectorSet.blind(model, blind_lower_bound(model))
         q_upper = mdp_q_values(model, 1e-6, 10_000)
         upper = SawtoothUpperBound(fast_informed_bound(model, q_upper, deadline).max(axis=0))
         trace: list[BoundPoint] = []
@@ -84,7 +86,7 @@ class PBVISolver:
         while True:
             for _ in range(self.sweeps_per_expansion):
                 tick = time.perf_counter()
-                alphas, actions = self._backup(model, alphas, actions, beliefs)
+                vectors = self._backup(model, vectors, beliefs)
                 tock = time.perf_counter()
                 lower_time += tock - tick
                 if upper_time <= lower_time:
@@ -93,7 +95,7 @@ class PBVISolver:
                 iterations += 1
                 if iterations >= self.max_iterations or time.perf_counter() >= deadline:
                     break
-            lower, up = float((alphas @ b0).max()), float(upper.value(b0[None])[0])
+            lower, up = float((vectors.alphas @ b0).max()), float(upper.value(b0[None])[0])
             trace.append(BoundPoint(time.perf_counter() - start, iterations, lower, up))
             if (
                 up - lower <= self.target_gap
@@ -103,7 +105,7 @@ class PBVISolver:
                 break
             if expansions < self.expansions and beliefs.shape[0] < self.max_beliefs:
                 tick = time.perf_counter()
-                beliefs = self._expand(model, beliefs, alphas, rng)
+                beliefs = self._expand(model, beliefs, vectors.alphas, rng)
                 lower_time += time.perf_counter() - tick
                 expansions += 1
         stats = SolveStats(
@@ -115,19 +117,15 @@ class PBVISolver:
             beliefs.shape[0],
             tuple(trace),
         )
-        return AlphaVectorPolicy(alphas, actions, stats)
+        return AlphaVectorPolicy(vectors.alphas, vectors.actions, stats)
 
     @staticmethod
-    def _backup(
-        model: TabularModel, alphas: FloatArray, actions: IntArray, beliefs: FloatArray
-    ) -> tuple[FloatArray, IntArray]:
+    def _backup(model: TabularModel, vectors: VectorSet, beliefs: FloatArray) -> VectorSet:
         """Back up at every point of ``B`` and keep, of the new and the old vectors, those that are
-        best at some point of ``B``: the value never drops at ``B`` (so at ``b0``)."""
-        new_alphas, new_actions, _ = backup(model, alphas, beliefs)
-        pool = np.vstack([new_alphas, alphas])
-        pool_actions = np.concatenate([new_actions, actions])
-        keep = np.unique((beliefs @ pool.T).argmax(axis=1))
-        return pool[keep], pool_actions[keep]
+        best at some point of ``B`` and what they continue with: the value never drops at ``B``
+        (so at ``b0``) and the set stays uniformly improvable."""
+        new_alphas, new_actions, _, choices = backup(model, vectors.alphas, beliefs)
+        return vectors.with_backups(new_alphas, new_actions, choices, first=True).pruned(beliefs)
 
     @staticmethod
     def _improve_upper(

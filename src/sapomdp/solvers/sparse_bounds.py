@@ -46,13 +46,14 @@ def successors(model: SparseTabularPOMDP, beliefs: FloatArray) -> tuple[FloatArr
 
 def backup(
     model: SparseTabularPOMDP, alphas: FloatArray, beliefs: FloatArray
-) -> tuple[FloatArray, IntArray, FloatArray]:
+) -> tuple[FloatArray, IntArray, FloatArray, IntArray]:
     """As :func:`sapomdp.solvers.bounds.backup`; the observation scores are computed only on the
     states the projected beliefs reach, so the cost is O(A·n·O·reach·K) plus the CSR products."""
     n, n_s = beliefs.shape
     best_vec = np.empty((n, n_s))
     best_val = np.full(n, -np.inf)
     best_act = np.zeros(n, dtype=np.int64)
+    best_choice = np.zeros((n, model.n_observations), dtype=np.int64)
     step = max(1, CHUNK_ENTRIES // (model.n_observations * n_s))
     for a in range(model.n_actions):
         o_a = model.observation_dense(a)
@@ -71,7 +72,8 @@ def backup(
             better = val > best_val[lo : lo + step]
             idx = np.flatnonzero(better) + lo
             best_vec[idx], best_val[idx], best_act[idx] = vec[better], val[better], a
-    return best_vec, best_act, best_val
+            best_choice[idx] = choice[better]
+    return best_vec, best_act, best_val, best_choice
 
 
 def blind_lower_bound(model: SparseTabularPOMDP) -> FloatArray:
