@@ -104,12 +104,16 @@ def test_bad_inputs_exit_2_with_one_line_in_a_subprocess(
     [
         (["solve", "{tmp}/missing.pomdp"], "cannot read"),
         (["solve", str(TIGER), "--time", "0"], "--time must be positive"),
-        (["evaluate", str(TIGER), "--policy", "nonexistent"], "not one of: qmdp, pomcp, random"),
+        (
+            ["evaluate", str(TIGER), "--policy", "nonexistent"],
+            "not one of: qmdp, pomcp, despot, random",
+        ),
         (["evaluate", str(TIGER), "--policy", "qmdp", "--runs", "0"], "at least 1"),
         (["evaluate", str(TIGER), "--policy", "pomcp", "--planning-time", "0"], "--planning-time"),
         (["evaluate", str(TIGER), "--policy", "pomcp", "--planning-time", "nan"], "(0, 3600]"),
         (["evaluate", str(TIGER), "--policy", "pomcp", "--simulations", "0"], "--simulations"),
         (["evaluate", str(TIGER), "--policy", "pomcp", "--depth", "0"], "--depth"),
+        (["evaluate", str(TIGER), "--policy", "despot", "--scenarios", "0"], "--scenarios"),
     ],
 )
 def test_bad_inputs_exit_2_in_process(
@@ -158,6 +162,13 @@ def test_evaluate_compiled_pomcp_on_sparse_files_for_a_planning_time(
     result = _json(capsys, [*argv, "--max-steps", "4", "--json"])
     assert result["runs"] == 2 and result["pomcp"]["planning_time_s"] == 0.02  # type: ignore[index]
     assert result["pomcp"]["backend"] == "numba"  # type: ignore[index]
+
+
+def test_evaluate_despot_on_the_sparse_tag_file(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["evaluate", str(TIGER.parent / "tag.pomdp"), "--policy", "despot", "--runs", "2"]
+    argv += ["--planning-time", "0.02", "--scenarios", "50", "--max-steps", "4", "--json"]
+    result = _json(capsys, argv)
+    assert result["despot"] == {"planning_time_s": 0.02, "scenarios": 50, "depth": 90}
 
 
 def test_evaluate_pomcp_backends_agree_for_a_simulation_budget(

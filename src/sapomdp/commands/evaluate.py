@@ -9,7 +9,7 @@ models (large ``.pomdp`` files) use the sparse exact updater.
 ``--policy pomcp`` replans online from the exact belief with the compiled POMCP
 (:mod:`sapomdp.solvers.tabular_compiled`; ``--pomcp-backend python`` runs the reference search),
 rolling out the MDP-greedy action, for a simulation budget or ``--planning-time`` seconds per
-decision."""
+decision. ``--policy despot`` plans with the compiled DESPOT (:mod:`sapomdp.solvers.despot`)."""
 
 from __future__ import annotations
 
@@ -31,6 +31,7 @@ from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import AlphaVectorPolicy, read_policy
 from sapomdp.solvers.baseline import RandomPolicy
+from sapomdp.solvers.despot import DESPOTSolver
 from sapomdp.solvers.lookahead import LookaheadPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
@@ -41,6 +42,8 @@ HELP = "Evaluate a policy on a .pomdp model by simulation (mean return, 95 perce
 
 #: POMCP's simulations per decision when only ``--planning-time`` bounds the search.
 TIME_BOUNDED_SIMULATIONS = 10**9
+#: Default search depths, steps: POMCP's here, DESPOT's library default.
+POMCP_DEPTH, DESPOT_DEPTH = 20, 90
 #: Longest ``--planning-time``, s (an hour per decision is a typo, not a plan).
 MAX_PLANNING_TIME_S = 3600.0
 
@@ -54,7 +57,7 @@ def _pomcp(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
     solver = POMCPSolver(
         max_simulations=simulations,
         max_time_s=args.planning_time,
-        max_depth=args.depth,
+        max_depth=POMCP_DEPTH if args.depth is None else args.depth,
         exploration_constant=args.exploration,
         rollout=RolloutPolicy.MODEL,
         seed=args.seed,
@@ -63,10 +66,22 @@ def _pomcp(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
     return solver.solve(MDPRolloutModel.from_model(model))
 
 
+def _despot(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
+    """Compiled DESPOT replanning online from the evaluator's exact belief."""
+    solver = DESPOTSolver(
+        scenarios=args.scenarios,
+        max_depth=DESPOT_DEPTH if args.depth is None else args.depth,
+        max_time_s=1.0 if args.planning_time is None else args.planning_time,
+        seed=args.seed,
+    )
+    return solver.solve(model)
+
+
 #: Built-in policies by name: each builds a policy for the model from the parsed arguments.
 BUILTIN_POLICIES: dict[str, Callable[[TabularModel, argparse.Namespace], Policy[Any]]] = {
     "qmdp": lambda model, args: QMDPSolver().solve(model),
     "pomcp": _pomcp,
+    "despot": _despot,
     "random": lambda model, args: RandomPolicy(
         model.n_actions, np.random.default_rng([args.seed, 2**31])
     ),
@@ -96,7 +111,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=None,
         metavar="SECONDS",
-        help="pomcp: wall-clock seconds per decision (default: a simulation budget only)",
+        help="pomcp/despot: wall-clock seconds per decision (pomcp default: a simulation "
+        "budget only; despot default: 1)",
     )
     parser.add_argument(
         "--simulations",
@@ -106,7 +122,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="pomcp: simulations per decision (default 1000; unbounded with a planning time)",
     )
     parser.add_argument(
-        "--depth", type=int, default=20, metavar="D", help="pomcp: search depth, steps"
+        "--depth",
+        type=int,
+        default=None,
+        metavar="D",
+        help=f"pomcp/despot: search depth, steps (default {POMCP_DEPTH} / {DESPOT_DEPTH})",
+    )
+    parser.add_argument(
+        "--scenarios",
+        type=int,
+        default=500,
+        metavar="K",
+        help="despot: scenarios sampled from the belief per decision",
     )
     parser.add_argument(
         "--exploration",
@@ -135,8 +162,10 @@ def _check_pomcp_arguments(args: argparse.Namespace) -> None:
         raise UserError(
             f"--simulations must be in 1..{TIME_BOUNDED_SIMULATIONS}, got {args.simulations}"
         )
-    if not 1 <= args.depth <= 10_000:
+    if args.depth is not None and not 1 <= args.depth <= 10_000:
         raise UserError(f"--depth must be in 1..10000 steps, got {args.depth}")
+    if not 1 <= args.scenarios <= 100_000:
+        raise UserError(f"--scenarios must be in 1..100000, got {args.scenarios}")
     if not 0 <= args.exploration < float("inf"):
         raise UserError(f"--exploration must be a finite number >= 0, got {args.exploration}")
 
@@ -192,8 +221,14 @@ def run(args: argparse.Namespace) -> int:
                 "backend": args.pomcp_backend,
                 "planning_time_s": args.planning_time,
                 "simulations": args.simulations,
-                "depth": args.depth,
+                "depth": POMCP_DEPTH if args.depth is None else args.depth,
                 "exploration": args.exploration,
+            }
+        if args.policy == "despot":
+            report["despot"] = {
+                "planning_time_s": args.planning_time,
+                "scenarios": args.scenarios,
+                "depth": DESPOT_DEPTH if args.depth is None else args.depth,
             }
         print(json.dumps(report))
     else:

@@ -43,6 +43,10 @@ FloatArray = NDArray[np.float64]
 ) = range(15)  # fmt: skip
 
 
+#: Where ``TabularData.ints`` holds the number of observations (for other compiled solvers).
+N_OBSERVATIONS_SLOT = _N_OBSERVATIONS
+
+
 class TabularData(NamedTuple):
     """A tabular model in two flat arrays (numba pays per array it takes out of a named tuple,
     so the step reads two): ``ints`` = a header (sizes; the sampling flags "scale u by the row
@@ -56,15 +60,12 @@ class TabularData(NamedTuple):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sample_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
-    """A column of CSR row ``row`` of ``table`` (``_T_PTR`` or ``_O_PTR``; its indices and
-    cumulative sums follow at the next header slots) from at most one uniform draw."""
+def _pick(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int, u: float) -> int:
+    """The column of CSR row ``row`` of ``table`` (``_T_PTR`` or ``_O_PTR``; its indices and
+    cumulative sums follow at the next header slots) that the uniform ``u`` selects."""
     ptr, idx = ints[table], ints[table + 1]
     cum = ints[_T_CUM if table == _T_PTR else _O_CUM]
     lo, hi = ints[ptr + row], ints[ptr + row + 1]
-    if hi - lo == 1 and ints[_DRAW_ON_SINGLE_ENTRY] == 0:
-        return ints[idx + lo]
-    u = np.random.random()
     if ints[_SCALE_BY_TOTAL] != 0:
         u *= floats[cum + hi - 1]
     a, b = lo, hi  # first entry whose cumulative sum exceeds u
@@ -80,6 +81,27 @@ def _sample_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _sample_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
+    """:func:`_pick` with one uniform draw, or none for a one-entry row (sparse models)."""
+    lo, hi = ints[ints[table] + row], ints[ints[table] + row + 1]
+    if hi - lo == 1 and ints[_DRAW_ON_SINGLE_ENTRY] == 0:
+        return ints[ints[table + 1] + lo]
+    return _pick(ints, floats, table, row, n_cols, np.random.random())
+
+
+@njit(cache=True, error_model="numpy")
+def determinized_step(
+    ints: IntArray, floats: FloatArray, state: int, action: int, u_next: float, u_obs: float
+) -> tuple[int, int, float]:
+    """``(s', o, R[a, s])`` with the successor and the observation selected by the given
+    uniforms (a DESPOT scenario's stream) rather than drawn."""
+    n_states = ints[_N_STATES]
+    nxt = _pick(ints, floats, _T_PTR, action * n_states + state, n_states, u_next)
+    obs = _pick(ints, floats, _O_PTR, action * n_states + nxt, ints[_N_OBSERVATIONS], u_obs)
+    return nxt, obs, floats[ints[_REWARD] + action * n_states + state]
+
+
+@njit(cache=True, error_model="numpy")
 def _step(
     data: Any,
     x: NDArray[np.float64],

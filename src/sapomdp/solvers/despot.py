@@ -1,0 +1,188 @@
+"""DESPOT online planning (Somani et al. 2013; Ye et al. 2017) for tabular models, compiled
+(:mod:`sapomdp.solvers.despot_numba`).
+
+At every decision the planner draws ``scenarios`` start states from the exact belief and, for
+each, the uniforms that fix its successors and observations to ``max_depth``, then runs DESPOT
+trials for ``max_time_s`` seconds (or ``max_trials``) and takes the root action with the best
+lower bound. Bounds: the MDP value (upper) and the best blind policy (lower) of the scenarios'
+states. No regularisation (λ = 0); ``xi`` is the target gap fraction ξ of the weighted excess
+uncertainty. Every random choice comes from the planner's generator, seeded by ``seed``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sapomdp.core.belief import CategoricalBelief
+from sapomdp.core.policy import NoDecision
+from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
+from sapomdp.core.tabular import TabularPOMDP
+from sapomdp.solvers.bounds import blind_lower_bound, mdp_q_values
+from sapomdp.solvers.mdp_rollout import HasSparseForm
+from sapomdp.solvers.random_stream import inverse_cdf
+from sapomdp.solvers.tabular_compiled import tabular_compiled_model
+
+#: (node, action) entries the planner preallocates (the node pool is this over the actions).
+Q_CAPACITY = 2**20
+#: Scenario-state entries of the particle pool.
+PARTICLE_CAPACITY = 2**22
+#: Trials per compiled call between two looks at the clock.
+TRIALS_PER_CALL = 8
+
+
+@dataclass(frozen=True)
+class DESPOTSolver:
+    """DESPOT configuration. Every default is listed here.
+
+    Attributes:
+        scenarios: K, sampled scenarios per decision (DESPOT's default 500).
+        max_depth: search depth D, steps (DESPOT's default 90).
+        max_time_s: wall-clock budget per decision, s; ``None`` = trials only.
+        max_trials: trials per decision.
+        xi: ξ in (0, 1], the fraction of the root gap a node's gap must exceed to be explored.
+        seed: seeds the planner's generator.
+    """
+
+    scenarios: int = 500
+    max_depth: int = 90
+    max_time_s: float | None = 1.0
+    max_trials: int = 10**9
+    xi: float = 0.95
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.scenarios <= 100_000:
+            raise ValueError(f"scenarios must be in 1..100000, got {self.scenarios}")
+        if self.max_depth < 1:
+            raise ValueError(f"max_depth must be >= 1, got {self.max_depth}")
+        if self.max_time_s is not None and not self.max_time_s > 0:
+            raise ValueError(f"max_time_s must be > 0 s or None, got {self.max_time_s}")
+        if self.max_trials < 1:
+            raise ValueError(f"max_trials must be >= 1, got {self.max_trials}")
+        if not 0 < self.xi <= 1:
+            raise ValueError(f"xi must be in (0, 1], got {self.xi}")
+
+    def solve(self, model: Any) -> DESPOTPlanner:
+        """A planner for a tabular model (or one with ``to_sparse()``, such as RockSample)."""
+        tables: TabularModel
+        if isinstance(model, TabularPOMDP | SparseTabularPOMDP):
+            tables = model
+        elif isinstance(model, HasSparseForm):
+            tables = model.to_sparse()
+        else:
+            raise TypeError(f"DESPOT needs a tabular model, not {type(model).__name__}")
+        if not tables.discount < 1:
+            raise ValueError("DESPOT's bounds need a discount below 1")
+        return DESPOTPlanner(self, tables, np.random.default_rng(self.seed))
+
+
+class DESPOTPlanner:
+    """The policy :meth:`DESPOTSolver.solve` returns: plans afresh at every call."""
+
+    def __init__(self, solver: DESPOTSolver, model: TabularModel, rng: np.random.Generator):
+        from sapomdp.solvers import despot_numba
+
+        self.solver = solver
+        self.model = model
+        self.rng = rng
+        self._kernel = despot_numba
+        ints, floats = tabular_compiled_model(model).data
+        self._ints = np.asarray(ints, np.int64)
+        self._floats = np.asarray(floats, np.float64)
+        self._blind = np.ascontiguousarray(blind_lower_bound(model).T)  # (S, A)
+        self._v_upper = np.ascontiguousarray(mdp_q_values(model, 1e-6, 10_000).max(axis=0))
+        n_a = model.n_actions
+        nodes = Q_CAPACITY // n_a
+        particles = max(PARTICLE_CAPACITY, 4 * n_a * solver.scenarios)
+        self._p_scenario = np.zeros(particles, np.int64)
+        self._p_state = np.zeros(particles, np.int64)
+        self._node = {
+            name: np.zeros(nodes, np.int64)
+            for name in ("first", "count", "depth", "parent", "expanded")
+        }
+        self._lower, self._upper = np.zeros(nodes), np.zeros(nodes)
+        self._q = {name: np.zeros(nodes * n_a) for name in ("reward", "lower", "upper")}
+        self._q_first = np.zeros(nodes * n_a, np.int64)
+        self._q_count = np.zeros(nodes * n_a, np.int64)
+        self._q_children = np.zeros(nodes * n_a, np.int64)
+        self.warm_up_s = self._warm_up()
+
+    def _warm_up(self) -> float:
+        """Compile (or load) the kernel with a tiny search; returns the seconds it took."""
+        start = time.perf_counter()
+        belief = self.model.initial_belief()
+        self._search(belief, 2, np.random.default_rng(0), None)
+        return time.perf_counter() - start
+
+    def action(self, belief: CategoricalBelief) -> int:
+        return self.action_info(belief)[0]
+
+    def action_info(self, belief: CategoricalBelief) -> tuple[int, dict[str, Any]]:
+        start = time.perf_counter()
+        trials, nodes = self._search(belief, self.solver.max_trials, self.rng,
+                                     self.solver.max_time_s)  # fmt: skip
+        n_a = self.model.n_actions
+        if self._node["expanded"][0]:
+            q_lower = self._q["lower"][:n_a].copy()
+        else:  # not even the root was expanded: act on the blind bound
+            q_lower = self._blind[self._p_state[: self.solver.scenarios]].mean(axis=0)
+        action = int(np.argmax(q_lower))
+        info = {
+            "q_lower": q_lower.tolist(),
+            "q_upper": self._q["upper"][:n_a].tolist(),
+            "lower": float(self._lower[0]),
+            "upper": float(self._upper[0]),
+            "trials": trials,
+            "tree_nodes": nodes,
+            "planning_s": time.perf_counter() - start,
+        }
+        return action, info
+
+    def _search(
+        self,
+        belief: CategoricalBelief,
+        max_trials: int,
+        rng: np.random.Generator,
+        max_time_s: float | None,
+    ) -> tuple[int, int]:
+        s, k = self.solver, self.solver.scenarios
+        start = time.perf_counter()
+        probs = belief.probs
+        if probs.shape != (self.model.n_states,):
+            raise ValueError(
+                f"belief over {probs.size} states for a {self.model.n_states}-state model"
+            )
+        if np.all(self.model.terminal[probs > 0]):
+            raise NoDecision("every state of the belief is terminal")
+        states = np.searchsorted(inverse_cdf(probs), rng.random(k), side="right")
+        streams = rng.random((k, s.max_depth, 2))
+        node = self._node
+        node["first"][0], node["count"][0], node["depth"][0] = 0, k, 0
+        node["parent"][0], node["expanded"][0] = -1, 0
+        self._p_scenario[:k] = np.arange(k)
+        self._p_state[:k] = states
+        self._kernel._init_bounds(
+            0, 1.0, 1.0 / k, self._p_state, node["first"], node["count"], self._blind,
+            self._v_upper, self._lower, self._upper,
+        )  # fmt: skip
+        sizes = np.array([1, k, 0], np.int64)
+        deadline = None if max_time_s is None else start + max_time_s
+        done = 0
+        while done < max_trials:
+            batch = min(TRIALS_PER_CALL, max_trials - done)
+            ran = self._kernel.despot_trials(
+                self._ints, self._floats, float(self.model.discount), streams, self._blind,
+                self._v_upper, float(s.xi), int(s.max_depth), int(batch), sizes,
+                self._p_scenario, self._p_state, node["first"], node["count"], node["depth"],
+                node["parent"], node["expanded"], self._lower, self._upper, self._q["reward"],
+                self._q["lower"], self._q["upper"], self._q_first, self._q_count,
+                self._q_children,
+            )  # fmt: skip
+            done += ran
+            if ran < batch or (deadline is not None and time.perf_counter() >= deadline):
+                break
+        return done, int(sizes[0])

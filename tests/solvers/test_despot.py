@@ -1,0 +1,67 @@
+"""The compiled DESPOT planner on tabular models."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sapomdp.core.belief import CategoricalBelief
+from sapomdp.core.policy import NoDecision
+from sapomdp.core.sparse import SparseTabularPOMDP
+from sapomdp.problems.rocksample import rocksample
+from sapomdp.problems.tiger import LISTEN, OPEN_RIGHT, Tiger
+from sapomdp.solvers.despot import DESPOTSolver
+
+
+def test_tiger_listens_when_unsure_and_opens_when_sure() -> None:
+    planner = DESPOTSolver(scenarios=200, max_depth=20, max_time_s=None, max_trials=300).solve(
+        Tiger().to_tabular()
+    )
+    action, info = planner.action_info(CategoricalBelief.uniform(2))
+    assert action == LISTEN
+    assert info["lower"] <= info["upper"] + 1e-9 and info["trials"] > 0
+    assert planner.action(CategoricalBelief.from_probs([0.99, 0.01])) == OPEN_RIGHT
+
+
+def test_bounds_bracket_and_tighten_with_trials() -> None:
+    model = rocksample(4, 2)
+    belief = model.initial_belief()
+    gaps = []
+    for trials in (1, 50):
+        planner = DESPOTSolver(scenarios=100, max_time_s=None, max_trials=trials).solve(model)
+        _, info = planner.action_info(belief)
+        assert info["lower"] <= info["upper"] + 1e-9
+        assert np.all(np.asarray(info["q_lower"]) <= np.asarray(info["q_upper"]) + 1e-9)
+        gaps.append(info["upper"] - info["lower"])
+    assert gaps[1] < gaps[0]
+
+
+def test_samples_a_rock_known_to_be_good() -> None:
+    model = rocksample(7, 8)
+    state = model.encode(2, 0, [True] + [False] * 7)  # on rock 0, which is good
+    belief = CategoricalBelief.from_probs(np.eye(model.n_states)[state])
+    planner = DESPOTSolver(scenarios=50, max_time_s=None, max_trials=100).solve(model)
+    assert model.action_names()[planner.action(belief)] == "sample"
+
+
+def test_same_seed_same_decisions_and_sparse_form_accepted() -> None:
+    model = SparseTabularPOMDP.from_dense(Tiger().to_tabular())
+
+    def run() -> list[int]:
+        planner = DESPOTSolver(scenarios=64, max_time_s=None, max_trials=40, seed=3).solve(model)
+        return [planner.action(CategoricalBelief.from_probs([p, 1 - p])) for p in (0.5, 0.7, 0.97)]
+
+    assert run() == run()
+
+
+def test_invalid_settings_and_beliefs_are_refused() -> None:
+    with pytest.raises(ValueError, match="scenarios"):
+        DESPOTSolver(scenarios=0)
+    with pytest.raises(ValueError, match="xi"):
+        DESPOTSolver(xi=0.0)
+    with pytest.raises(TypeError, match="tabular"):
+        DESPOTSolver().solve(object())
+    model = rocksample(4, 2)
+    planner = DESPOTSolver(scenarios=10, max_time_s=None, max_trials=5).solve(model)
+    with pytest.raises(NoDecision, match="terminal"):
+        planner.action(CategoricalBelief.from_probs(np.eye(model.n_states)[-1]))
