@@ -16,7 +16,7 @@ HELP = "Benchmark planning speed and quality (sapomdp numba/python vs pomdp-py);
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--quick", action="store_true", help="smaller sizes; under a minute")
+    parser.add_argument("--quick", action="store_true", help="smaller sizes; 1-2 minutes")
     parser.add_argument("--json", type=Path, default=None, metavar="PATH", help="write results")
 
 

@@ -42,7 +42,7 @@ KEYS = {
 }
 
 
-@pytest.mark.slow  # every measurement at --quick sizes, the robosuite arm included (~1 min)
+@pytest.mark.slow  # every measurement at --quick sizes, the robosuite arm included (~2 min)
 def test_bench_quick_writes_every_measurement(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
