@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class BenchSettings:
-    """Sizes of one bench run. ``quick`` takes 1–2 min (reading the 8.7 MB RockSample(7, 8) file is 15–30 s of it).
+    """Sizes of one bench run. ``quick`` takes 1–2 min (reading the 8.7 MB RockSample(7, 8)
+    file is 15–30 s of it).
 
     Attributes:
         tiger_sims: simulations per Tiger decision (all three planners).
