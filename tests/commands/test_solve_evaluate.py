@@ -153,7 +153,10 @@ def test_evaluate_pomcp_on_tiger_earns_a_positive_return(
     assert result["mean"] > 0  # a random policy loses about 30 per step
 
 
-@pytest.mark.parametrize("name", ["tag.pomdp", "rocksample_7_8.pomdp"])
+@pytest.mark.parametrize(
+    "name",
+    ["tag.pomdp", pytest.param("rocksample_7_8.pomdp", marks=pytest.mark.slow)],  # ~15 s read
+)
 def test_evaluate_compiled_pomcp_on_sparse_files_for_a_planning_time(
     name: str, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -83,7 +83,11 @@ def test_same_tree_on_the_rocksample_generator(rollout: RolloutPolicy) -> None:
     )  # fmt: skip
 
 
-@pytest.mark.parametrize("name", ["tag.pomdp", "rocksample_7_8.pomdp"])
+#: reading the 8.7 MB RockSample(7, 8) file takes ~15 s
+SLOW_ROCKSAMPLE_FILE = pytest.param("rocksample_7_8.pomdp", marks=pytest.mark.slow)
+
+
+@pytest.mark.parametrize("name", ["tag.pomdp", SLOW_ROCKSAMPLE_FILE])
 def test_same_tree_on_the_shipped_files(name: str) -> None:
     model = read_pomdp(PROBLEMS / name)
     assert isinstance(model, SparseTabularPOMDP)

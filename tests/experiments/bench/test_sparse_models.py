@@ -1,9 +1,12 @@
 from __future__ import annotations
 
+import pytest
+
 from sapomdp.experiments.bench.sparse_models import sparse_timings
 from tests.experiments.bench.conftest import TINY
 
 
+@pytest.mark.slow  # writes and reads the 8.7 MB RockSample(7, 8) file (~15 s)
 def test_sparse_timings_read_and_bound_tag_and_rocksample() -> None:
     out = sparse_timings(TINY)
     assert set(out) == {"tag", "rocksample_7_8"}
