@@ -23,6 +23,15 @@ KEYS = {
     "sapomdp_sims_per_s_pomdp_py",
     "sapomdp_depth",
     "sims_per_decision_100ms",
+    "rocksample_sims_per_s",
+    "rocksample_sims_per_s_pomdp_py",
+    "rocksample_sims_per_s_pomdp_py_cython",
+    "rocksample_sims_per_decision_100ms",
+    "tag_sims_per_s",
+    "tag_sims_per_s_pomdp_py",
+    "tag_sims_per_decision_100ms",
+    "toolkit_depth",
+    "sparse",
     "quality",
     "belief_update_3_ms",
     "belief_update_100_ms",
@@ -33,7 +42,7 @@ KEYS = {
 }
 
 
-@pytest.mark.slow  # every measurement at --quick sizes, the robosuite arm included (~1 min)
+@pytest.mark.slow  # every measurement at --quick sizes, the robosuite arm included (~2 min)
 def test_bench_quick_writes_every_measurement(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -46,6 +55,9 @@ def test_bench_quick_writes_every_measurement(
         "compile time",
         "Tiger simulations/s",
         "SAPOMDP simulations/s",
+        "RockSample(7,8) simulations/s",
+        "Tag simulations/s",
+        "sparse models: read and HSVI",
         "decision quality",
         "belief updates",
         "PBVI on Tiger",
