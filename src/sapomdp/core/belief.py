@@ -99,7 +99,7 @@ class CategoricalBelief:
         if n == 1 or eps == 0.0:
             return self
         stay = 1.0 - eps * n / (n - 1)  # coefficient of b(j) after collecting terms
-        floor = np.log(eps / (n - 1))
+        floor = np.log(eps) - np.log(n - 1)  # eps / (n-1) itself can underflow to 0
         if stay > 0.0:
             mixed = np.logaddexp(np.log(stay) + self.log_probs, floor)
         else:  # ε ≥ (n-1)/n: the mix is no longer a convex blend with b; compute it directly
