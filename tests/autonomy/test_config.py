@@ -22,6 +22,9 @@ def test_paper_toml_holds_table_one_and_matches_the_defaults(paper_config_path: 
     assert c.model.dt == 0.1
     assert c.scene.workspace_low == (0.0, -1.0, 0.0)
     assert c.scene.workspace_high == (2.0, 1.0, 2.0)
+    assert c.belief.silence == "ignore"
+    assert (c.operator.reaction_delay, c.operator.hold_time) == (0.2, 0.2)
+    assert c.operator.progress_tolerance == c.belief.silence_tolerance == 0.5
     assert c == SAConfig(), "paper.toml and the dataclass defaults have drifted apart"
 
 
@@ -54,6 +57,17 @@ BAD = [
     (['scene.space="4d"'], "scene.space = '4d' is not one of '2d', '3d'"),
     (["scene.ee_start=[0, 0]"], "must have 3 entries"),
     (["oops"], "must look like section.key=value"),
+    (["operator.kind=reactive", "operator.goal=pear"], "operator.goal = 'pear' is not an object"),
+    (["operator.reaction_delay=-0.1"], "operator.reaction_delay = -0.1 must be in [0, 5.0] s"),
+    (["operator.hold_time=60"], "operator.hold_time = 60.0 must be in [0, 5.0] s"),
+    (["operator.progress_tolerance=0"], "operator.progress_tolerance = 0.0 must be in (0, 1]"),
+    (["belief.silence=always"], "belief.silence = 'always' is not one of 'ignore', 'reactive'"),
+    (["belief.silence_tolerance=1.5"], "belief.silence_tolerance = 1.5 must be in (0, 1]"),
+    (["belief.press_when_stalled=1"], "belief.press_when_stalled = 1.0 must be in (0, 1)"),
+    (
+        ["belief.press_when_progressing=0.95"],
+        "belief.press_when_progressing = 0.95 must be below belief.press_when_stalled = 0.9",
+    ),
 ]
 
 

@@ -8,6 +8,9 @@ Alongside the goal the filter tracks whether the operator is *consistent* (input
 intent likelihood) or *inconsistent* (keys at random). Random keys are far better explained by
 the second hypothesis, so they leave the goal marginal near the prior instead of letting chance
 runs of keys sharpen it — the paper's "if the inputs are inconsistent, the belief remains broad".
+
+Under reactive silence (:mod:`sapomdp.autonomy.silence`) the belief also keeps the positions the
+operator's reaction depends on (``history``) and every step, with or without input, is evidence.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.likelihood import IntentLikelihood, grasp_request_log_likelihood
 from sapomdp.autonomy.model import SAState
+from sapomdp.autonomy.silence import ReactiveSilence
 from sapomdp.core.belief import CategoricalBelief, log_normalize
 
 CONSISTENT, INCONSISTENT = 0, 1
@@ -41,12 +45,14 @@ class GoalEntry(NamedTuple):
 @dataclass(frozen=True)
 class GoalBelief:
     """Known end-effector position ``ee`` (m) and an exact joint belief over
-    (operator mode × goal), log-probabilities of shape (2, N)."""
+    (operator mode × goal), log-probabilities of shape (2, N). ``history``: under reactive
+    silence the positions before ``ee``, oldest first (H, 3), m; else ``None``."""
 
     ee: FloatArray
     log_joint: FloatArray
     names: tuple[str, ...]
     positions: FloatArray
+    history: FloatArray | None = None
 
     @classmethod
     def from_prior(
@@ -56,12 +62,14 @@ class GoalBelief:
         names: tuple[str, ...],
         positions: FloatArray,
         inconsistency_prior: float = 0.0,
+        silence: ReactiveSilence | None = None,
     ) -> GoalBelief:
+        """The prior at ``ee``; with a reactive ``silence`` model the history starts at ``ee``."""
         with np.errstate(divide="ignore"):
             mode = np.log([1.0 - inconsistency_prior, inconsistency_prior])
-        return cls(
-            np.asarray(ee, np.float64), mode[:, None] + goal_prior.log_probs, names, positions
-        )
+        ee = np.asarray(ee, np.float64)
+        history = None if silence is None else silence.initial_history(ee)
+        return cls(ee, mode[:, None] + goal_prior.log_probs, names, positions, history)
 
     @functools.cached_property
     def goals(self) -> CategoricalBelief:
@@ -73,7 +81,15 @@ class GoalBelief:
         return float(np.exp(np.logaddexp.reduce(self.log_joint[INCONSISTENT])))
 
     def sample(self, rng: np.random.Generator) -> SAState:
-        return SAState(self.ee, self.goals.sample(rng))
+        return SAState(self.ee, self.goals.sample(rng), self.history)
+
+    @property
+    def known_state(self) -> FloatArray:
+        """The observed part of the planner's state as one vector: ``ee``, then the history
+        (the compiled model's layout, :mod:`sapomdp.autonomy.compiled_dynamics`)."""
+        if self.history is None:
+            return self.ee
+        return np.concatenate([self.ee, self.history.ravel()])
 
     @property
     def probs(self) -> FloatArray:
@@ -108,6 +124,8 @@ class GoalBeliefUpdater:
     grasp_input: int | None = None
     #: goal threshold of the grasp request's evidence, m (:func:`grasp_request_log_likelihood`)
     grasp_threshold: float = 0.0
+    #: the reactive silence model (``None``: silence carries no evidence)
+    silence: ReactiveSilence | None = None
 
     def update(self, belief: GoalBelief, ee_after: FloatArray, operator_input: int) -> GoalBelief:
         """Belief after a step from ``belief.ee`` to the achieved ``ee_after`` (m) with the
@@ -121,6 +139,13 @@ class GoalBeliefUpdater:
                 belief.ee, ee_after, operator_input, belief.positions
             )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
+        history = belief.history
+        if self.silence is not None and history is not None:
+            press, random_press = self.silence.log_factors(
+                history, belief.ee, operator_input, belief.positions
+            )
+            loglik, random_key = loglik + press, random_key + random_press
+            history = self.silence.shifted(history, belief.ee)
         joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_key)])
         joint = log_normalize(joint.ravel()).reshape(joint.shape)
         return GoalBelief(
@@ -128,6 +153,7 @@ class GoalBeliefUpdater:
             self._predict(joint),
             belief.names,
             belief.positions,
+            history,
         )
 
     def _predict(self, log_joint: FloatArray) -> FloatArray:

@@ -4,7 +4,12 @@ draw (the operator's input, the grasp, or the arbitrated move clipped to the wor
 progress reward, then the goal switch). The ``grasp`` action and request have the index
 ``len(directions)``.
 
-``data`` is a :class:`SAData`; the known state part ``x`` is the end-effector position, m.
+``data`` is a :class:`SAData`; the known state part ``x`` is the end-effector position, m,
+followed under reactive silence by the ``H`` positions before it, oldest first
+(``SAState.history``; ``x`` has ``3·(1 + H)`` entries): the operator's press probability then
+comes from the motion ``x[3:6] → x[6:9]`` (or ``→ x[0:3]`` when ``H = 1``), as in
+:meth:`ReactiveSilence.press_probability
+<sapomdp.autonomy.silence.ReactiveSilence.press_probability>`.
 """
 
 from __future__ import annotations
@@ -30,8 +35,11 @@ from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
     INPUT_PROBABILITY,
     INPUT_TEMPERATURE,
     ARBITRATION_WEIGHT,
-) = range(10)
-N_PARAMS = 10
+    SILENCE_TOLERANCE,
+    PRESS_WHEN_STALLED,
+    PRESS_WHEN_PROGRESSING,
+) = range(13)
+N_PARAMS = 13
 SCRATCH_SIZE = 8  # the key utilities of at most 6 operator keys in 3D
 
 
@@ -48,6 +56,28 @@ class SAData(NamedTuple):
 def _dist(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
     d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
     return math.sqrt((d0 * d0 + d1 * d1) + d2 * d2)
+
+
+@njit(cache=True, error_model="numpy")
+def _dist_at(goal: NDArray[np.float64], x: NDArray[np.float64], at: int) -> float:
+    """``_dist(goal, x[at : at + 3])`` without the slice."""
+    d0, d1, d2 = x[at] - goal[0], x[at + 1] - goal[1], x[at + 2] - goal[2]
+    return math.sqrt((d0 * d0 + d1 * d1) + d2 * d2)
+
+
+@njit(cache=True, error_model="numpy")
+def _press_probability(
+    x: NDArray[np.float64], goal: NDArray[np.float64], before: float, params: NDArray[np.float64]
+) -> float:
+    """``ReactiveSilence.press_probability``: the chance of a press under reactive silence,
+    from the motion the operator saw (``x`` holds the position and its history)."""
+    if before <= params[REACH_RADIUS]:
+        return params[PRESS_WHEN_STALLED]
+    end = 6 if x.shape[0] > 6 else 0
+    progress = _dist_at(goal, x, 3) - _dist_at(goal, x, end)
+    if progress < params[SILENCE_TOLERANCE]:
+        return params[PRESS_WHEN_STALLED]
+    return params[PRESS_WHEN_PROGRESSING]
 
 
 @njit(cache=True, error_model="numpy")
@@ -86,15 +116,16 @@ def _sa_input(
     dirs: NDArray[np.float64],
     params: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    press: float,
 ) -> int:
     """The operator's key: ``SharedAutonomyPOMDP.sample_input`` (``key_log_probs`` + choice).
-    ``before`` is the distance from ``ee`` to ``goal``, m.
+    ``before`` is the distance from ``ee`` to ``goal``, m; ``press`` the chance of an input.
 
     The key probabilities are ``exp(u − peak) / Σ exp(u − peak)`` rather than the reference's
     ``exp(u − log Z)``; the two differ in the last bits only (as NumPy's and libm's ``exp``
     already do), which moves a choice only if the uniform lands within an ulp of a boundary.
     """
-    if np.random.random() >= params[INPUT_PROBABILITY]:
+    if np.random.random() >= press:
         return 0
     if before <= params[REACH_RADIUS]:
         return dirs.shape[0]  # at the goal: the grasp request
@@ -128,7 +159,7 @@ def _step(
     ee_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
 ) -> tuple[int, int, float, bool]:
-    """One generative step; writes the next position into ``ee_out``.
+    """One generative step; writes the next position (and history) into ``ee_out``.
 
     Returns ``(next goal, observation, reward, terminal)``.
     """
@@ -136,7 +167,11 @@ def _step(
     grasp = dirs.shape[0]
     goal = goals[hidden]
     before = _dist(goal, ee)
-    key = _sa_input(ee, goal, before, dirs, params, scratch)
+    n_x = ee.shape[0]
+    press = params[INPUT_PROBABILITY]
+    if n_x > 3:
+        press = _press_probability(ee, goal, before, params)
+    key = _sa_input(ee, goal, before, dirs, params, scratch, press)
     if key == grasp or (action == grasp and key == 0):
         target = _nearest_within(ee, goals, params[REACH_RADIUS])
         if target >= 0:
@@ -153,6 +188,11 @@ def _step(
         else:
             command = step * ((1.0 - w) * dirs[move_key, j] + w * dirs[move, j])
         ee_out[j] = min(max(ee[j] + command, bounds[0, j]), bounds[1, j])
+    if n_x > 3:  # the history moves on: oldest dropped, the position left appended
+        for j in range(3, n_x - 3):
+            ee_out[j] = ee[j + 3]
+        for j in range(3):
+            ee_out[n_x - 3 + j] = ee[j]
     progress = before - _dist(goal, ee_out)
     reward = params[PROGRESS_REWARD] * progress - params[STEP_COST]
     nxt = hidden

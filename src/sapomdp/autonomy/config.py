@@ -38,11 +38,24 @@ class Likelihood(StrEnum):
     PROGRESS = "progress"  #: noisy-rational progress (legibility) model, Q − V form
 
 
+class Silence(StrEnum):
+    """What a step without operator input says about the goal (:mod:`sapomdp.autonomy.silence`)."""
+
+    IGNORE = "ignore"  #: nothing: the operator presses at a fixed rate whatever the robot does
+    #: "the robot is going my way": the operator presses when the motion they saw made too
+    #: little progress toward their goal (a ``reactive`` / ``corrective`` operator)
+    REACTIVE = "reactive"
+
+
 class OperatorKind(StrEnum):
     SILENT = "silent"
     RATIONAL = "rational"
     SWITCHING = "switching"
     INCONSISTENT = "inconsistent"
+    #: presses (noisy-rational keys) only when the robot's motion makes too little progress
+    REACTIVE = "reactive"
+    #: as ``reactive``, but presses the key that best counters the robot's motion
+    CORRECTIVE = "corrective"
 
 
 class PlannerKind(StrEnum):
@@ -120,6 +133,17 @@ class BeliefConfig:
     temperature: float = 0.01  #: β, m (Table I)
     #: prior probability that the operator presses keys at random (progress likelihood only)
     inconsistency_prior: float = 0.1
+    #: the observation model of silence, in the filter and in the planners' model
+    silence: Silence = Silence.IGNORE
+    #: ``reactive`` silence: the operator's assumed reaction delay, s (rounded to steps of dt)
+    silence_delay: float = 0.2
+    #: ``reactive`` silence: progress per step toward a goal, as a fraction of
+    #: ``model.step_size``, below which the operator is taken to be dissatisfied
+    silence_tolerance: float = 0.5
+    #: ``reactive`` silence: P(press) when the motion seen stalls or strays (or at the goal)
+    press_when_stalled: float = 0.9
+    #: ``reactive`` silence: P(press) when the motion seen makes progress toward the goal
+    press_when_progressing: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -130,6 +154,13 @@ class OperatorConfig:
     switch_step: int = 6
     press_probability: float = 0.8
     rationality: float = 0.004  #: m; Boltzmann temperature of the simulated operator
+    #: reactive / corrective: the motion the operator reacts to is this old, s (→ steps of dt)
+    reaction_delay: float = 0.2
+    #: reactive / corrective: once pressed, a key is held at least this long, s (≥ one step)
+    hold_time: float = 0.2
+    #: reactive / corrective: progress per step toward the goal, as a fraction of
+    #: ``model.step_size``, that satisfies the operator (below it they press)
+    progress_tolerance: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -319,6 +350,7 @@ MAX_PBVI_BELIEFS = 10_000
 MAX_OBJECTS = 10_000  # belief updates are measured up to 10 000 goals
 MAX_EPISODE_STEPS = 1_000_000
 MAX_SEED = 2**63 - 1
+MAX_REACTION_S = 5.0  # reaction delay and hold time; the planner's state keeps delay/dt positions
 
 
 def _require(ok: bool, message: str) -> None:
@@ -383,9 +415,10 @@ def validate(config: SAConfig) -> None:
         0 <= b.inconsistency_prior < 1,
         f"belief.inconsistency_prior = {b.inconsistency_prior} must be in [0, 1)",
     )
-    if o.kind in (OperatorKind.RATIONAL, OperatorKind.SWITCHING):
+    reacting = (OperatorKind.REACTIVE, OperatorKind.CORRECTIVE)
+    if o.kind in (OperatorKind.RATIONAL, OperatorKind.SWITCHING, *reacting):
         _require(o.goal in names, f"operator.goal = {o.goal!r} is not an object; one of {names}")
-    if o.kind is OperatorKind.SWITCHING:
+    if o.kind in (OperatorKind.SWITCHING, *reacting):
         _require(
             o.initial_goal in names,
             f"operator.initial_goal = {o.initial_goal!r} is not an object; one of {names}",
@@ -396,6 +429,7 @@ def validate(config: SAConfig) -> None:
         f"operator.press_probability = {o.press_probability} must be in [0, 1]",
     )
     _require(o.rationality > 0, f"operator.rationality = {o.rationality} must be > 0 m")
+    _validate_reaction(config)
     _require(
         1 <= p.max_depth <= MAX_DEPTH,
         f"planner.max_depth = {p.max_depth} must be in [1, {MAX_DEPTH}] steps",
@@ -442,6 +476,39 @@ def validate(config: SAConfig) -> None:
     )
     seed = config.episode.seed
     _require(0 <= seed <= MAX_SEED, f"episode.seed = {seed} must be in [0, 2**63 - 1]")
+
+
+def _validate_reaction(config: SAConfig) -> None:
+    """The reactive operator's and the reactive silence model's parameters."""
+    o, b = config.operator, config.belief
+    for key, value in (
+        ("operator.reaction_delay", o.reaction_delay),
+        ("operator.hold_time", o.hold_time),
+        ("belief.silence_delay", b.silence_delay),
+    ):
+        _require(
+            0 <= value <= MAX_REACTION_S, f"{key} = {value} must be in [0, {MAX_REACTION_S}] s"
+        )
+    for key, value in (
+        ("operator.progress_tolerance", o.progress_tolerance),
+        ("belief.silence_tolerance", b.silence_tolerance),
+    ):
+        _require(0 < value <= 1, f"{key} = {value} must be in (0, 1] (fraction of model.step_size)")
+    for key, value in (
+        ("belief.press_when_stalled", b.press_when_stalled),
+        ("belief.press_when_progressing", b.press_when_progressing),
+    ):
+        _require(0 < value < 1, f"{key} = {value} must be in (0, 1) (log-likelihoods stay finite)")
+    _require(
+        b.press_when_progressing < b.press_when_stalled,
+        f"belief.press_when_progressing = {b.press_when_progressing} must be below "
+        f"belief.press_when_stalled = {b.press_when_stalled}",
+    )
+
+
+def steps_of(seconds: float, dt: float) -> int:
+    """A duration (s) as a whole number of control steps of ``dt`` s (rounded)."""
+    return round(seconds / dt)
 
 
 def _validate_teleop(t: TeleopConfig) -> None:

@@ -82,6 +82,7 @@ class SharedControlLoop:
             n_keys=len(model.directions) - 1,
             grasp_input=model.grasp,
             grasp_threshold=model.goal_threshold,
+            silence=model.silence,  # the planner's model and the filter share the choice
         )
         self.names = config.object_names
         self.reset()
@@ -96,6 +97,7 @@ class SharedControlLoop:
             self.names,
             self.model.environment.goals,
             self.config.belief.inconsistency_prior if uses_modes else 0.0,
+            self.model.silence,
         )
         self.t = 0
         self.grasping: int | None = None

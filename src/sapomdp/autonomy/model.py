@@ -11,7 +11,10 @@ object), the number of goals, the discount and the time step.
   request). The planner's operator model presses with ``input_probability``: ``grasp`` when the
   end effector is within ``goal_threshold`` of ``g``'s goal point, otherwise a key chosen by
   noisy-rational progress toward ``g`` (the same model as
-  :class:`~sapomdp.autonomy.likelihood.ProgressLikelihood`).
+  :class:`~sapomdp.autonomy.likelihood.ProgressLikelihood`). With ``belief.silence = "reactive"``
+  the press probability depends instead on the motion the operator saw
+  (:class:`~sapomdp.autonomy.silence.ReactiveSilence`), and the state carries the positions
+  before the current one (``SAState.history``).
 - Grasping (the commit decision): a grasp happens when the operator requests it, or when the
   robot's action is ``grasp`` and the operator presses nothing, provided the end effector is
   within ``goal_threshold`` of an object's goal point (the nearest such object is grasped);
@@ -45,6 +48,7 @@ from sapomdp.autonomy.geometry import (
     reached_index,
 )
 from sapomdp.autonomy.likelihood import key_log_probs
+from sapomdp.autonomy.silence import ReactiveSilence
 from sapomdp.core.pomdp import Step
 from sapomdp.solvers.compiled_model import CompiledModel
 
@@ -53,10 +57,13 @@ GRASP = "grasp"
 
 
 class SAState(NamedTuple):
-    """``ee``: end-effector position (3,), m, workspace frame; ``goal``: goal index."""
+    """``ee``: end-effector position (3,), m, workspace frame; ``goal``: goal index;
+    ``history``: under reactive silence the positions before ``ee`` the operator's reaction
+    depends on, oldest first (H, 3), m (``None`` otherwise)."""
 
     ee: FloatArray
     goal: int
+    history: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -95,6 +102,7 @@ class SharedAutonomyPOMDP:
         input_probability: float = 0.5,
         input_temperature: float = 0.01,
         arbitration_weight: float = 0.3,
+        silence: ReactiveSilence | None = None,
     ) -> None:
         self.environment = environment
         self.goal_names = tuple(goal_names)
@@ -108,6 +116,8 @@ class SharedAutonomyPOMDP:
         self.input_probability = float(input_probability)
         self.input_temperature = float(input_temperature)
         self.arbitration_weight = float(arbitration_weight)
+        #: the reactive silence model (``None``: the operator presses with ``input_probability``)
+        self.silence = silence
         self.directions = directions(space)
         self._action_names = action_names(space)
         self._input_names = input_names(space)
@@ -156,6 +166,7 @@ class SharedAutonomyPOMDP:
             input_probability=m.input_probability,
             input_temperature=config.belief.temperature,
             arbitration_weight=config.arbitration.weight,
+            silence=ReactiveSilence.from_config(config),
         )
 
     # -- GenerativePOMDP ---------------------------------------------------------------------
@@ -208,9 +219,19 @@ class SharedAutonomyPOMDP:
         """Index of the goal whose point lies within the threshold of ``ee``, or ``None``."""
         return reached_index(ee, self.environment.goals, self.goal_threshold)
 
-    def sample_input(self, ee: FloatArray, goal: int, rng: np.random.Generator) -> int:
-        """Draw the operator's input from the planner's operator model."""
-        if rng.random() >= self.input_probability:
+    def sample_input(
+        self,
+        ee: FloatArray,
+        goal: int,
+        rng: np.random.Generator,
+        history: FloatArray | None = None,
+    ) -> int:
+        """Draw the operator's input from the planner's operator model (``history``: the
+        positions before ``ee`` under reactive silence)."""
+        press = self.input_probability
+        if self.silence is not None and history is not None:
+            press = self.silence.press_probability(history, ee, self.environment.goals[goal])
+        if rng.random() >= press:
             return 0
         if self.at_goal(ee, goal):
             return self.grasp
@@ -238,8 +259,8 @@ class SharedAutonomyPOMDP:
         return np.clip(ee + command, env.workspace_low, env.workspace_high)
 
     def step(self, state: SAState, action: int, rng: np.random.Generator) -> Step[SAState]:
-        ee, goal = state
-        operator_input = self.sample_input(ee, goal, rng)
+        ee, goal, history = state
+        operator_input = self.sample_input(ee, goal, rng, history)
         grasped = self.grasp_outcome(ee, action, operator_input)
         if grasped is not None:
             rw = self.rewards
@@ -254,7 +275,8 @@ class SharedAutonomyPOMDP:
         n = self.n_goals
         if n > 1 and rng.random() < self.goal_switch_probability:
             next_goal = int((goal + 1 + rng.integers(n - 1)) % n)
-        return Step(SAState(next_ee, next_goal), operator_input, reward, False)
+        next_history = None if history is None else ReactiveSilence.shifted(history, ee)
+        return Step(SAState(next_ee, next_goal, next_history), operator_input, reward, False)
 
     def compiled_model(self) -> CompiledModel:
         """This model as arrays for the compiled POMCP backend (same step, same draws)."""
@@ -271,6 +293,12 @@ class SharedAutonomyPOMDP:
         params[cd.INPUT_PROBABILITY] = self.input_probability
         params[cd.INPUT_TEMPERATURE] = self.input_temperature
         params[cd.ARBITRATION_WEIGHT] = self.arbitration_weight
+        history = 0
+        if self.silence is not None:
+            params[cd.SILENCE_TOLERANCE] = self.silence.tolerance
+            params[cd.PRESS_WHEN_STALLED] = self.silence.press_when_stalled
+            params[cd.PRESS_WHEN_PROGRESSING] = self.silence.press_when_progressing
+            history = self.silence.history_length
         env = self.environment
         bounds = np.stack([env.workspace_low, env.workspace_high])
         return CompiledModel(
@@ -280,7 +308,7 @@ class SharedAutonomyPOMDP:
             self.n_observations,
             cd.SAData(params, env.goals.reshape(-1, 3), self.directions.reshape(-1, 3), bounds),
             cd.search,
-            state_size=3,
+            state_size=3 * (1 + history),  # the position, then the history (reactive silence)
             scratch_size=cd.SCRATCH_SIZE,
             has_rollout_policy=True,
         )

@@ -10,6 +10,15 @@ input index (0 = none, else a direction of :func:`~sapomdp.autonomy.geometry.dir
 - ``switching`` is rational toward ``initial_goal`` until ``switch_step``, then toward ``goal``
   (the paper's bowl → lemon scenario); both are a :class:`RationalOperator`.
 - ``inconsistent`` presses random motion keys (never ``grasp``); the belief must stay broad.
+- ``reactive`` and ``corrective`` react to the robot (:class:`ReactiveOperator`): they let go
+  while the motion they saw makes progress toward their goal and press when it stalls or strays
+  (Javdani et al. 2015 saw people give less input when the robot did the work). ``reactive``
+  picks keys noisily-rationally as ``rational``; ``corrective`` the key that best counters the
+  robot's motion. Both follow ``initial_goal`` → ``goal`` at ``switch_step``, as ``switching``.
+
+Operators that remember what they saw are stateful: :func:`make_operator` builds one per run
+(:func:`sapomdp.assembly.build`), and :meth:`ReactiveOperator.act` starts afresh at ``t = 0``, so
+nothing carries over from one episode to the next even when a run is reused.
 """
 
 from __future__ import annotations
@@ -19,8 +28,14 @@ from typing import Protocol
 
 import numpy as np
 
-from sapomdp.autonomy.config import OperatorKind, SAConfig
-from sapomdp.autonomy.geometry import FloatArray, directions, goal_points, reached_index
+from sapomdp.autonomy.config import OperatorKind, SAConfig, steps_of
+from sapomdp.autonomy.geometry import (
+    FloatArray,
+    directions,
+    distances,
+    goal_points,
+    reached_index,
+)
 from sapomdp.autonomy.likelihood import key_log_probs
 
 
@@ -97,6 +112,90 @@ class InconsistentOperator:
         return 1 + int(rng.integers(self.n_inputs - 1))
 
 
+class ReactiveOperator:
+    """An operator who watches the robot and presses only when it does not go their way.
+
+    At step ``t`` the operator has seen the end-effector positions ``p[0..t]`` and judges the
+    motion ``p[t−d−1] → p[t−d]`` (``d = delay_steps``, the reaction delay; positions before the
+    start count as the start, so they press at first, before the robot has moved):
+
+    - within ``goal_threshold`` m of their goal point they request the grasp;
+    - while a key is held (``hold_steps`` steps at least once pressed) they keep pressing it;
+    - if that motion made at least ``tolerance`` m of progress toward their goal they let go;
+    - otherwise they press, with ``press_probability`` (a person does not react to every
+      step): ``corrective`` picks the key whose blended command ``(1 − α)·s·u + α·m`` (the
+      arbitration the robot applies, assuming it keeps the motion ``m`` it was seen making)
+      makes the most progress toward the goal, ties to the lower index; ``reactive`` picks a
+      key noisily-rationally (Boltzmann over progress, temperature ``rationality`` m), as
+      :class:`RationalOperator`.
+
+    Distances in m, in the workspace frame. One instance per run; its memory is reset when
+    :meth:`act` is called with ``t = 0``, and :meth:`act` must be called once per step, in order.
+    """
+
+    def __init__(
+        self,
+        schedule: RationalOperator,
+        *,
+        delay_steps: int,
+        hold_steps: int,
+        tolerance: float,
+        corrective: bool,
+        arbitration_weight: float,
+    ) -> None:
+        self.schedule = schedule  #: goals, keys, step, press rate, rationality, goal switch
+        self.delay_steps = delay_steps
+        self.hold_steps = max(1, hold_steps)
+        self.tolerance = tolerance
+        self.corrective = corrective
+        self.arbitration_weight = arbitration_weight
+        self._seen: list[FloatArray] = []
+        self._held_key = 0
+        self._hold_left = 0
+
+    def goal_at(self, t: int) -> int:
+        return self.schedule.goal_at(t)
+
+    def act(self, t: int, ee: FloatArray, rng: np.random.Generator) -> int:
+        if t == 0:
+            self._seen, self._held_key, self._hold_left = [], 0, 0
+        if t != len(self._seen):
+            raise ValueError(f"act() at step {t} after {len(self._seen)} steps: one call per step")
+        self._seen.append(np.array(ee, dtype=np.float64))
+        s = self.schedule
+        goal = s.goal_at(t)
+        point = s.goals[goal]
+        if reached_index(ee, s.goals[goal : goal + 1], s.goal_threshold) is not None:
+            self._hold_left = 0
+            return s.grasp_input
+        if self._hold_left > 0:
+            self._hold_left -= 1
+            return self._held_key
+        start = self._seen[max(0, t - self.delay_steps - 1)]
+        end = self._seen[max(0, t - self.delay_steps)]
+        if float(distances(start, point) - distances(end, point)) >= self.tolerance:
+            return 0
+        if rng.random() >= s.press_probability:
+            return 0
+        key = (
+            self._counter_key(ee, point, end - start)
+            if self.corrective
+            else self._rational_key(ee, goal, rng)
+        )
+        self._held_key, self._hold_left = key, self.hold_steps - 1
+        return key
+
+    def _rational_key(self, ee: FloatArray, goal: int, rng: np.random.Generator) -> int:
+        s = self.schedule
+        logp = key_log_probs(ee, s.goals[goal : goal + 1], s.directions, s.step, s.rationality)[0]
+        return 1 + int(rng.choice(len(logp), p=np.exp(logp)))
+
+    def _counter_key(self, ee: FloatArray, point: FloatArray, motion: FloatArray) -> int:
+        s, w = self.schedule, self.arbitration_weight
+        commands = (1.0 - w) * s.step * s.directions[1:] + w * motion  # (K, 3)
+        return 1 + int(np.argmin(distances(point, ee + commands)))
+
+
 def make_operator(config: SAConfig) -> SimulatedOperator:
     """The simulated operator the config describes."""
     o = config.operator
@@ -113,7 +212,7 @@ def make_operator(config: SAConfig) -> SimulatedOperator:
         initial, switch_step = names.index(o.goal), 0
     else:
         initial, switch_step = names.index(o.initial_goal), o.switch_step
-    return RationalOperator(
+    rational = RationalOperator(
         initial,
         names.index(o.goal),
         switch_step,
@@ -124,3 +223,13 @@ def make_operator(config: SAConfig) -> SimulatedOperator:
         o.rationality,
         config.model.goal_threshold,
     )
+    if o.kind in (OperatorKind.REACTIVE, OperatorKind.CORRECTIVE):
+        return ReactiveOperator(
+            rational,
+            delay_steps=steps_of(o.reaction_delay, config.model.dt),
+            hold_steps=steps_of(o.hold_time, config.model.dt),
+            tolerance=o.progress_tolerance * step,
+            corrective=o.kind is OperatorKind.CORRECTIVE,
+            arbitration_weight=config.arbitration.weight,
+        )
+    return rational

@@ -273,6 +273,15 @@ class HasPosition(Protocol):
     def ee(self) -> NDArray[np.float64]: ...
 
 
+@runtime_checkable
+class HasKnownState(Protocol):
+    """A belief whose observed state part is a vector in the compiled model's layout
+    (``GoalBelief``: the position, then the history under reactive silence)."""
+
+    @property
+    def known_state(self) -> NDArray[np.float64]: ...
+
+
 class FastPOMCPPlanner:
     """The compiled POMCP policy returned by :meth:`POMCPSolver.solve` with
     ``backend = numba``. Plans afresh at every call in reused tree arrays.
@@ -303,7 +312,12 @@ class FastPOMCPPlanner:
         return self.action_info(belief)[0]
 
     def action_info(self, belief: CategoricalRoot) -> tuple[int, dict[str, Any]]:
-        ee = belief.ee if isinstance(belief, HasPosition) else np.zeros(self.model.state_size)
+        if isinstance(belief, HasKnownState):
+            ee = belief.known_state
+        elif isinstance(belief, HasPosition):
+            ee = belief.ee
+        else:
+            ee = np.zeros(self.model.state_size)
         result = self._kernel.search(
             self.model,
             self._tree,

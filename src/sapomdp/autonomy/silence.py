@@ -1,0 +1,126 @@
+"""Silence as evidence: the reactive operator model the filter and the planners' model share.
+
+With ``belief.silence = "ignore"`` (the default) the operator presses at a fixed rate whatever
+the robot does, so a step without input says nothing about the goal. A *reactive* operator
+(``operator.kind = "reactive"`` or ``"corrective"``, :mod:`sapomdp.autonomy.operators`) lets go
+while the robot goes their way and presses when it does not; under
+``belief.silence = "reactive"`` the robot models that:
+
+- the operator reacts to the end-effector motion they saw ``delay`` steps ago, from
+  ``p[t−d−1]`` to ``p[t−d]`` (``d = round(belief.silence_delay / dt)``; positions before the
+  start count as the start, so the first steps show no motion);
+- ``P(press | g) = press_when_stalled`` if that motion made less than ``tolerance`` m of progress
+  toward ``g``'s goal point (it stalled or strayed), or if the end effector is within reach of
+  ``g`` (the operator asks for the grasp there), else ``press_when_progressing``;
+- ``P(none | g) = 1 − P(press | g)`` and, for a key or the grasp request,
+  ``P(o | g) = P(press | g) · P(o | g, press)`` (the intent likelihood's term). So silence is
+  evidence for the goals the robot was heading to, and a press evidence against them;
+- under the filter's *inconsistent* operator mode (random keys) the press rate does not depend on
+  the motion: the mean of the two probabilities.
+
+The positions seen are the planner's state too: :class:`~sapomdp.autonomy.model.SAState` and the
+compiled state vector carry the ``d + 1`` positions before the current one (``history``, oldest
+first), so POMCP plans with the same observation model (moving toward an object to see whether
+the operator objects is information gathering). The probabilities are in (0, 1) (validated), so
+every log-likelihood is finite.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sapomdp.autonomy.config import SAConfig, Silence, steps_of
+from sapomdp.autonomy.geometry import REACH_TOLERANCE, FloatArray, distances
+
+
+@dataclass(frozen=True)
+class ReactiveSilence:
+    """The reactive operator model (module docstring). Distances in m.
+
+    Attributes:
+        tolerance: progress per step toward a goal below which the operator presses, m.
+        delay_steps: age of the motion the operator reacts to, control steps.
+        press_when_stalled: ``P(press | g)`` when the motion seen makes too little progress
+            toward ``g`` or the end effector is within reach of ``g``.
+        press_when_progressing: ``P(press | g)`` otherwise.
+        reach_radius: within this distance of a goal point the operator asks for the grasp, m
+            (the model's ``goal_threshold`` plus the reach tolerance, as ``reached_index``).
+    """
+
+    tolerance: float
+    delay_steps: int
+    press_when_stalled: float
+    press_when_progressing: float
+    reach_radius: float
+
+    @classmethod
+    def from_config(cls, config: SAConfig) -> ReactiveSilence | None:
+        """The model ``config.belief`` selects, or ``None`` for ``silence = "ignore"``."""
+        b, m = config.belief, config.model
+        if b.silence is Silence.IGNORE:
+            return None
+        return cls(
+            tolerance=b.silence_tolerance * m.step_size,
+            delay_steps=steps_of(b.silence_delay, m.dt),
+            press_when_stalled=b.press_when_stalled,
+            press_when_progressing=b.press_when_progressing,
+            reach_radius=m.goal_threshold + REACH_TOLERANCE,
+        )
+
+    @property
+    def history_length(self) -> int:
+        """Positions kept before the current one: ``delay_steps + 1``."""
+        return self.delay_steps + 1
+
+    @property
+    def press_when_random(self) -> float:
+        """The inconsistent mode's press rate (independent of the motion)."""
+        return 0.5 * (self.press_when_stalled + self.press_when_progressing)
+
+    def initial_history(self, ee: FloatArray) -> FloatArray:
+        """The history at the start: every earlier position is the start ``ee``, shape (H, 3)."""
+        return np.tile(np.asarray(ee, dtype=np.float64), (self.history_length, 1))
+
+    @staticmethod
+    def shifted(history: FloatArray, ee: FloatArray) -> FloatArray:
+        """The history one step later, after leaving ``ee``: oldest dropped, ``ee`` appended."""
+        return np.vstack([history[1:], np.asarray(ee, dtype=np.float64)[None]])
+
+    @staticmethod
+    def seen_motion(history: FloatArray, ee: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Start and end (m) of the motion the operator reacts to at ``ee``."""
+        return history[0], (history[1] if len(history) > 1 else np.asarray(ee))
+
+    def press_probability(
+        self, history: FloatArray, ee: FloatArray, goal_point: FloatArray
+    ) -> float:
+        """``P(press | g)`` for one goal point (the planner's model; the compiled step repeats
+        these operations in this order)."""
+        if float(distances(ee, goal_point)) <= self.reach_radius:
+            return self.press_when_stalled
+        start, end = self.seen_motion(history, ee)
+        progress = float(distances(start, goal_point) - distances(end, goal_point))
+        return self.press_when_stalled if progress < self.tolerance else self.press_when_progressing
+
+    def press_probabilities(
+        self, history: FloatArray, ee: FloatArray, goals: FloatArray
+    ) -> FloatArray:
+        """``P(press | g)`` for every goal point (N, 3): shape (N,)."""
+        start, end = self.seen_motion(history, ee)
+        progress = distances(start, goals) - distances(end, goals)
+        stalled = (progress < self.tolerance) | (distances(ee, goals) <= self.reach_radius)
+        return np.where(stalled, self.press_when_stalled, self.press_when_progressing)
+
+    def log_factors(
+        self, history: FloatArray, ee: FloatArray, operator_input: int, goals: FloatArray
+    ) -> tuple[FloatArray, float]:
+        """The silence model's log-factor of this step's input: per goal under the consistent
+        operator (N,), and the inconsistent mode's (a number). ``operator_input`` 0 = none."""
+        press = self.press_probabilities(history, ee, goals)
+        random_press = self.press_when_random
+        if operator_input == 0:
+            return np.log1p(-press), math.log1p(-random_press)
+        return np.log(press), math.log(random_press)
