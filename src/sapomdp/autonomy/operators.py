@@ -123,11 +123,12 @@ class ReactiveOperator:
     - while a key is held (``hold_steps`` steps at least once pressed) they keep pressing it;
     - if that motion made at least ``tolerance`` m of progress toward their goal they let go;
     - otherwise they press, with ``press_probability`` (a person does not react to every
-      step): ``corrective`` picks the key whose blended command ``(1 − α)·s·u + α·m`` (the
-      arbitration the robot applies, assuming it keeps the motion ``m`` it was seen making)
-      makes the most progress toward the goal, ties to the lower index; ``reactive`` picks a
-      key noisily-rationally (Boltzmann over progress, temperature ``rationality`` m), as
-      :class:`RationalOperator`.
+      step): ``corrective`` presses the key that best counters the motion error, the direction
+      ``u`` maximising ``u · (v − m)`` with ``v`` a step of ``step`` m straight at the goal and
+      ``m`` the motion seen (a robot drifting sideways gets the opposite key, one heading away
+      the key toward the goal; ties go to the key with more progress toward the goal, then the
+      lower index); ``reactive`` picks a key noisily-rationally (Boltzmann over progress,
+      temperature ``rationality`` m), as :class:`RationalOperator`.
 
     Distances in m, in the workspace frame. One instance per run; its memory is reset when
     :meth:`act` is called with ``t = 0``, and :meth:`act` must be called once per step, in order.
@@ -141,14 +142,12 @@ class ReactiveOperator:
         hold_steps: int,
         tolerance: float,
         corrective: bool,
-        arbitration_weight: float,
     ) -> None:
         self.schedule = schedule  #: goals, keys, step, press rate, rationality, goal switch
         self.delay_steps = delay_steps
         self.hold_steps = max(1, hold_steps)
         self.tolerance = tolerance
         self.corrective = corrective
-        self.arbitration_weight = arbitration_weight
         self._seen: list[FloatArray] = []
         self._held_key = 0
         self._hold_left = 0
@@ -191,9 +190,14 @@ class ReactiveOperator:
         return 1 + int(rng.choice(len(logp), p=np.exp(logp)))
 
     def _counter_key(self, ee: FloatArray, point: FloatArray, motion: FloatArray) -> int:
-        s, w = self.schedule, self.arbitration_weight
-        commands = (1.0 - w) * s.step * s.directions[1:] + w * motion  # (K, 3)
-        return 1 + int(np.argmin(distances(point, ee + commands)))
+        s = self.schedule
+        keys = s.directions[1:]  # (K, 3) unit directions
+        to_goal = point - ee
+        wanted = s.step * to_goal / max(float(np.linalg.norm(to_goal)), 1e-12)
+        counter = keys @ (wanted - motion)
+        toward = keys @ wanted
+        best = np.flatnonzero(counter >= counter.max() - 1e-12 * s.step)
+        return 1 + int(best[np.argmax(toward[best])])
 
 
 def make_operator(config: SAConfig) -> SimulatedOperator:
@@ -230,6 +234,5 @@ def make_operator(config: SAConfig) -> SimulatedOperator:
             hold_steps=steps_of(o.hold_time, config.model.dt),
             tolerance=o.progress_tolerance * step,
             corrective=o.kind is OperatorKind.CORRECTIVE,
-            arbitration_weight=config.arbitration.weight,
         )
     return rational
