@@ -33,8 +33,8 @@ from sapomdp.solvers.pomcp_numba import ArrayTree
 from sapomdp.solvers.random_stream import UniformStream
 
 
-def _sa_model_and_belief() -> tuple[SharedAutonomyPOMDP, GoalBelief]:
-    config = load_config()
+def _sa_model_and_belief(*overrides: str) -> tuple[SharedAutonomyPOMDP, GoalBelief]:
+    config = load_config(None, overrides)
     model = SharedAutonomyPOMDP.from_config(config)
     belief = GoalBelief.from_prior(
         np.asarray(config.scene.ee_start),
@@ -42,6 +42,7 @@ def _sa_model_and_belief() -> tuple[SharedAutonomyPOMDP, GoalBelief]:
         config.object_names,
         model.environment.goals,
         config.belief.inconsistency_prior,
+        model.silence,
     )
     return model, belief
 
@@ -72,6 +73,35 @@ def test_backends_agree_on_the_shared_autonomy_pomdp(rollout: RolloutPolicy, see
         belief.ee + np.array([0.05, 0.1, -0.08]), belief.log_joint, belief.names, belief.positions
     )
     for b in (belief, moved, belief):  # consecutive decisions keep drawing the same seeds
+        _assert_same_decision(python.action_info(b), numba.action_info(b))
+
+
+@pytest.mark.parametrize("delay", ["0", "0.2"])
+@pytest.mark.parametrize("rollout", [RolloutPolicy.MODEL, RolloutPolicy.RANDOM])
+@pytest.mark.parametrize("seed", [0, 3])
+def test_backends_agree_under_reactive_silence(
+    rollout: RolloutPolicy, seed: int, delay: str
+) -> None:
+    """The history in the state (H = delay + 1 positions) and the press probability from the
+    motion seen: the compiled step must draw exactly as the Python one."""
+    model, belief = _sa_model_and_belief(
+        'belief.silence="reactive"', f"belief.silence_delay={delay}"
+    )
+    assert belief.history is not None
+    assert model.compiled_model().state_size == 3 * (1 + len(belief.history))
+    python, numba = _both(
+        model, max_simulations=200, exploration_constant=5.0, rollout=rollout, seed=seed
+    )
+    goal = model.environment.goals[2]
+    # the robot was seen heading toward the lemon, then away from it, then at it
+    toward = belief.ee + 0.01 * (goal - belief.ee) / np.linalg.norm(goal - belief.ee)
+    histories = [
+        np.array([belief.ee, *[toward] * (len(belief.history) - 1)]),
+        np.array([toward, *[belief.ee] * (len(belief.history) - 1)]),
+        np.array([goal] * len(belief.history)),
+    ]
+    for history, ee in zip(histories, (toward, belief.ee, goal), strict=True):
+        b = GoalBelief(ee, belief.log_joint, belief.names, belief.positions, history)
         _assert_same_decision(python.action_info(b), numba.action_info(b))
 
 

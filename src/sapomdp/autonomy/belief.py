@@ -139,14 +139,15 @@ class GoalBeliefUpdater:
                 belief.ee, ee_after, operator_input, belief.positions
             )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
+        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_key)])
         history = belief.history
         if self.silence is not None and history is not None:
-            press, random_press = self.silence.log_factors(
+            # both modes: an inconsistent operator presses random keys, but when a reactive one
+            # would (module docstring of sapomdp.autonomy.silence)
+            joint = joint + self.silence.log_factors(
                 history, belief.ee, operator_input, belief.positions
             )
-            loglik, random_key = loglik + press, random_key + random_press
             history = self.silence.shifted(history, belief.ee)
-        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_key)])
         joint = log_normalize(joint.ravel()).reshape(joint.shape)
         return GoalBelief(
             np.asarray(ee_after, dtype=np.float64),

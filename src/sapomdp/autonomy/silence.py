@@ -15,8 +15,10 @@ while the robot goes their way and presses when it does not; under
 - ``P(none | g) = 1 − P(press | g)`` and, for a key or the grasp request,
   ``P(o | g) = P(press | g) · P(o | g, press)`` (the intent likelihood's term). So silence is
   evidence for the goals the robot was heading to, and a press evidence against them;
-- under the filter's *inconsistent* operator mode (random keys) the press rate does not depend on
-  the motion: the mean of the two probabilities.
+- under the filter's *inconsistent* operator mode the keys are random but the presses come as
+  above: inconsistency is about *which* key, not *when*. (A motion-independent press rate there
+  would make every silent stall — the start, direct teleop — evidence for inconsistency and
+  flatten the goal belief.)
 
 The positions seen are the planner's state too: :class:`~sapomdp.autonomy.model.SAState` and the
 compiled state vector carry the ``d + 1`` positions before the current one (``history``, oldest
@@ -27,7 +29,6 @@ every log-likelihood is finite.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,11 +76,6 @@ class ReactiveSilence:
         """Positions kept before the current one: ``delay_steps + 1``."""
         return self.delay_steps + 1
 
-    @property
-    def press_when_random(self) -> float:
-        """The inconsistent mode's press rate (independent of the motion)."""
-        return 0.5 * (self.press_when_stalled + self.press_when_progressing)
-
     def initial_history(self, ee: FloatArray) -> FloatArray:
         """The history at the start: every earlier position is the start ``ee``, shape (H, 3)."""
         return np.tile(np.asarray(ee, dtype=np.float64), (self.history_length, 1))
@@ -116,11 +112,9 @@ class ReactiveSilence:
 
     def log_factors(
         self, history: FloatArray, ee: FloatArray, operator_input: int, goals: FloatArray
-    ) -> tuple[FloatArray, float]:
-        """The silence model's log-factor of this step's input: per goal under the consistent
-        operator (N,), and the inconsistent mode's (a number). ``operator_input`` 0 = none."""
+    ) -> FloatArray:
+        """The silence model's log-factor of this step's input for every goal (N,), finite:
+        ``log(1 − P(press | g))`` for no input (``operator_input`` 0), else ``log P(press | g)``
+        (the intent likelihood adds the key's own term)."""
         press = self.press_probabilities(history, ee, goals)
-        random_press = self.press_when_random
-        if operator_input == 0:
-            return np.log1p(-press), math.log1p(-random_press)
-        return np.log(press), math.log(random_press)
+        return np.log1p(-press) if operator_input == 0 else np.log(press)
