@@ -25,8 +25,9 @@ SILENCE = ReactiveSilence(
     reach_radius=0.02,
 )
 
+CENTRE = np.array([0.5, 0.0, 0.9])  # m, around the paper scene
 coordinate = st.floats(-0.5, 0.5, allow_nan=False)
-point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) + [0.5, 0, 0.9])
+point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) + CENTRE)
 
 
 def test_the_config_selects_the_model_and_ignore_means_none() -> None:
