@@ -86,6 +86,42 @@ def test_inconsistent_operator_keeps_belief_broad_and_robot_uncommitted(
     assert max(max(r.belief.values()) for r in result.records) < 0.8
 
 
+@pytest.mark.parametrize("silence", ["ignore", "reactive"])
+def test_reactive_operator_presses_less_under_pomcp_than_under_teleop(
+    paper_config_path: Path, silence: str
+) -> None:
+    """The feedback loop: the robot doing the work means fewer presses (Javdani et al. 2015).
+    The paper scenario (bowl → lemon at step 6), a few seeds, both silence models."""
+    for seed in (0, 1, 2):
+        common = [KINEMATIC, 'operator.kind="reactive"', f'belief.silence="{silence}"']
+        common.append(f"episode.seed={seed}")
+        assisted = run_config(load_config(paper_config_path, common)).summary
+        teleop = run_config(load_config(paper_config_path, [*common, 'planner.kind="teleop"']))
+        assert assisted.success and teleop.summary.success
+        assert assisted.user_inputs < 0.6 * teleop.summary.user_inputs
+
+
+def test_reactive_episodes_are_reproducible_and_the_operator_state_does_not_leak(
+    paper_config_path: Path,
+) -> None:
+    from sapomdp.assembly import build
+    from sapomdp.autonomy.episode import run_episode
+
+    overrides = [KINEMATIC, 'operator.kind="corrective"', 'belief.silence="reactive"']
+    config = load_config(paper_config_path, overrides)
+    a, b = run_config(config).records, run_config(config).records
+    assert [(r.operator_input, r.ee_position) for r in a] == [
+        (r.operator_input, r.ee_position) for r in b
+    ]
+    # one run, two episodes (teleop: the planner keeps no random state between them); the
+    # operator remembers what it saw, and starts afresh with the second episode
+    teleop = load_config(paper_config_path, [*overrides, 'planner.kind="teleop"'])
+    with build(teleop) as run:
+        first = [r.operator_input for r in run_episode(run).records]
+        second = [r.operator_input for r in run_episode(run).records]
+    assert first == second and first.count("none") > 0
+
+
 def test_same_seed_gives_identical_episode_files(tmp_path: Path) -> None:
     for name in ("a", "b"):
         assert (
