@@ -34,7 +34,7 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]
 
 SUMMARY_COLUMNS: tuple[tuple[str, str, int], ...] = (
     ("success rate", "success", 2),
-    ("time to goal (s)", "time_to_goal_s", 2),
+    ("time to grasp (s)", "time_to_goal_s", 2),
     ("operator inputs", "operator_inputs", 1),
     ("input fraction", "input_fraction", 2),
     ("corrections", "corrections", 1),
@@ -65,7 +65,7 @@ def markdown(results: Results, summaries: Sequence[ConfigSummary], figures: Sequ
         f"- results: `{results.path.name}` ({len(results.rows)} episodes, "
         f"{len(summaries)} configurations, spec id `{results.rows[0]['spec_id']}`)",
         f"- scenario(s): {', '.join(scenarios)}; seeds: {seeds[0]}..{seeds[-1]}",
-        "- intervals: 95 % Student t for means, 95 % Wilson for proportions; time to goal "
+        "- intervals: 95 % Student t for means, 95 % Wilson for proportions; time to grasp "
         "over successful episodes, time to p≥0.9 over episodes that got there",
         "- metric definitions: `sapomdp.experiments.metrics` (a wrong-goal commitment is "
         "grasping an object other than the true goal, or a step with belief ≥ 0.9 on an "
@@ -104,7 +104,7 @@ def markdown(results: Results, summaries: Sequence[ConfigSummary], figures: Sequ
             "teleop success",
             "both succeeded",
             "Δ operator inputs",
-            "Δ time to goal (s)",
+            "Δ time to grasp (s)",
         ]
         body = [
             [

@@ -113,7 +113,7 @@ def _errbars(ivs: Sequence[Interval]) -> tuple[list[float], list[list[float]]]:
 
 
 def plot_beta(results: Results, summaries: Sequence[ConfigSummary], out: Path) -> bool:
-    """``beta.png``: success and time to goal against β; ``False`` if β is not swept."""
+    """``beta.png``: success and time to grasp against β; ``False`` if β is not swept."""
     if not varied(results, BETA_KEY):
         return False
     import matplotlib
@@ -137,7 +137,7 @@ def plot_beta(results: Results, summaries: Sequence[ConfigSummary], out: Path) -
     log = min(betas) > 0 and max(betas) / min(betas) > 5
     panels: tuple[tuple[str, Callable[[ConfigSummary], Interval]], ...] = (
         ("success rate", lambda s: s.success),
-        ("time to goal (s)", lambda s: s.time_to_goal_s),
+        ("time to grasp (s)", lambda s: s.time_to_goal_s),
     )
     for ax, (name, get) in zip(axes, panels, strict=True):
         for key, group in list(lines.items())[:10]:
@@ -153,7 +153,7 @@ def plot_beta(results: Results, summaries: Sequence[ConfigSummary], out: Path) -
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle("success and time to goal against the belief temperature β (95 % CI)")
+    fig.suptitle("success and time to grasp against the belief temperature β (95 % CI)")
     fig.tight_layout()
     fig.savefig(out, dpi=100)
     plt.close(fig)
@@ -184,7 +184,7 @@ def plot_planners(results: Results, summaries: Sequence[ConfigSummary], out: Pat
     panels: tuple[tuple[str, Callable[[ConfigSummary], Interval]], ...] = (
         ("success rate", lambda s: s.success),
         ("operator inputs", lambda s: s.operator_inputs),
-        ("time to goal (s)", lambda s: s.time_to_goal_s),
+        ("time to grasp (s)", lambda s: s.time_to_goal_s),
     )
     fig, axes = plt.subplots(
         len(panels), 1, figsize=(max(7, 1.2 * len(groups) * len(planners) / 2), 9)
