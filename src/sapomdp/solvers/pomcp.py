@@ -287,7 +287,8 @@ class FastPOMCPPlanner:
     ``backend = numba``. Plans afresh at every call in reused tree arrays.
 
     The root belief is read as exact probabilities over the hidden index (``belief.probs``)
-    plus the known position ``belief.ee`` when there is one.
+    plus the known state part: ``belief.known_state`` (the compiled model's layout, e.g. the
+    position and its history under reactive silence), else ``belief.ee``, else zeros.
     """
 
     def __init__(self, solver: POMCPSolver, model: CompiledModel, rng: np.random.Generator) -> None:
