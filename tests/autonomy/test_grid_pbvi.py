@@ -165,3 +165,24 @@ def test_demo_pbvi_2d(tmp_path: Path, operator: str, goal: str) -> None:
     extra = CONFIDENT_PRIOR if operator == "silent" else ()
     s = _demo(tmp_path, operator, "--operator", operator, "--set", 'scene.space="2d"', *extra)
     assert s["success"] and s["grasped"] == goal
+
+
+def test_reactive_silence_in_the_grid_silence_over_an_object_is_evidence_against_it() -> None:
+    """The memoryless part of reactive silence: within reach of g the grasp request comes with
+    press_when_stalled (0.9); elsewhere the grid keeps input_probability (module docstring)."""
+    from sapomdp.autonomy.config import load_config
+    from sapomdp.autonomy.grid import operator_input_probs
+
+    ignore = SharedAutonomyPOMDP.from_config(load_config())
+    reactive = SharedAutonomyPOMDP.from_config(load_config(None, ['belief.silence="reactive"']))
+    goals = reactive.environment.goals
+    points = np.array([goals[0], (0.5, 0.0, 1.0)])
+    for model in (ignore, reactive):
+        probs = operator_input_probs(model, points)  # (P, N, O)
+        np.testing.assert_allclose(probs.sum(axis=2), 1.0, rtol=1e-12)
+    at_bowl = operator_input_probs(reactive, points)[0, 0]
+    assert at_bowl[reactive.grasp] == pytest.approx(0.9) and at_bowl[0] == pytest.approx(0.1)
+    np.testing.assert_array_equal(
+        operator_input_probs(reactive, points)[1], operator_input_probs(ignore, points)[1]
+    )
+    assert operator_input_probs(ignore, points)[0, 0, ignore.grasp] == pytest.approx(0.5)

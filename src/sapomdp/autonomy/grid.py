@@ -17,7 +17,14 @@ Discretisation (:class:`WorkspaceGrid`, :func:`discretise`):
   (Munos & Moore 2002), so a step of ``step_size`` smaller than ``resolution`` still advances on
   average by the right amount; positions are clipped to the grid box;
 - ``P(o | cell, goal)`` is the model's operator model (presses with ``input_probability``, keys
-  by noisy-rational progress, :func:`~sapomdp.autonomy.likelihood.key_log_probs`);
+  by noisy-rational progress, :func:`~sapomdp.autonomy.likelihood.key_log_probs`). Under
+  reactive silence (:mod:`sapomdp.autonomy.silence`) the grid keeps its part that needs no
+  memory: within reach of ``g`` the operator asks for the grasp with ``press_when_stalled``, so
+  silence over an object is evidence against it. The part that depends on the motion the
+  operator saw is not modelled: a cell does not say how the arm got there, and the last
+  ``d + 1`` moves (``d`` the reaction delay in steps) would multiply the cells by
+  ``7^(d + 1)`` (343 in 3D at the default 2 steps); away from the objects the grid presses with
+  ``input_probability``. The loop's belief, which PBVI acts on, uses the whole model;
 - the immediate reward is the model's progress reward and step cost for the continuous move from
   the cell centre; a cell is *at object j* if its centre lies within ``goal_threshold`` of
   ``j``'s goal point, the continuous test at the centre (with ``resolution`` at most
@@ -159,7 +166,8 @@ def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> Floa
     """``P(o | ee, g)`` of the model's operator model at each point (P, 3): shape (P, N, O).
 
     ``o = 0`` (no key) has ``1 − input_probability``; within reach of ``g`` the grasp request
-    has ``input_probability``; elsewhere key ``o`` has ``input_probability`` times the
+    has ``input_probability`` (``press_when_stalled`` under reactive silence, and no key
+    ``1 −`` that); elsewhere key ``o`` has ``input_probability`` times the
     noisy-rational progress probability (vectorised
     :func:`~sapomdp.autonomy.likelihood.key_log_probs`)."""
     goals, dirs, step = model.environment.goals, model.directions, model.step_size
@@ -173,7 +181,9 @@ def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> Floa
     keys /= keys.sum(axis=2, keepdims=True)
     p = model.input_probability
     at_goal = (before <= model.goal_threshold + REACH_TOLERANCE)[:, :, None]  # (P, N, 1)
-    none = np.full((*keys.shape[:2], 1), 1.0 - p)
+    if model.silence is not None:  # reactive silence: at the goal, the grasp request's rate
+        p = np.where(at_goal, model.silence.press_when_stalled, p)
+    none = np.broadcast_to(1.0 - p, (*keys.shape[:2], 1))
     return np.concatenate([none, np.where(at_goal, 0.0, p * keys), p * at_goal], axis=2)
 
 
