@@ -179,11 +179,11 @@ def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> Floa
     utility -= utility.max(axis=2, keepdims=True)
     keys = np.exp(utility)
     keys /= keys.sum(axis=2, keepdims=True)
-    p = model.input_probability
     at_goal = (before <= model.goal_threshold + REACH_TOLERANCE)[:, :, None]  # (P, N, 1)
+    p = np.full(at_goal.shape, model.input_probability)
     if model.silence is not None:  # reactive silence: at the goal, the grasp request's rate
-        p = np.where(at_goal, model.silence.press_when_stalled, p)
-    none = np.broadcast_to(1.0 - p, (*keys.shape[:2], 1))
+        p[at_goal] = model.silence.press_when_stalled
+    none = 1.0 - p
     return np.concatenate([none, np.where(at_goal, 0.0, p * keys), p * at_goal], axis=2)
 
 
