@@ -139,23 +139,17 @@ class GoalBeliefUpdater:
                 belief.ee, ee_after, operator_input, belief.positions
             )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
-        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_key)])
-        history = belief.history
-        if self.silence is not None and history is not None:
-            # both modes: an inconsistent operator presses random keys, but when a reactive one
-            # would (module docstring of sapomdp.autonomy.silence)
-            joint = joint + self.silence.log_factors(
-                history, belief.ee, operator_input, belief.positions
-            )
-            history = self.silence.shifted(history, belief.ee)
-        joint = log_normalize(joint.ravel()).reshape(joint.shape)
-        return GoalBelief(
-            np.asarray(ee_after, dtype=np.float64),
-            self._predict(joint),
-            belief.names,
-            belief.positions,
-            history,
-        )
+        silence = self.silence_factors(belief, operator_input)
+        return self.update_with_evidence(belief, ee_after, loglik, random_key, silence)
+
+    def silence_factors(self, belief: GoalBelief, operator_input: int) -> FloatArray | None:
+        """The reactive silence model's log-factor (N,) of a step with ``operator_input`` (0 =
+        none, anything else a press) at ``belief``, for both modes — an inconsistent operator
+        presses random keys, but when a reactive one would (:mod:`sapomdp.autonomy.silence`);
+        ``None`` under ``ignore``."""
+        if self.silence is None or belief.history is None:
+            return None
+        return self.silence.log_factors(belief.history, belief.ee, operator_input, belief.positions)
 
     def _predict(self, log_joint: FloatArray) -> FloatArray:
         """``b'(j) = c·b(j) + ε/(N−1)·m`` per mode (``c = 1 − εN/(N−1)``, ``m`` the mode's
@@ -189,3 +183,35 @@ class GoalBeliefUpdater:
             if keep < 0.0:
                 mixed = np.maximum(mixed, 0.0)
             return peak + np.log(mixed)
+
+    def update_with_evidence(
+        self,
+        belief: GoalBelief,
+        ee_after: FloatArray,
+        consistent_log_likelihood: FloatArray,
+        random_log_likelihood: float,
+        silence_log_factors: FloatArray | None = None,
+    ) -> GoalBelief:
+        """Belief after a step to ``ee_after`` (m) whose evidence was scored outside this
+        updater: ``consistent_log_likelihood`` (N,) under each goal for the consistent
+        operator, ``random_log_likelihood`` for the inconsistent one (e.g. a continuous
+        direction, :class:`~sapomdp.autonomy.direction_likelihood.DirectionLikelihood`).
+        Correct, normalise and predict as :meth:`update` does. ``silence_log_factors`` (N,):
+        the reactive silence model's factor of the step's input, added under both modes
+        (:meth:`ReactiveSilence.log_factors`); the history moves on under reactive silence
+        whether or not a factor is given."""
+        loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
+        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_log_likelihood)])
+        if silence_log_factors is not None:
+            joint = joint + silence_log_factors
+        joint = log_normalize(joint.ravel()).reshape(joint.shape)
+        history = belief.history
+        if self.silence is not None and history is not None:
+            history = self.silence.shifted(history, belief.ee)
+        return GoalBelief(
+            np.asarray(ee_after, dtype=np.float64),
+            self._predict(joint),
+            belief.names,
+            belief.positions,
+            history,
+        )

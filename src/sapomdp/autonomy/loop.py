@@ -22,7 +22,11 @@ import numpy as np
 from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Likelihood, Prior, SAConfig
+from sapomdp.autonomy.config import Likelihood, Prior, SAConfig, Space
+from sapomdp.autonomy.direction_likelihood import (
+    RANDOM_DIRECTION_LOG_DENSITY,
+    DirectionLikelihood,
+)
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
 from sapomdp.autonomy.likelihood import IntentLikelihood, ProgressLikelihood, SeedLikelihood
@@ -32,6 +36,18 @@ from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
 from sapomdp.core.policy import Policy
+
+#: An action from outside the loop: an action index, a direction (3,) of norm ≤ 1 in units of
+#: the step size, or ``None`` for the planned action.
+RobotAction = int | FloatArray | None
+
+#: ``robot_action`` of a step driven by a continuous direction.
+CONTINUOUS = "continuous"
+
+
+def _is_index(action: RobotAction) -> bool:
+    """An action index (a Python or NumPy integer), not a direction."""
+    return isinstance(action, int | np.integer)
 
 
 def make_likelihood(config: SAConfig, model: SharedAutonomyPOMDP) -> IntentLikelihood:
@@ -84,6 +100,9 @@ class SharedControlLoop:
             grasp_threshold=model.goal_threshold,
             silence=model.silence,  # the planner's model and the filter share the choice
         )
+        self.direction_likelihood = DirectionLikelihood(
+            config.belief.temperature, model.step_size, config.scene.space
+        )
         self.names = config.object_names
         self.reset()
 
@@ -126,48 +145,151 @@ class SharedControlLoop:
         """A grasp was decided: the episode is over once :meth:`grasp_records` has run."""
         return self.grasping is not None
 
+    def _check_robot_action(self, robot_action: RobotAction) -> None:
+        if robot_action is None:
+            return
+        if _is_index(robot_action):
+            if not 0 <= robot_action < self.model.n_actions:
+                raise ValueError(
+                    f"robot action {robot_action} is not one of 0..{self.model.n_actions - 1}"
+                )
+            return
+        a = np.asarray(robot_action, dtype=np.float64)
+        if a.shape != (3,) or not np.all(np.isfinite(a)) or float(np.linalg.norm(a)) > 1 + 1e-9:
+            raise ValueError(
+                f"robot direction {robot_action!r} must be 3 finite numbers of norm <= 1"
+            )
+
     def _plan(self) -> None:
         start = time.perf_counter()
         self._info: dict[str, Any]
         self._action, self._info = self.policy.action_info(self._belief)
         self._planning_ms = 1000.0 * (time.perf_counter() - start)
 
-    def command_for(self, operator_input: int) -> FloatArray:
-        """The displacement (m) arbitration gives for this input and the planned action when
-        nothing is grasped (a grasp request or action counts as ``none`` / ``stay``)."""
-        dirs, step, grasp = self.model.directions, self.model.step_size, self.model.grasp
-        key = 0 if operator_input == grasp else operator_input
-        u, a = dirs[key], dirs[0 if self._action == grasp else self._action]
-        if self.arbitration is ArbitrationMode.OPERATOR_ONLY:
-            return step * u
-        if self.arbitration is ArbitrationMode.CONFIDENCE:
-            return blend_with_weight(u, a, float(self._info["arbitration_weight"]), step)
-        return fixed_blend(u, a, key != 0, self.config.arbitration.weight, step)
+    def command_for(self, operator_input: int, robot_action: RobotAction = None) -> FloatArray:
+        """The displacement (m) arbitration gives for this input and the robot's action (the
+        planned one unless ``robot_action`` is given) when nothing is grasped (a grasp request
+        or action counts as ``none`` / ``stay``)."""
+        key = 0 if operator_input == self.model.grasp else operator_input
+        return self._arbitrate(self.model.directions[key], key != 0, robot_action)
 
-    def step(self, operator_input: int, true_goal: int | None = None) -> StepRecord:
+    def _arbitrate(
+        self, operator_dir: FloatArray, pressed: bool, robot_action: RobotAction = None
+    ) -> FloatArray:
+        """The displacement (m) for the operator's displacement ``operator_dir`` in units of
+        ``step_size`` (a key's unit direction, or a stick's direction times its speed share)
+        and the robot's action (the planned one unless ``robot_action`` is given)."""
+        dirs, step, grasp = self.model.directions, self.model.step_size, self.model.grasp
+        action = self._action if robot_action is None else robot_action
+        if _is_index(action):
+            a = dirs[0 if action == grasp else action]
+        else:
+            a = np.asarray(action, dtype=np.float64)
+        if self.arbitration is ArbitrationMode.OPERATOR_ONLY:
+            return step * operator_dir
+        if self.arbitration is ArbitrationMode.CONFIDENCE:
+            return blend_with_weight(operator_dir, a, float(self._info["arbitration_weight"]), step)
+        return fixed_blend(operator_dir, a, pressed, self.config.arbitration.weight, step)
+
+    def step(
+        self,
+        operator_input: int,
+        true_goal: int | None = None,
+        *,
+        robot_action: RobotAction = None,
+    ) -> StepRecord:
         """Advance one control step with the operator's input index (0 = none).
 
+        ``robot_action`` replaces the planned action for this step, for an agent outside the
+        loop (the Gymnasium environment): an action index of the model, or a direction (3,)
+        of norm ≤ 1 in units of ``model.step_size`` (a continuous motion, never a grasp).
+
         Raises:
-            ValueError: not an input index of the model.
+            ValueError: not an input index of the model, or not a valid ``robot_action``.
             RuntimeError: a grasp ended the episode (:meth:`reset` first).
         """
         if not 0 <= operator_input < self.model.n_observations:
             raise ValueError(
                 f"operator input {operator_input} is not one of 0..{self.model.n_observations - 1}"
             )
+        return self._advance(operator_input, true_goal, robot_action=robot_action)
+
+    def step_velocity(
+        self, velocity_mps: tuple[float, float, float], true_goal: int | None = None
+    ) -> StepRecord:
+        """Advance one control step with a continuous operator command (m/s, workspace frame;
+        z is dropped in 2D), e.g. a stick or a ROS Twist.
+
+        The operator asks for a displacement ``f·step_size`` along ``u = v/‖v‖`` with
+        ``f = min(1, ‖v‖·Δt / step_size)``: arbitration blends ``f·u`` as it blends a key's
+        unit direction. The belief scores ``u`` with the continuous progress likelihood
+        (:class:`~sapomdp.autonomy.direction_likelihood.DirectionLikelihood`; with the
+        ``seed`` likelihood, the achieved motion as for a key). The planner's observation
+        model stays discrete: the record's ``operator_input`` is the nearest key (largest
+        ``u·d``, ties to the first of +x, −x, +y, −y, +z, −z) and ``operator_velocity`` keeps
+        the command as given. A zero command is ``none``.
+
+        Raises:
+            ValueError: a component is not finite.
+            RuntimeError: a grasp ended the episode (:meth:`reset` first).
+        """
+        given = tuple(float(v) for v in velocity_mps)
+        if len(given) != 3 or not all(np.isfinite(given)):
+            raise ValueError(f"operator velocity {velocity_mps} must be 3 finite numbers (m/s)")
+        v = np.array(given)
+        if self.config.scene.space is Space.TWO_D:
+            v[2] = 0.0
+        speed = float(np.linalg.norm(v))
+        velocity = (given[0], given[1], given[2])
+        if speed == 0.0:
+            return self._advance(0, true_goal, operator_velocity=velocity)
+        u = v / speed
+        fraction = min(1.0, speed * self.model.dt / self.model.step_size)
+        key = 1 + int(np.argmax(self.model.directions[1:] @ u))
+        evidence = None
+        if self.config.belief.likelihood is Likelihood.PROGRESS:
+            loglik = self.direction_likelihood.log_likelihood(
+                self._belief.ee, u, fraction, self._belief.positions
+            )
+            evidence = (loglik, RANDOM_DIRECTION_LOG_DENSITY)
+        return self._advance(key, true_goal, fraction * u, evidence, operator_velocity=velocity)
+
+    def _advance(
+        self,
+        operator_input: int,
+        true_goal: int | None,
+        operator_dir: FloatArray | None = None,
+        evidence: tuple[FloatArray, float] | None = None,
+        operator_velocity: tuple[float, float, float] | None = None,
+        robot_action: RobotAction = None,
+    ) -> StepRecord:
+        """One step with input index ``operator_input``; a continuous command passes its
+        displacement ``operator_dir`` (step units) and its ``evidence`` (consistent
+        log-likelihoods, random log-density) instead of the key's."""
         if self.finished:
             raise RuntimeError("the episode ended with a grasp; reset() to start another")
-        applied = self._action
+        self._check_robot_action(robot_action)
+        applied = self._action if robot_action is None else robot_action
         ee = self._belief.ee
-        robot = applied if self.arbitration is not ArbitrationMode.OPERATOR_ONLY else 0
+        index = int(applied) if _is_index(applied) else 0  # a direction is a motion
+        robot = index if self.arbitration is not ArbitrationMode.OPERATOR_ONLY else 0
         target = self.model.grasp_outcome(ee, robot, operator_input)
         ignored = operator_input == self.model.grasp and self.model.reached(ee) is None
         if target is None:
-            command = self.command_for(operator_input)
+            if operator_dir is None:
+                command = self.command_for(operator_input, applied)
+            else:
+                command = self._arbitrate(operator_dir, True, applied)
             achieved = self.arm.apply(command)
         else:
             command, achieved = np.zeros(3), ee.copy()
-        self._belief = self.updater.update(self._belief, achieved, operator_input)
+        if evidence is None:
+            self._belief = self.updater.update(self._belief, achieved, operator_input)
+        else:
+            silence = self.updater.silence_factors(self._belief, operator_input)
+            self._belief = self.updater.update_with_evidence(
+                self._belief, achieved, *evidence, silence
+            )
         self.t += 1
         if target is None:
             self._plan()
@@ -180,10 +302,11 @@ class SharedControlLoop:
             command,
             operator_input,
             true_goal,
-            applied,
+            self.model.action_names()[int(applied)] if _is_index(applied) else CONTINUOUS,
             reached=None if reached is None else self.names[reached],
             grasp=None if target is None else self.names[target],
             grasp_ignored=ignored,
+            operator_velocity=operator_velocity,
         )
 
     def grasp_records(self, true_goal: int | None = None) -> Iterator[StepRecord]:
@@ -204,7 +327,7 @@ class SharedControlLoop:
                 np.zeros(3),
                 0,
                 true_goal,
-                self.model.grasp,
+                self.model.action_names()[self.model.grasp],
                 reached=name,
                 grasp=name,
                 grasp_phase=grasp_step.phase.value,
@@ -217,12 +340,13 @@ class SharedControlLoop:
         command: FloatArray,
         operator_input: int,
         true_goal: int | None,
-        applied: int,
+        robot_action: str,
         *,
         reached: str | None,
         grasp: str | None,
         grasp_phase: str | None = None,
         grasp_ignored: bool = False,
+        operator_velocity: tuple[float, float, float] | None = None,
     ) -> StepRecord:
         goals = self._belief.goals
         names = self.model.observation_names()
@@ -232,7 +356,7 @@ class SharedControlLoop:
             ee_position=(float(achieved[0]), float(achieved[1]), float(achieved[2])),
             operator_input=names[operator_input],
             operator_goal=None if true_goal is None else self.names[true_goal],
-            robot_action=self.model.action_names()[applied],
+            robot_action=robot_action,
             command=(float(command[0]), float(command[1]), float(command[2])),
             belief=self._belief.as_dict(),
             entropy_bits=entropy_bits(goals),
@@ -246,4 +370,5 @@ class SharedControlLoop:
             grasp=grasp,
             grasp_phase=grasp_phase,
             grasp_ignored=grasp_ignored,
+            operator_velocity=operator_velocity,
         )
