@@ -121,3 +121,19 @@ def test_silence_while_the_robot_heads_to_a_goal_concentrates_the_belief() -> No
     for _ in range(10):
         flat = plain.update(flat, ee, 0)
     np.testing.assert_allclose(flat.goals.probs, 1 / 3, rtol=1e-9)  # ignore: no evidence
+
+
+def test_evidence_scored_outside_the_updater_gets_the_same_silence_factor() -> None:
+    """The continuous-input path (update_with_evidence) takes the silence factor and moves the
+    history on, as update does for a key."""
+    plain, reactive = _updaters()
+    belief = _belief(SILENCE)
+    ee = belief.ee + np.array([0.01, 0.0, 0.0])
+    assert plain.silence_factors(_belief(None), 0) is None
+    factors = reactive.silence_factors(belief, 0)
+    assert factors is not None
+    outside = reactive.update_with_evidence(belief, ee, np.zeros(3), 0.0, factors)
+    inside = reactive.update(belief, ee, 0)  # no key: the progress likelihood adds nothing
+    np.testing.assert_array_equal(outside.log_joint, inside.log_joint)
+    assert outside.history is not None and inside.history is not None
+    np.testing.assert_array_equal(outside.history, inside.history)
