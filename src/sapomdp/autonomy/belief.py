@@ -8,6 +8,9 @@ Alongside the goal the filter tracks whether the operator is *consistent* (input
 intent likelihood) or *inconsistent* (keys at random). Random keys are far better explained by
 the second hypothesis, so they leave the goal marginal near the prior instead of letting chance
 runs of keys sharpen it — the paper's "if the inputs are inconsistent, the belief remains broad".
+
+Under reactive silence (:mod:`sapomdp.autonomy.silence`) the belief also keeps the positions the
+operator's reaction depends on (``history``) and every step, with or without input, is evidence.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.likelihood import IntentLikelihood, grasp_request_log_likelihood
 from sapomdp.autonomy.model import SAState
+from sapomdp.autonomy.silence import ReactiveSilence
 from sapomdp.core.belief import CategoricalBelief, log_normalize
 
 CONSISTENT, INCONSISTENT = 0, 1
@@ -41,12 +45,14 @@ class GoalEntry(NamedTuple):
 @dataclass(frozen=True)
 class GoalBelief:
     """Known end-effector position ``ee`` (m) and an exact joint belief over
-    (operator mode × goal), log-probabilities of shape (2, N)."""
+    (operator mode × goal), log-probabilities of shape (2, N). ``history``: under reactive
+    silence the positions before ``ee``, oldest first (H, 3), m; else ``None``."""
 
     ee: FloatArray
     log_joint: FloatArray
     names: tuple[str, ...]
     positions: FloatArray
+    history: FloatArray | None = None
 
     @classmethod
     def from_prior(
@@ -56,12 +62,14 @@ class GoalBelief:
         names: tuple[str, ...],
         positions: FloatArray,
         inconsistency_prior: float = 0.0,
+        silence: ReactiveSilence | None = None,
     ) -> GoalBelief:
+        """The prior at ``ee``; with a reactive ``silence`` model the history starts at ``ee``."""
         with np.errstate(divide="ignore"):
             mode = np.log([1.0 - inconsistency_prior, inconsistency_prior])
-        return cls(
-            np.asarray(ee, np.float64), mode[:, None] + goal_prior.log_probs, names, positions
-        )
+        ee = np.asarray(ee, np.float64)
+        history = None if silence is None else silence.initial_history(ee)
+        return cls(ee, mode[:, None] + goal_prior.log_probs, names, positions, history)
 
     @functools.cached_property
     def goals(self) -> CategoricalBelief:
@@ -73,7 +81,15 @@ class GoalBelief:
         return float(np.exp(np.logaddexp.reduce(self.log_joint[INCONSISTENT])))
 
     def sample(self, rng: np.random.Generator) -> SAState:
-        return SAState(self.ee, self.goals.sample(rng))
+        return SAState(self.ee, self.goals.sample(rng), self.history)
+
+    @property
+    def known_state(self) -> FloatArray:
+        """The observed part of the planner's state as one vector: ``ee``, then the history
+        (the compiled model's layout, :mod:`sapomdp.autonomy.compiled_dynamics`)."""
+        if self.history is None:
+            return self.ee
+        return np.concatenate([self.ee, self.history.ravel()])
 
     @property
     def probs(self) -> FloatArray:
@@ -108,6 +124,8 @@ class GoalBeliefUpdater:
     grasp_input: int | None = None
     #: goal threshold of the grasp request's evidence, m (:func:`grasp_request_log_likelihood`)
     grasp_threshold: float = 0.0
+    #: the reactive silence model (``None``: silence carries no evidence)
+    silence: ReactiveSilence | None = None
 
     def update(self, belief: GoalBelief, ee_after: FloatArray, operator_input: int) -> GoalBelief:
         """Belief after a step from ``belief.ee`` to the achieved ``ee_after`` (m) with the
@@ -121,7 +139,17 @@ class GoalBeliefUpdater:
                 belief.ee, ee_after, operator_input, belief.positions
             )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
-        return self.update_with_evidence(belief, ee_after, loglik, random_key)
+        silence = self.silence_factors(belief, operator_input)
+        return self.update_with_evidence(belief, ee_after, loglik, random_key, silence)
+
+    def silence_factors(self, belief: GoalBelief, operator_input: int) -> FloatArray | None:
+        """The reactive silence model's log-factor (N,) of a step with ``operator_input`` (0 =
+        none, anything else a press) at ``belief``, for both modes — an inconsistent operator
+        presses random keys, but when a reactive one would (:mod:`sapomdp.autonomy.silence`);
+        ``None`` under ``ignore``."""
+        if self.silence is None or belief.history is None:
+            return None
+        return self.silence.log_factors(belief.history, belief.ee, operator_input, belief.positions)
 
     def _predict(self, log_joint: FloatArray) -> FloatArray:
         """``b'(j) = c·b(j) + ε/(N−1)·m`` per mode (``c = 1 − εN/(N−1)``, ``m`` the mode's
@@ -162,18 +190,28 @@ class GoalBeliefUpdater:
         ee_after: FloatArray,
         consistent_log_likelihood: FloatArray,
         random_log_likelihood: float,
+        silence_log_factors: FloatArray | None = None,
     ) -> GoalBelief:
         """Belief after a step to ``ee_after`` (m) whose evidence was scored outside this
         updater: ``consistent_log_likelihood`` (N,) under each goal for the consistent
         operator, ``random_log_likelihood`` for the inconsistent one (e.g. a continuous
         direction, :class:`~sapomdp.autonomy.direction_likelihood.DirectionLikelihood`).
-        Correct, normalise and predict as :meth:`update` does."""
+        Correct, normalise and predict as :meth:`update` does. ``silence_log_factors`` (N,):
+        the reactive silence model's factor of the step's input, added under both modes
+        (:meth:`ReactiveSilence.log_factors`); the history moves on under reactive silence
+        whether or not a factor is given."""
         loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
         joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_log_likelihood)])
+        if silence_log_factors is not None:
+            joint = joint + silence_log_factors
         joint = log_normalize(joint.ravel()).reshape(joint.shape)
+        history = belief.history
+        if self.silence is not None and history is not None:
+            history = self.silence.shifted(history, belief.ee)
         return GoalBelief(
             np.asarray(ee_after, dtype=np.float64),
             self._predict(joint),
             belief.names,
             belief.positions,
+            history,
         )

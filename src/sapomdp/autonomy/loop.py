@@ -98,6 +98,7 @@ class SharedControlLoop:
             n_keys=len(model.directions) - 1,
             grasp_input=model.grasp,
             grasp_threshold=model.goal_threshold,
+            silence=model.silence,  # the planner's model and the filter share the choice
         )
         self.direction_likelihood = DirectionLikelihood(
             config.belief.temperature, model.step_size, config.scene.space
@@ -115,6 +116,7 @@ class SharedControlLoop:
             self.names,
             self.model.environment.goals,
             self.config.belief.inconsistency_prior if uses_modes else 0.0,
+            self.model.silence,
         )
         self.t = 0
         self.grasping: int | None = None
@@ -284,7 +286,10 @@ class SharedControlLoop:
         if evidence is None:
             self._belief = self.updater.update(self._belief, achieved, operator_input)
         else:
-            self._belief = self.updater.update_with_evidence(self._belief, achieved, *evidence)
+            silence = self.updater.silence_factors(self._belief, operator_input)
+            self._belief = self.updater.update_with_evidence(
+                self._belief, achieved, *evidence, silence
+            )
         self.t += 1
         if target is None:
             self._plan()

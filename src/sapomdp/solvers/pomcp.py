@@ -273,12 +273,22 @@ class HasPosition(Protocol):
     def ee(self) -> NDArray[np.float64]: ...
 
 
+@runtime_checkable
+class HasKnownState(Protocol):
+    """A belief whose observed state part is a vector in the compiled model's layout
+    (``GoalBelief``: the position, then the history under reactive silence)."""
+
+    @property
+    def known_state(self) -> NDArray[np.float64]: ...
+
+
 class FastPOMCPPlanner:
     """The compiled POMCP policy returned by :meth:`POMCPSolver.solve` with
     ``backend = numba``. Plans afresh at every call in reused tree arrays.
 
     The root belief is read as exact probabilities over the hidden index (``belief.probs``)
-    plus the known position ``belief.ee`` when there is one.
+    plus the known state part: ``belief.known_state`` (the compiled model's layout, e.g. the
+    position and its history under reactive silence), else ``belief.ee``, else zeros.
     """
 
     def __init__(self, solver: POMCPSolver, model: CompiledModel, rng: np.random.Generator) -> None:
@@ -303,7 +313,12 @@ class FastPOMCPPlanner:
         return self.action_info(belief)[0]
 
     def action_info(self, belief: CategoricalRoot) -> tuple[int, dict[str, Any]]:
-        ee = belief.ee if isinstance(belief, HasPosition) else np.zeros(self.model.state_size)
+        if isinstance(belief, HasKnownState):
+            ee = belief.known_state
+        elif isinstance(belief, HasPosition):
+            ee = belief.ee
+        else:
+            ee = np.zeros(self.model.state_size)
         result = self._kernel.search(
             self.model,
             self._tree,
