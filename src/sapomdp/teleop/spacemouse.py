@@ -66,12 +66,21 @@ def _open_device() -> Any:
         raise UserError(
             "--input spacemouse needs pyspacemouse: pip install 'sapomdp[devices]'"
         ) from None
+    no_device = (
+        "no SpaceMouse found: connect one (and give your user read access to its hidraw "
+        "device), or use --input terminal or viewer"
+    )
     try:
         device = pyspacemouse.open()
     except Exception as exc:  # pyspacemouse raises a bare Exception for no hidapi / no device
-        raise UserError(f"no SpaceMouse: {exc}") from None
+        if "HID API" in str(exc):
+            raise UserError(
+                "no SpaceMouse: the HID API library is missing (Debian/Ubuntu: "
+                "apt install libhidapi-hidraw0)"
+            ) from None
+        raise UserError(no_device) from None
     if device is None:
-        raise UserError("no SpaceMouse: pyspacemouse found no supported device")
+        raise UserError(no_device)
     return device
 
 
