@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 import sapomdp.envs
@@ -33,6 +34,20 @@ def test_every_policy_and_a_random_agent_run_in_the_same_loop() -> None:
         assert len(outcomes) == 2 and all(o.steps >= 1 for o in outcomes)
     random_outcomes = run_episodes(env, RandomAgent(env), 3, seed=1)
     assert random_outcomes == run_episodes(env, RandomAgent(env), 3, seed=1)  # reproducible
+
+
+def test_an_episode_does_not_depend_on_the_episodes_before_it() -> None:
+    env = _env()
+    agent = PolicyAgent.from_config(env, "pomcp")
+    in_sequence = run_episodes(env, agent, 3, seed=0)
+    seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(0).spawn(3)]
+    observation, info = env.reset(seed=seeds[2])
+    agent.reset(seeds[2])
+    steps, done = 0, False
+    while not done:
+        observation, _, terminated, truncated, info = env.step(agent.act(observation, info))
+        steps, done = steps + 1, terminated or truncated
+    assert steps == in_sequence[2].steps
 
 
 def test_unknown_planner_is_a_user_error() -> None:

@@ -14,6 +14,7 @@ teleoperation) as in ``sapomdp demo``.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -58,12 +59,16 @@ class PolicyAgent:
 
     Args:
         env: the environment (unwrapped), whose belief the policy reads.
-        policy: reads a :class:`GoalBelief`, returns an action index of the env's model.
+        policy_for_seed: the policy for a planner seed (a new one each episode); it reads a
+            :class:`GoalBelief` and returns an action index of the env's model.
     """
 
-    def __init__(self, env: SharedAutonomyEnv, policy: Policy[GoalBelief]) -> None:
+    def __init__(
+        self, env: SharedAutonomyEnv, policy_for_seed: Callable[[int], Policy[GoalBelief]]
+    ) -> None:
         self.env = env
-        self.policy = policy
+        self._policy_for_seed = policy_for_seed
+        self.policy = policy_for_seed(RandomStreams.from_seed(env.config.episode.seed).planner_seed)
 
     @classmethod
     def from_config(
@@ -74,12 +79,16 @@ class PolicyAgent:
         if planner is not None:
             kind = parse_option("planner", planner, PlannerKind)
             config = config.replace(planner=dataclasses.replace(config.planner, kind=kind))
-        seed = RandomStreams.from_seed(config.episode.seed).planner_seed
-        policy, _ = make_policy(config, env.model, seed)
-        return cls(env, policy)
+
+        def policy_for_seed(seed: int) -> Policy[GoalBelief]:
+            return make_policy(config, env.model, seed)[0]
+
+        return cls(env, policy_for_seed)
 
     def reset(self, seed: int) -> None:
-        """Nothing to reset: the policy plans from the belief alone."""
+        """A fresh policy whose planner stream comes from ``seed``, so an episode's decisions
+        never depend on the episodes before it."""
+        self.policy = self._policy_for_seed(RandomStreams.from_seed(seed).planner_seed)
 
     def act(self, observation: dict[str, Any], info: dict[str, Any]) -> Any:
         index = int(self.policy.action(self.env.goal_belief))
