@@ -51,3 +51,17 @@ def test_a_step_with_a_wrong_type_is_one_line(tmp_path: Path) -> None:
     line["ee_position"] = "here"
     with pytest.raises(UserError, match="line 7: malformed step"):
         StepRecord.from_json(line, "line 7")
+
+
+@pytest.mark.parametrize("field", ["ee_position", "belief", "entropy_bits"])
+def test_a_step_with_a_nan_is_malformed(field: str) -> None:
+    config = load_config(overrides=['episode.backend="kinematic"', "episode.max_steps=1"])
+    line = run_config(config).records[0].to_json()
+    if field == "ee_position":
+        line[field] = [float("nan"), 0.0, 1.0]
+    elif field == "belief":
+        line[field] = {name: float("nan") for name in line[field]}
+    else:
+        line[field] = float("inf")
+    with pytest.raises(UserError, match=r"line 3: malformed step .*not a finite number"):
+        StepRecord.from_json(line, "line 3")

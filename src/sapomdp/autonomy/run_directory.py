@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
@@ -101,15 +102,15 @@ class StepRecord:
             ce = line["cross_entropy_bits"]
             return cls(
                 t=int(line["t"]),
-                time_s=float(line["time_s"]),
-                ee_position=(float(ee[0]), float(ee[1]), float(ee[2])),
+                time_s=_finite(line["time_s"]),
+                ee_position=(_finite(ee[0]), _finite(ee[1]), _finite(ee[2])),
                 operator_input=str(line["operator_input"]),
                 operator_goal=line["operator_goal"],
                 robot_action=str(line["robot_action"]),
-                command=(float(command[0]), float(command[1]), float(command[2])),
-                belief={str(k): float(v) for k, v in line["belief"].items()},
-                entropy_bits=float(line["entropy_bits"]),
-                cross_entropy_bits=None if ce is None else float(ce),
+                command=(_finite(command[0]), _finite(command[1]), _finite(command[2])),
+                belief={str(k): _finite(v) for k, v in line["belief"].items()},
+                entropy_bits=_finite(line["entropy_bits"]),
+                cross_entropy_bits=None if ce is None else _finite(ce),
                 reached=line["reached"],
                 next_action=str(line["next_action"]),
                 planning_ms=0.0,
@@ -125,11 +126,19 @@ class StepRecord:
             raise UserError(f"{where}: malformed step ({exc})") from None
 
 
+def _finite(raw: Any) -> float:
+    """A recorded number; NaN and infinities are malformed (``float`` would accept them)."""
+    value = float(raw)
+    if not math.isfinite(value):
+        raise ValueError(f"{raw!r} is not a finite number")
+    return value
+
+
 def _velocity(raw: Any) -> tuple[float, float, float] | None:
     """A recorded ``operator_velocity`` (three numbers, m/s) or ``None``."""
     if raw is None:
         return None
-    return (float(raw[0]), float(raw[1]), float(raw[2]))
+    return (_finite(raw[0]), _finite(raw[1]), _finite(raw[2]))
 
 
 @dataclass(frozen=True)

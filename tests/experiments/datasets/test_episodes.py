@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -76,3 +78,25 @@ def test_a_grasp_by_a_person_labels_the_intent_in_hindsight(teleop_grasp_run: Pa
     assert episode.intent_source is IntentSource.HINDSIGHT and episode.grasped == "lemon"
     assert (episode.intent == 2).all() and episode.terminated
     assert episode.reward[-1] == 10.0
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("belief", {}, "step 1 has no belief for bowl, spoon, lemon"),
+        ("grasp_phase", "zzz", "grasp_phase 'zzz' is not one of none, decide"),
+    ],
+)
+def test_a_malformed_record_is_one_line(
+    demo_run: Path, tmp_path: Path, field: str, value: object, message: str
+) -> None:
+    broken = tmp_path / "run"
+    shutil.copytree(demo_run, broken)
+    path = broken / "episode.jsonl"
+    lines = path.read_text(encoding="utf-8").splitlines()
+    first = json.loads(lines[0])
+    first[field] = value
+    lines[0] = json.dumps(first)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(UserError, match=message):
+        read_run_episodes(broken)

@@ -94,6 +94,14 @@ def _index(names: Sequence[str], value: str, what: str, where: str) -> int:
     return names.index(value)
 
 
+def _belief_row(record: StepRecord, names: Sequence[str], where: str) -> list[float]:
+    """The step's belief in the order of ``names``; every object must be in it."""
+    missing = [g for g in names if g not in record.belief]
+    if missing:
+        raise UserError(f"{where}: step {record.t} has no belief for {', '.join(missing)}")
+    return [record.belief[g] for g in names]
+
+
 def _read_config(run_dir: Path) -> SAConfig:
     path = run_dir / CONFIG_FILE
     try:
@@ -156,7 +164,7 @@ def _episode(
     n = len(records)
     ee = np.array([config.scene.ee_start, *(r.ee_position for r in records)], dtype=np.float64)
     prior = initial_goal_belief(config).probs
-    belief = np.array([prior, *([r.belief[g] for g in names] for r in records)], dtype=np.float64)
+    belief = np.array([prior, *(_belief_row(r, names, where) for r in records)], dtype=np.float64)
     operator_input = np.array(
         [0, *(_index(inputs, r.operator_input, "operator_input", where) for r in records)]
     )
@@ -167,12 +175,12 @@ def _episode(
         source = IntentSource.RECORDED
         goals = [_index(names, str(g), "operator_goal", where) for g in recorded]
     elif grasped is not None:
-        source, goals = IntentSource.HINDSIGHT, [names.index(grasped)] * n
+        source, goals = IntentSource.HINDSIGHT, [_index(names, grasped, "grasp", where)] * n
     else:
         source, goals = IntentSource.UNKNOWN, [-1] * n
     phases = np.array(
         [
-            GRASP_PHASES.index(r.grasp_phase)
+            _index(GRASP_PHASES, r.grasp_phase, "grasp_phase", where)
             if r.grasp_phase is not None
             else (1 if r.grasp is not None else 0)
             for r in records
