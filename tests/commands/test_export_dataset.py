@@ -66,3 +66,12 @@ def test_a_missing_library_is_named(
     assert err == "sapomdp export-dataset: error: --format robomimic needs h5py: " + (
         "pip install 'sapomdp[learn]'"
     )
+
+
+def test_a_run_given_twice_is_one_line_and_status_2(
+    run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["export-dataset", str(run_dir), str(run_dir), "--format", "robomimic"]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"sapomdp export-dataset: error: {run_dir} is given twice; export each run once"

@@ -83,7 +83,7 @@ def test_malformed_lines_are_one_line_errors(tmp_path: Path, line: str, message:
 
 
 def test_a_missing_trace_or_config_is_exit_2(tmp_path: Path) -> None:
-    (tmp_path / INPUTS_FILE).write_text("")
+    (tmp_path / INPUTS_FILE).write_text('{"actions": [], "velocity_mps": null, "step": true}\n')
     for trace, expected in (
         (tmp_path / "nope.jsonl", "does not exist"),
         (tmp_path / INPUTS_FILE, "config.json is missing"),
@@ -93,3 +93,21 @@ def test_a_missing_trace_or_config_is_exit_2(tmp_path: Path) -> None:
         )
         assert done.returncode == 2 and expected in done.stderr
         assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_an_empty_trace_is_refused(tmp_path: Path) -> None:
+    (tmp_path / INPUTS_FILE).write_text("", encoding="utf-8")
+    with pytest.raises(UserError, match="has no input lines"):
+        read_trace(tmp_path / INPUTS_FILE)
+
+
+def test_a_reset_drops_the_held_analog_command(tmp_path: Path) -> None:
+    config = load_config(None, OVERRIDES)
+    session = TeleopSession(config, make_arm(config), tmp_path / "s")
+    session.apply(InputFrame(velocity_mps=(0.08, 0.0, 0.0)))
+    session.step()
+    session.apply(InputFrame((Action.RESET,)))
+    assert session.velocity_mps is None
+    record = session.step()
+    assert record is not None and record.operator_velocity is None
+    session.close()

@@ -144,9 +144,12 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
                 )
             self._select_gl(RenderMode(render_mode))
         if self.goal_sampling is GoalSampling.UNIFORM and base.operator.kind is OperatorKind.SILENT:
+            with_goal = ", ".join(
+                repr(k.value) for k in OperatorKind if k is not OperatorKind.SILENT
+            )
             raise UserError(
-                "goal_sampling = 'uniform' needs an operator with a goal: operator.kind one of "
-                "'rational', 'switching', 'inconsistent'"
+                f"goal_sampling = 'uniform' needs an operator with a goal: operator.kind one of "
+                f"{with_goal}"
             )
         self.config = base.replace(episode=dataclasses.replace(base.episode, backend=arm_kind))
         self._run: Run = build(self.config, policy_factory=_agent_policy)

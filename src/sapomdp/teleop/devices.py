@@ -12,7 +12,7 @@ step_velocity` (the continuous likelihood).
 The devices: :class:`KeyQueue` (the MuJoCo viewer's key callback), :class:`TerminalKeyboard`
 (raw tty), :class:`~sapomdp.teleop.gamepad.Gamepad` (pygame, SDL2 game controllers),
 :class:`~sapomdp.teleop.spacemouse.SpaceMouse` (pyspacemouse) and
-:class:`~sapomdp.teleop.input_trace.TraceReplay` (a recorded session's ``inputs.jsonl``).
+:func:`~sapomdp.teleop.input_trace.replay_trace` (a recorded session's ``inputs.jsonl``).
 """
 
 from __future__ import annotations

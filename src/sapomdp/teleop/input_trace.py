@@ -43,7 +43,9 @@ MAX_TRACE_SPEED_MPS = 100.0
 
 @dataclass(frozen=True)
 class TraceLine:
-    """One line of ``inputs.jsonl``: the frame handled, and whether a control step followed."""
+    """One line of ``inputs.jsonl``: the presses handled since the last line, the analog
+    command the session held then (the device's latest, m/s; ``None`` without one), and whether
+    a control step followed."""
 
     frame: InputFrame
     step: bool
@@ -107,6 +109,8 @@ def read_trace(path: Path) -> list[TraceLine]:
             raise UserError(f"{where}: step must be true or false")
         frame = InputFrame(_actions(raw["actions"], where), _velocity(raw["velocity_mps"], where))
         lines.append(TraceLine(frame, raw["step"]))
+    if not lines:
+        raise UserError(f"input trace {path} has no input lines (nothing to replay)")
     return lines
 
 

@@ -108,6 +108,7 @@ class TeleopSession:
             self._held_left = 0
             self.ignored_presses = 0
             self._grasp_requested, self._grasp_steps, self.outcome = False, None, None
+            self.velocity_mps = None  # a new episode starts still, until the device reports
         elif action is Action.HELP:
             self.show_help = not self.show_help
         elif action is Action.QUIT:

@@ -78,7 +78,7 @@ def _open_device() -> Any:
                 "no SpaceMouse: the HID API library is missing (Debian/Ubuntu: "
                 "apt install libhidapi-hidraw0)"
             ) from None
-        raise UserError(no_device) from None
+        raise UserError(f"{no_device} (pyspacemouse: {exc})") from None
     if device is None:
         raise UserError(no_device)
     return device
