@@ -114,6 +114,10 @@ def test_bad_inputs_exit_2_with_one_line_in_a_subprocess(
         (["evaluate", str(TIGER), "--policy", "pomcp", "--simulations", "0"], "--simulations"),
         (["evaluate", str(TIGER), "--policy", "pomcp", "--depth", "0"], "--depth"),
         (["evaluate", str(TIGER), "--policy", "despot", "--scenarios", "0"], "--scenarios"),
+        (
+            ["evaluate", str(TIGER), "--policy", "despot", "--simulations", "10"],
+            "--simulations is a pomcp option",
+        ),
     ],
 )
 def test_bad_inputs_exit_2_in_process(

@@ -44,18 +44,29 @@ HELP = "Evaluate a policy on a .pomdp model by simulation (mean return, 95 perce
 TIME_BOUNDED_SIMULATIONS = 10**9
 #: Default search depths, steps: POMCP's here, DESPOT's library default.
 POMCP_DEPTH, DESPOT_DEPTH = 20, 90
+#: DESPOT's seconds per decision without ``--planning-time``.
+DESPOT_DEFAULT_TIME_S = 1.0
 #: Longest ``--planning-time``, s (an hour per decision is a typo, not a plan).
 MAX_PLANNING_TIME_S = 3600.0
+
+
+def _pomcp_simulations(args: argparse.Namespace) -> int:
+    """POMCP's simulations per decision: ``--simulations``, else 1000, else (with a planning
+    time) as many as fit."""
+    if args.simulations is not None:
+        return int(args.simulations)
+    return 1000 if args.planning_time is None else TIME_BOUNDED_SIMULATIONS
+
+
+def _despot_time_s(args: argparse.Namespace) -> float:
+    return DESPOT_DEFAULT_TIME_S if args.planning_time is None else float(args.planning_time)
 
 
 def _pomcp(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
     """POMCP replanning online from the evaluator's exact belief, rolling out the MDP-greedy
     action, on the compiled kernel unless ``--pomcp-backend python``."""
-    simulations = args.simulations
-    if simulations is None:
-        simulations = 1000 if args.planning_time is None else TIME_BOUNDED_SIMULATIONS
     solver = POMCPSolver(
-        max_simulations=simulations,
+        max_simulations=_pomcp_simulations(args),
         max_time_s=args.planning_time,
         max_depth=POMCP_DEPTH if args.depth is None else args.depth,
         exploration_constant=args.exploration,
@@ -71,7 +82,7 @@ def _despot(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
     solver = DESPOTSolver(
         scenarios=args.scenarios,
         max_depth=DESPOT_DEPTH if args.depth is None else args.depth,
-        max_time_s=1.0 if args.planning_time is None else args.planning_time,
+        max_time_s=_despot_time_s(args),
         seed=args.seed,
     )
     return solver.solve(model)
@@ -112,7 +123,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="SECONDS",
         help="pomcp/despot: wall-clock seconds per decision (pomcp default: a simulation "
-        "budget only; despot default: 1)",
+        f"budget only; despot default: {DESPOT_DEFAULT_TIME_S:g})",
     )
     parser.add_argument(
         "--simulations",
@@ -164,7 +175,11 @@ def _check_pomcp_arguments(args: argparse.Namespace) -> None:
         )
     if args.depth is not None and not 1 <= args.depth <= 10_000:
         raise UserError(f"--depth must be in 1..10000 steps, got {args.depth}")
-    if not 1 <= args.scenarios <= 100_000:
+    if args.policy == "despot" and args.simulations is not None:
+        raise UserError(
+            "--simulations is a pomcp option; despot's search is bounded by --planning-time"
+        )
+    if args.policy == "despot" and not 1 <= args.scenarios <= 100_000:
         raise UserError(f"--scenarios must be in 1..100000, got {args.scenarios}")
     if not 0 <= args.exploration < float("inf"):
         raise UserError(f"--exploration must be a finite number >= 0, got {args.exploration}")
@@ -220,13 +235,13 @@ def run(args: argparse.Namespace) -> int:
             report["pomcp"] = {
                 "backend": args.pomcp_backend,
                 "planning_time_s": args.planning_time,
-                "simulations": args.simulations,
+                "simulations": _pomcp_simulations(args),
                 "depth": POMCP_DEPTH if args.depth is None else args.depth,
                 "exploration": args.exploration,
             }
         if args.policy == "despot":
             report["despot"] = {
-                "planning_time_s": args.planning_time,
+                "planning_time_s": _despot_time_s(args),
                 "scenarios": args.scenarios,
                 "depth": DESPOT_DEPTH if args.depth is None else args.depth,
             }
