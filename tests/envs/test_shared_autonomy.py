@@ -165,8 +165,8 @@ def test_human_mode_needs_a_display(monkeypatch: pytest.MonkeyPatch) -> None:
 
 @pytest.mark.slow
 def test_rgb_array_renders_the_sawyer_scene() -> None:
-    if os.environ.get("MUJOCO_GL") not in (None, "egl", "osmesa"):
-        pytest.skip(f"MUJOCO_GL={os.environ['MUJOCO_GL']} is not offscreen")
+    # a precondition, not a skip: CI renders offscreen, and a skip would hide a missing renderer
+    assert os.environ.get("MUJOCO_GL") in (None, "egl", "osmesa"), "MUJOCO_GL is not offscreen"
     env = _env(scenario="paper", backend="robosuite", render_mode="rgb_array")
     try:
         env.reset(seed=0)
@@ -196,8 +196,9 @@ print("viewer ok")
 
 @pytest.mark.slow
 def test_human_mode_opens_the_mujoco_viewer_under_xvfb() -> None:
-    if shutil.which("xvfb-run") is None:
-        pytest.skip("xvfb-run is not installed (scripts/install-system-deps.sh installs xvfb)")
+    assert shutil.which("xvfb-run") is not None, (
+        "xvfb-run is not installed (scripts/install-system-deps.sh installs xvfb)"
+    )
     src = str(Path(__file__).resolve().parents[2] / "src")
     env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
     out = subprocess.run(
