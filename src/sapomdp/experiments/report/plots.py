@@ -45,7 +45,8 @@ def _title(labels: Mapping[str, str]) -> str:
     return ", ".join(f"{k}={v}" for k, v in labels.items()) or "all"
 
 
-MAX_FACETS = 12
+#: rows of ``curves.png`` at most (a 2×2×4 study grid fits); more are named as left out
+MAX_FACETS = 16
 
 
 def plot_curves(results: Results, out: Path) -> bool:
@@ -93,8 +94,15 @@ def plot_curves(results: Results, out: Path) -> bool:
             ax.set_xlabel("step")
             ax.grid(alpha=0.3)
         axes[i][0].legend(fontsize=7, title=line_key, title_fontsize=7)
-    fig.suptitle("belief entropy and cross-entropy to the operator's goal: mean, 95 % band")
-    fig.tight_layout()
+    left_out = len(facets) - len(shown)
+    title = "belief entropy and cross-entropy to the operator's goal: mean, 95 % band"
+    if left_out:
+        title += f" (first {len(shown)} of {len(facets)} configurations; {left_out} left out)"
+    height_in = fig.get_size_inches()[1]
+    # the title 0.15 in below the top edge, the axes below it (suptitle's default y is a
+    # fraction of the height, which on a tall figure lands inside the first row)
+    fig.suptitle(title, y=1.0 - 0.15 / height_in, va="top")
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.5 / height_in))
     fig.savefig(out, dpi=100)
     plt.close(fig)
     return True
