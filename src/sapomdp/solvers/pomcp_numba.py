@@ -93,13 +93,18 @@ def register_dynamics(
     rollout_action: Any,
     is_terminal: Any,
     hidden_terminal: Any = _never_terminal,
+    inline_step: bool = True,
 ) -> None:
     """Make the kernel's :func:`model_step`, :func:`model_rollout_action`,
     :func:`model_is_terminal` and :func:`model_hidden_terminal` call these ``@njit`` functions
     when ``data`` is a ``data_class`` (a ``NamedTuple`` of arrays, one class per model: numba
     types a named tuple by its class, so the kernel is specialised per model like a
     multiple-dispatch method). ``hidden_terminal`` defaults to "no hidden index is terminal"
-    (models whose terminal states show in the known part ``x``)."""
+    (models whose terminal states show in the known part ``x``).
+
+    ``inline_step`` inlines the step's stub into the kernel (numba IR inlining). A step that is
+    itself ``inline="always"`` and holds loops passes ``False`` instead: numba's inliner does
+    not nest such bodies two levels deep cleanly (it warns ``NumbaIRAssumptionWarning``)."""
 
     def matches(data: Any) -> bool:
         return (
@@ -109,7 +114,11 @@ def register_dynamics(
 
     # the implementations repeat the typing functions' parameters exactly (numba compares
     # them, annotations included)
-    @overload(model_step, jit_options={"error_model": "numpy"}, inline="always")
+    @overload(
+        model_step,
+        jit_options={"error_model": "numpy"},
+        inline="always" if inline_step else "never",
+    )
     def _step(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
         def impl(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
             return step(data, x, hidden, action, x_out, scratch)

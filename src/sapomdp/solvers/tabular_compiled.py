@@ -80,15 +80,6 @@ def _pick(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
     return n_cols - 1 if ints[_CLIP_TO_LAST_COLUMN] != 0 else ints[idx + hi - 1]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _sample_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
-    """:func:`_pick` with one uniform draw, or none for a one-entry row (sparse models)."""
-    lo, hi = ints[ints[table] + row], ints[ints[table] + row + 1]
-    if hi - lo == 1 and ints[_DRAW_ON_SINGLE_ENTRY] == 0:
-        return ints[ints[table + 1] + lo]
-    return _pick(ints, floats, table, row, n_cols, np.random.random())
-
-
 @njit(cache=True, error_model="numpy")
 def determinized_step(
     ints: IntArray, floats: FloatArray, state: int, action: int, u_next: float, u_obs: float
@@ -101,7 +92,7 @@ def determinized_step(
     return nxt, obs, floats[ints[_REWARD] + action * n_states + state]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _step(
     data: Any,
     x: NDArray[np.float64],
@@ -110,12 +101,45 @@ def _step(
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
 ) -> tuple[int, int, float, bool]:
+    """One drawn step: the rows ``T[a, s]`` then ``O[a, s']`` each take one uniform (none for a
+    one-entry row of a sparse model) and pick as :func:`_pick` does. Written as one loop over
+    the two tables, inlined into its dispatch stub (``inline_step=False``): that measured 2.5×
+    the simulations/s of two calls of a row sampler on Tag (BENCHMARKS.md)."""
     ints, floats = data.ints, data.floats
     n_states = ints[_N_STATES]
-    nxt = _sample_row(ints, floats, _T_PTR, action * n_states + hidden, n_states)
-    obs = _sample_row(ints, floats, _O_PTR, action * n_states + nxt, ints[_N_OBSERVATIONS])
+    scale, clip = ints[_SCALE_BY_TOTAL] != 0, ints[_CLIP_TO_LAST_COLUMN] != 0
+    draw_on_single = ints[_DRAW_ON_SINGLE_ENTRY] != 0
+    nxt, col = 0, hidden
+    for table in range(2):
+        if table == 0:
+            ptr, idx, cum, n_cols = ints[_T_PTR], ints[_T_IDX], ints[_T_CUM], n_states
+        else:
+            ptr, idx, cum, n_cols = ints[_O_PTR], ints[_O_IDX], ints[_O_CUM], ints[_N_OBSERVATIONS]
+        row = action * n_states + col
+        lo, hi = ints[ptr + row], ints[ptr + row + 1]
+        if hi - lo == 1 and not draw_on_single:
+            col = ints[idx + lo]
+        else:
+            u = np.random.random()
+            if scale:
+                u *= floats[cum + hi - 1]
+            a, b = lo, hi  # first entry whose cumulative sum exceeds u
+            while a < b:
+                mid = (a + b) >> 1
+                if floats[cum + mid] <= u:
+                    a = mid + 1
+                else:
+                    b = mid
+            if a < hi:
+                col = ints[idx + a]
+            elif clip:
+                col = n_cols - 1
+            else:
+                col = ints[idx + hi - 1]
+        if table == 0:
+            nxt = col
     reward = floats[ints[_REWARD] + action * n_states + hidden]
-    return nxt, obs, reward, ints[ints[_TERMINAL] + nxt] != 0
+    return nxt, col, reward, ints[ints[_TERMINAL] + nxt] != 0
 
 
 @njit(cache=True, error_model="numpy")
@@ -135,7 +159,9 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
     return ints[ints[_TERMINAL] + hidden] != 0
 
 
-register_dynamics(TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal)
+register_dynamics(
+    TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal, inline_step=False
+)
 
 
 @njit(cache=True, error_model="numpy")
