@@ -26,10 +26,10 @@ from sapomdp.solvers.mdp_rollout import HasSparseForm
 from sapomdp.solvers.random_stream import inverse_cdf
 from sapomdp.solvers.tabular_compiled import tabular_compiled_model
 
-#: (node, action) entries the planner preallocates (the node pool is this over the actions).
-Q_CAPACITY = 2**20
-#: Scenario-state entries of the particle pool.
-PARTICLE_CAPACITY = 2**22
+#: (node, action) entries the planner starts with (the node pool is this over the actions).
+Q_CAPACITY = 2**18
+#: Scenario-state entries the particle pool starts with.
+PARTICLE_CAPACITY = 2**21
 #: Trials per compiled call between two looks at the clock.
 TRIALS_PER_CALL = 8
 
@@ -44,6 +44,8 @@ class DESPOTSolver:
         max_time_s: wall-clock budget per decision, s; ``None`` = trials only.
         max_trials: trials per decision.
         xi: ξ in (0, 1], the fraction of the root gap a node's gap must exceed to be explored.
+        max_tree_mb: memory the tree may grow to, MB (its pools double when full; a search
+            that would need more stops there and reports ``tree_full``).
         seed: seeds the planner's generator.
     """
 
@@ -52,6 +54,7 @@ class DESPOTSolver:
     max_time_s: float | None = 1.0
     max_trials: int = 10**9
     xi: float = 0.95
+    max_tree_mb: float = 2000.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -65,6 +68,8 @@ class DESPOTSolver:
             raise ValueError(f"max_trials must be >= 1, got {self.max_trials}")
         if not 0 < self.xi <= 1:
             raise ValueError(f"xi must be in (0, 1], got {self.xi}")
+        if not self.max_tree_mb >= 1:
+            raise ValueError(f"max_tree_mb must be >= 1 MB, got {self.max_tree_mb}")
 
     def solve(self, model: Any) -> DESPOTPlanner:
         """A planner for a tabular model (or one with ``to_sparse()``, such as RockSample)."""
@@ -95,20 +100,7 @@ class DESPOTPlanner:
         self._floats = np.asarray(floats, np.float64)
         self._blind = np.ascontiguousarray(blind_lower_bound(model).T)  # (S, A)
         self._v_upper = np.ascontiguousarray(mdp_q_values(model, 1e-6, 10_000).max(axis=0))
-        n_a = model.n_actions
-        nodes = Q_CAPACITY // n_a
-        particles = max(PARTICLE_CAPACITY, 4 * n_a * solver.scenarios)
-        self._p_scenario = np.zeros(particles, np.int64)
-        self._p_state = np.zeros(particles, np.int64)
-        self._node = {
-            name: np.zeros(nodes, np.int64)
-            for name in ("first", "count", "depth", "parent", "expanded")
-        }
-        self._lower, self._upper = np.zeros(nodes), np.zeros(nodes)
-        self._q = {name: np.zeros(nodes * n_a) for name in ("reward", "lower", "upper")}
-        self._q_first = np.zeros(nodes * n_a, np.int64)
-        self._q_count = np.zeros(nodes * n_a, np.int64)
-        self._q_children = np.zeros(nodes * n_a, np.int64)
+        self._tree = DESPOTTree(model.n_actions, solver.scenarios)
         self.warm_up_s = self._warm_up()
 
     def _warm_up(self) -> float:
@@ -123,21 +115,23 @@ class DESPOTPlanner:
 
     def action_info(self, belief: CategoricalBelief) -> tuple[int, dict[str, Any]]:
         start = time.perf_counter()
-        trials, nodes = self._search(belief, self.solver.max_trials, self.rng,
-                                     self.solver.max_time_s)  # fmt: skip
-        n_a = self.model.n_actions
-        if self._node["expanded"][0]:
-            q_lower = self._q["lower"][:n_a].copy()
+        trials, nodes, full = self._search(belief, self.solver.max_trials, self.rng,
+                                           self.solver.max_time_s)  # fmt: skip
+        n_a, tree = self.model.n_actions, self._tree
+        if tree.node["expanded"][0]:
+            q_lower = tree.q["lower"][:n_a].copy()
         else:  # not even the root was expanded: act on the blind bound
-            q_lower = self._blind[self._p_state[: self.solver.scenarios]].mean(axis=0)
+            q_lower = self._blind[tree.p_state[: self.solver.scenarios]].mean(axis=0)
         action = int(np.argmax(q_lower))
         info = {
             "q_lower": q_lower.tolist(),
-            "q_upper": self._q["upper"][:n_a].tolist(),
-            "lower": float(self._lower[0]),
-            "upper": float(self._upper[0]),
+            "q_upper": tree.q["upper"][:n_a].tolist(),
+            "lower": float(tree.lower[0]),
+            "upper": float(tree.upper[0]),
             "trials": trials,
             "tree_nodes": nodes,
+            "tree_mb": tree.nbytes() / 1e6,
+            "tree_full": full,
             "planning_s": time.perf_counter() - start,
         }
         return action, info
@@ -148,7 +142,9 @@ class DESPOTPlanner:
         max_trials: int,
         rng: np.random.Generator,
         max_time_s: float | None,
-    ) -> tuple[int, int]:
+    ) -> tuple[int, int, bool]:
+        """Plant the root and run trials; returns (trials, tree nodes, whether the tree hit
+        ``max_tree_mb``)."""
         s, k = self.solver, self.solver.scenarios
         start = time.perf_counter()
         probs = belief.probs
@@ -160,29 +156,92 @@ class DESPOTPlanner:
             raise NoDecision("every state of the belief is terminal")
         states = np.searchsorted(inverse_cdf(probs), rng.random(k), side="right")
         streams = rng.random((k, s.max_depth, 2))
-        node = self._node
+        tree = self._tree
+        node = tree.node
         node["first"][0], node["count"][0], node["depth"][0] = 0, k, 0
         node["parent"][0], node["expanded"][0] = -1, 0
-        self._p_scenario[:k] = np.arange(k)
-        self._p_state[:k] = states
+        tree.p_scenario[:k] = np.arange(k)
+        tree.p_state[:k] = states
         self._kernel._init_bounds(
-            0, 1.0, 1.0 / k, self._p_state, node["first"], node["count"], self._blind,
-            self._v_upper, self._lower, self._upper,
+            0, 1.0, 1.0 / k, tree.p_state, node["first"], node["count"], self._blind,
+            self._v_upper, tree.lower, tree.upper, np.zeros(self.model.n_actions),
         )  # fmt: skip
         sizes = np.array([1, k, 0], np.int64)
         deadline = None if max_time_s is None else start + max_time_s
-        done = 0
+        done, full = 0, False
         while done < max_trials:
             batch = min(TRIALS_PER_CALL, max_trials - done)
-            ran = self._kernel.despot_trials(
+            ran, status = self._kernel.despot_trials(
                 self._ints, self._floats, float(self.model.discount), streams, self._blind,
                 self._v_upper, float(s.xi), int(s.max_depth), int(batch), sizes,
-                self._p_scenario, self._p_state, node["first"], node["count"], node["depth"],
-                node["parent"], node["expanded"], self._lower, self._upper, self._q["reward"],
-                self._q["lower"], self._q["upper"], self._q_first, self._q_count,
-                self._q_children,
+                tree.p_scenario, tree.p_state, node["first"], node["count"], node["depth"],
+                node["parent"], node["expanded"], tree.lower, tree.upper, tree.q["reward"],
+                tree.q["lower"], tree.q["upper"], tree.q_first, tree.q_count, tree.q_children,
+                tree.next_state, tree.next_obs,
             )  # fmt: skip
             done += ran
-            if ran < batch or (deadline is not None and time.perf_counter() >= deadline):
+            if status != self._kernel.RAN:
+                full = not tree.grow(status == self._kernel.PARTICLES_FULL, s.max_tree_mb)
+                if full:
+                    break
+            elif ran < batch:  # the root's gap closed
                 break
-        return done, int(sizes[0])
+            if deadline is not None and time.perf_counter() >= deadline:
+                break
+        return done, int(sizes[0]), full
+
+
+class DESPOTTree:
+    """The DESPOT tree in flat arrays, reused across decisions: a particle pool (scenario,
+    state), per-node and per-(node, action) arrays. Pools start small and double when full."""
+
+    def __init__(self, n_actions: int, scenarios: int) -> None:
+        self.n_actions = n_actions
+        self.p_scenario = np.zeros(max(PARTICLE_CAPACITY, 4 * n_actions * scenarios), np.int32)
+        self.p_state = np.zeros_like(self.p_scenario)
+        self.next_state = np.zeros(scenarios, np.int64)
+        self.next_obs = np.zeros(scenarios, np.int64)
+        self._allocate_nodes(Q_CAPACITY // n_actions)
+
+    def _allocate_nodes(self, nodes: int) -> None:
+        names = ("first", "count", "depth", "parent", "expanded")
+        self.node = {name: np.zeros(nodes, np.int64) for name in names}
+        self.lower, self.upper = np.zeros(nodes), np.zeros(nodes)
+        q = nodes * self.n_actions
+        self.q = {name: np.zeros(q) for name in ("reward", "lower", "upper")}
+        self.q_first = np.zeros(q, np.int64)
+        self.q_count = np.zeros(q, np.int64)
+        self.q_children = np.zeros(q, np.int64)
+
+    def nbytes(self) -> int:
+        """Bytes held by the tree's arrays."""
+        arrays: list[np.ndarray[Any, Any]] = [
+            self.p_scenario, self.p_state, self.lower, self.upper, self.q_first, self.q_count,
+            self.q_children, *self.node.values(), *self.q.values(),
+        ]  # fmt: skip
+        return sum(a.nbytes for a in arrays)
+
+    def grow(self, particles: bool, max_mb: float) -> bool:
+        """Double the particle pool (``particles``) or the node pool, keeping the contents;
+        ``False`` (and nothing changes) if the tree would pass ``max_mb`` MB."""
+        if particles:
+            extra = self.p_scenario.nbytes + self.p_state.nbytes
+        else:
+            extra = self.nbytes() - self.p_scenario.nbytes - self.p_state.nbytes
+        if self.nbytes() + extra > max_mb * 1e6:
+            return False
+        if particles:
+            self.p_scenario = _doubled(self.p_scenario)
+            self.p_state = _doubled(self.p_state)
+            return True
+        self.node = {name: _doubled(a) for name, a in self.node.items()}
+        self.lower, self.upper = _doubled(self.lower), _doubled(self.upper)
+        self.q = {name: _doubled(a) for name, a in self.q.items()}
+        self.q_first = _doubled(self.q_first)
+        self.q_count = _doubled(self.q_count)
+        self.q_children = _doubled(self.q_children)
+        return True
+
+
+def _doubled(a: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:
+    return np.concatenate([a, np.zeros_like(a)])

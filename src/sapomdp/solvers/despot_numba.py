@@ -25,6 +25,11 @@ from sapomdp.solvers.tabular_compiled import N_OBSERVATIONS_SLOT, determinized_s
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
+#: The particle pool's scenario and state entries (int32: half the memory of a large tree).
+ParticleArray = NDArray[np.int32]
+
+#: :func:`despot_trials` statuses: the trials ran; the particle pool is full; the node pool is.
+RAN, PARTICLES_FULL, NODES_FULL = 0, 1, 2
 
 
 @njit(cache=True, error_model="numpy")
@@ -32,16 +37,20 @@ def _init_bounds(
     node: int,
     depth_discount: float,
     weight: float,
-    p_state: IntArray,
+    p_state: ParticleArray,
     node_first: IntArray,
     node_count: IntArray,
     blind: FloatArray,
     v_upper: FloatArray,
     lower: FloatArray,
     upper: FloatArray,
+    totals: FloatArray,
 ) -> None:
+    """Set ``lower[node]`` (the best blind policy over the node's scenarios) and
+    ``upper[node]`` (their MDP values), discounted by ``depth_discount``; ``totals`` is
+    scratch of ``A`` floats."""
     n_a = blind.shape[1]
-    totals = np.zeros(n_a)
+    totals[:] = 0.0
     for p in range(node_first[node], node_first[node] + node_count[node]):
         row = blind[p_state[p]]
         for a in range(n_a):
@@ -66,8 +75,8 @@ def despot_trials(
     max_depth: int,
     n_trials: int,
     sizes: IntArray,
-    p_scenario: IntArray,
-    p_state: IntArray,
+    p_scenario: ParticleArray,
+    p_state: ParticleArray,
     node_first: IntArray,
     node_count: IntArray,
     node_depth: IntArray,
@@ -81,16 +90,22 @@ def despot_trials(
     q_first_child: IntArray,
     q_n_children: IntArray,
     q_children: IntArray,
-) -> int:
-    """Run up to ``n_trials`` trials on the tree held by the arrays; returns trials run.
+    next_state: IntArray,
+    next_obs: IntArray,
+) -> tuple[int, int]:
+    """Run up to ``n_trials`` trials on the tree held by the arrays; returns ``(trials run,
+    status)``: :data:`RAN` (the trials ran, or the root's gap closed), :data:`PARTICLES_FULL`
+    or :data:`NODES_FULL` (the particle or the node pool has no room for the next expansion:
+    that trial stopped there and was backed up; grow the pool and call again).
 
     ``sizes = [nodes, particles, child slots]`` in use (updated here); node 0 is the root,
     children of (node, action) ``q = node·A + a`` are ``q_children[q_first_child[q] :][:
     q_n_children[q]]``;
     whose particles (scenario ``p_scenario``, state ``p_state``) and bounds the caller set.
-    Stops early when a pool has no room for another expansion. ``streams[k, d]`` holds
+    ``streams[k, d]`` holds
     scenario ``k``'s two uniforms at depth ``d``; ``blind[s, a]`` the blind policies' values
-    and ``v_upper[s]`` the MDP values (an upper bound).
+    and ``v_upper[s]`` the MDP values (an upper bound). ``next_state`` and ``next_obs`` are
+    scratch of at least ``K`` entries (one expansion's successors).
     """
     n_a = blind.shape[1]
     n_obs = ints[N_OBSERVATIONS_SLOT]
@@ -99,22 +114,21 @@ def despot_trials(
     node_cap, part_cap, child_cap = node_first.shape[0], p_state.shape[0], q_children.shape[0]
     obs_count = np.zeros(n_obs, np.int64)
     obs_node = np.zeros(n_obs, np.int64)
-    next_state = np.empty(part_cap, np.int64)
-    next_obs = np.empty(part_cap, np.int64)
-    done = 0
-    while done < n_trials:
+    totals = np.zeros(n_a)
+    done, status = 0, RAN
+    while done < n_trials and status == RAN:
         if upper[0] - lower[0] <= 1e-9:
             break
         cur = 0
         while node_depth[cur] < max_depth:
             if node_expanded[cur] == 0:
                 count = node_count[cur]
-                if (
-                    sizes[1] + n_a * count > part_cap
-                    or sizes[0] + n_a * n_obs > node_cap
-                    or sizes[2] + n_a * n_obs > child_cap
-                ):
-                    return done
+                if sizes[1] + n_a * count > part_cap:
+                    status = PARTICLES_FULL
+                    break
+                if sizes[0] + n_a * n_obs > node_cap or sizes[2] + n_a * n_obs > child_cap:
+                    status = NODES_FULL
+                    break
                 d = node_depth[cur]
                 gamma_d = discount**d
                 for a in range(n_a):
@@ -160,7 +174,7 @@ def despot_trials(
                         child = q_children[j]
                         _init_bounds(
                             child, gamma_d * discount, weight, p_state, node_first, node_count,
-                            blind, v_upper, lower, upper,
+                            blind, v_upper, lower, upper, totals,
                         )  # fmt: skip
                         lo += lower[child]
                         up += upper[child]
@@ -197,7 +211,7 @@ def despot_trials(
             _update(parent, n_a, lower, upper, q_lower, q_upper)
             cur = parent
         done += 1
-    return done
+    return done, status
 
 
 @njit(cache=True, error_model="numpy")

@@ -80,7 +80,7 @@ def _pick(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
     return n_cols - 1 if ints[_CLIP_TO_LAST_COLUMN] != 0 else ints[idx + hi - 1]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def determinized_step(
     ints: IntArray, floats: FloatArray, state: int, action: int, u_next: float, u_obs: float
 ) -> tuple[int, int, float]:
