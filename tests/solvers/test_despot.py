@@ -65,3 +65,26 @@ def test_invalid_settings_and_beliefs_are_refused() -> None:
     planner = DESPOTSolver(scenarios=10, max_time_s=None, max_trials=5).solve(model)
     with pytest.raises(NoDecision, match="terminal"):
         planner.action(CategoricalBelief.from_probs(np.eye(model.n_states)[-1]))
+
+
+def test_tree_pools_grow_and_stop_at_the_memory_cap() -> None:
+    model = rocksample(7, 8)
+    belief = model.initial_belief()
+    grown = DESPOTSolver(scenarios=500, max_time_s=None, max_trials=400, seed=1).solve(model)
+    start_mb = grown._tree.nbytes() / 1e6
+    _, info = grown.action_info(belief)
+    assert info["trials"] == 400 and not info["tree_full"]
+    assert info["tree_mb"] > start_mb  # the 400 trials needed more than the first pools
+    assert info["lower"] <= info["upper"] + 1e-9
+    capped = DESPOTSolver(
+        scenarios=500, max_time_s=None, max_trials=400, seed=1, max_tree_mb=start_mb + 1
+    ).solve(model)
+    action, info = capped.action_info(belief)
+    assert info["tree_full"] and info["trials"] < 400
+    assert info["tree_mb"] <= start_mb + 1
+    assert 0 <= action < model.n_actions and info["lower"] <= info["upper"] + 1e-9
+
+
+def test_max_tree_mb_is_validated() -> None:
+    with pytest.raises(ValueError, match="max_tree_mb"):
+        DESPOTSolver(max_tree_mb=0.5)

@@ -27,9 +27,9 @@ from sapomdp.solvers.random_stream import inverse_cdf
 from sapomdp.solvers.tabular_compiled import tabular_compiled_model
 
 #: (node, action) entries the planner starts with (the node pool is this over the actions).
-Q_CAPACITY = 2**18
+Q_CAPACITY = 2**20
 #: Scenario-state entries the particle pool starts with.
-PARTICLE_CAPACITY = 2**21
+PARTICLE_CAPACITY = 2**22
 #: Trials per compiled call between two looks at the clock.
 TRIALS_PER_CALL = 8
 
@@ -171,6 +171,7 @@ class DESPOTPlanner:
         done, full = 0, False
         while done < max_trials:
             batch = min(TRIALS_PER_CALL, max_trials - done)
+            node = tree.node  # grow() replaces the arrays
             ran, status = self._kernel.despot_trials(
                 self._ints, self._floats, float(self.model.discount), streams, self._blind,
                 self._v_upper, float(s.xi), int(s.max_depth), int(batch), sizes,
