@@ -58,6 +58,15 @@ def test_terminal_states_must_be_absorbing_with_zero_reward() -> None:
     assert model.is_terminal(1) and not model.is_terminal(0)
 
 
+def test_a_model_can_be_built_from_another_models_read_only_matrices() -> None:
+    T, O = _tables()
+    first = SparseTabularPOMDP.from_matrices(T, O, np.ones((2, 2)), 0.9)
+    second = SparseTabularPOMDP.from_matrices(first.T, first.O, first.R, 0.8, terminal=None)
+    assert second.discount == 0.8
+    assert all((a != b).nnz == 0 for a, b in zip(first.T, second.T, strict=True))
+    assert second.T[0] is not first.T[0]
+
+
 @settings(max_examples=30, deadline=None)
 @given(models)
 def test_sparse_round_trip_and_updates_match_the_dense_model(model: TabularPOMDP) -> None:

@@ -88,3 +88,14 @@ def test_tree_pools_grow_and_stop_at_the_memory_cap() -> None:
 def test_max_tree_mb_is_validated() -> None:
     with pytest.raises(ValueError, match="max_tree_mb"):
         DESPOTSolver(max_tree_mb=0.5)
+
+
+def test_an_absorbing_state_not_marked_terminal_is_decided_without_search() -> None:
+    # A .pomdp file cannot mark RockSample's exit terminal: there the bounds agree to within
+    # value iteration's error, so no time is spent searching.
+    rs = rocksample(4, 2).to_sparse()
+    unmarked = SparseTabularPOMDP.from_matrices(rs.T, rs.O, rs.R, rs.discount, rs.initial)
+    planner = DESPOTSolver(scenarios=100, max_time_s=5.0).solve(unmarked)
+    _, info = planner.action_info(CategoricalBelief.from_probs(np.eye(rs.n_states)[-1]))
+    assert info["trials"] == 0
+    assert abs(info["upper"] - info["lower"]) < 1e-4

@@ -40,8 +40,9 @@ CSR = Any
 
 
 def _csr(matrix: Any, shape: tuple[int, int], name: str, a: int) -> CSR:
-    """``matrix`` (dense or any scipy.sparse form) as canonical float64 CSR of ``shape``."""
-    out = sp.csr_matrix(matrix, dtype=np.float64)
+    """``matrix`` (dense or any scipy.sparse form) as canonical float64 CSR of ``shape``, a copy
+    (another model's read-only matrices are accepted)."""
+    out = sp.csr_matrix(matrix, dtype=np.float64, copy=True)
     if out.shape != shape:
         raise TabularModelError(f"{name}[{a}] must have shape {shape}, got {out.shape}", name, (a,))
     out.sum_duplicates()

@@ -7,6 +7,10 @@ trials for ``max_time_s`` seconds (or ``max_trials``) and takes the root action 
 lower bound. Bounds: the MDP value (upper) and the best blind policy (lower) of the scenarios'
 states. No regularisation (λ = 0); ``xi`` is the target gap fraction ξ of the weighted excess
 uncertainty. Every random choice comes from the planner's generator, seeded by ``seed``.
+
+The tree lives in flat arrays (:class:`DESPOTTree`) kept across decisions; its pools double
+when an expansion finds no room, up to ``max_tree_mb`` (a 0.1 s decision on RockSample(7, 8)
+with 500 scenarios holds ≈ 4 million scenario-states, 90 MB; 1 s ≈ 10× that).
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ Q_CAPACITY = 2**20
 PARTICLE_CAPACITY = 2**22
 #: Trials per compiled call between two looks at the clock.
 TRIALS_PER_CALL = 8
+#: Value iteration's stopping tolerance for the MDP upper bound, reward units.
+MDP_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -99,7 +105,11 @@ class DESPOTPlanner:
         self._ints = np.asarray(ints, np.int64)
         self._floats = np.asarray(floats, np.float64)
         self._blind = np.ascontiguousarray(blind_lower_bound(model).T)  # (S, A)
-        self._v_upper = np.ascontiguousarray(mdp_q_values(model, 1e-6, 10_000).max(axis=0))
+        self._v_upper = np.ascontiguousarray(mdp_q_values(model, MDP_TOLERANCE, 10_000).max(axis=0))
+        # The upper bound is exact only to VI's error ε·γ/(1−γ): a root gap below that (e.g. in
+        # an absorbing state, which a .pomdp file cannot mark terminal) is closed.
+        gamma = float(model.discount)
+        self._gap_tolerance = 2 * MDP_TOLERANCE * gamma / (1 - gamma)
         self._tree = DESPOTTree(model.n_actions, solver.scenarios)
         self.warm_up_s = self._warm_up()
 
@@ -174,7 +184,8 @@ class DESPOTPlanner:
             node = tree.node  # grow() replaces the arrays
             ran, status = self._kernel.despot_trials(
                 self._ints, self._floats, float(self.model.discount), streams, self._blind,
-                self._v_upper, float(s.xi), int(s.max_depth), int(batch), sizes,
+                self._v_upper, float(s.xi), self._gap_tolerance, int(s.max_depth), int(batch),
+                sizes,
                 tree.p_scenario, tree.p_state, node["first"], node["count"], node["depth"],
                 node["parent"], node["expanded"], tree.lower, tree.upper, tree.q["reward"],
                 tree.q["lower"], tree.q["upper"], tree.q_first, tree.q_count, tree.q_children,

@@ -72,6 +72,7 @@ def despot_trials(
     blind: FloatArray,
     v_upper: FloatArray,
     xi: float,
+    gap_tolerance: float,
     max_depth: int,
     n_trials: int,
     sizes: IntArray,
@@ -94,9 +95,10 @@ def despot_trials(
     next_obs: IntArray,
 ) -> tuple[int, int]:
     """Run up to ``n_trials`` trials on the tree held by the arrays; returns ``(trials run,
-    status)``: :data:`RAN` (the trials ran, or the root's gap closed), :data:`PARTICLES_FULL`
-    or :data:`NODES_FULL` (the particle or the node pool has no room for the next expansion:
-    that trial stopped there and was backed up; grow the pool and call again).
+    status)``: :data:`RAN` (the trials ran, or the root's gap closed to ``gap_tolerance``),
+    :data:`PARTICLES_FULL` or :data:`NODES_FULL` (the particle or the node pool has no room for
+    the next expansion: that trial stopped there and was backed up; grow the pool and call
+    again).
 
     ``sizes = [nodes, particles, child slots]`` in use (updated here); node 0 is the root,
     children of (node, action) ``q = node·A + a`` are ``q_children[q_first_child[q] :][:
@@ -117,7 +119,7 @@ def despot_trials(
     totals = np.zeros(n_a)
     done, status = 0, RAN
     while done < n_trials and status == RAN:
-        if upper[0] - lower[0] <= 1e-9:
+        if upper[0] - lower[0] <= gap_tolerance:
             break
         cur = 0
         while node_depth[cur] < max_depth:
