@@ -178,6 +178,23 @@ def test_evaluate_despot_on_the_sparse_tag_file(capsys: pytest.CaptureFixture[st
     assert result["despot"] == {"planning_time_s": 0.02, "scenarios": 50, "depth": 90}
 
 
+def test_evaluate_corrects_for_the_start_states_drawn(capsys: pytest.CaptureFixture[str]) -> None:
+    tag = str(TIGER.parent / "tag.pomdp")
+    argv = ["evaluate", tag, "--policy", "qmdp", "--runs", "30", "--max-steps", "30"]
+    report = _json(capsys, [*argv, "--json"])
+    adjusted = report["mdp_control_variate"]
+    assert isinstance(adjusted, dict)
+    lo, hi = adjusted["interval"]
+    assert lo < adjusted["mean"] < hi and adjusted["ci95"] < report["ci95"]
+    assert adjusted["start_value_mean"] != adjusted["start_value_expectation"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out.splitlines()
+    assert len(text) == 2 and "corrected for the start states drawn" in text[1]
+    # Tiger's two start states have the same MDP value: no control, no line
+    tiger = _json(capsys, ["evaluate", str(TIGER), "--policy", "qmdp", "--runs", "5", "--json"])
+    assert "mdp_control_variate" not in tiger
+
+
 def test_evaluate_pomcp_backends_agree_for_a_simulation_budget(
     capsys: pytest.CaptureFixture[str],
 ) -> None:

@@ -1,6 +1,8 @@
 """``sapomdp evaluate FILE.pomdp --policy POLICY --runs N``: Monte Carlo evaluation of a policy
 (an APPL/SARSOP XML alpha-vector file, or a built-in: ``qmdp``, ``random``) with exact belief
-updates; prints the mean discounted return and its 95 % Student-t confidence interval.
+updates; prints the mean discounted return and its 95 % Student-t confidence interval, and the
+same mean corrected for the start states drawn (their MDP values as control variate; on
+RockSample the luck of the draw — how many rocks are good — moves a 20-run mean by ±2).
 
 Alpha-vector policies run as ``--execution best-vector`` (the action of the vector best at the
 belief) or ``--execution lookahead`` (one-step lookahead on the vectors, as APPL does). Sparse
@@ -22,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from sapomdp.core.belief import CategoricalBelief
-from sapomdp.core.evaluate import evaluate
+from sapomdp.core.evaluate import ControlVariateEstimate, control_variate_estimate, evaluate
 from sapomdp.core.policy import Policy
 from sapomdp.core.simulate import Updater
 from sapomdp.core.sparse import SparseTabularPOMDP, SparseUpdater, TabularModel
@@ -31,6 +33,7 @@ from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import AlphaVectorPolicy, read_policy
 from sapomdp.solvers.baseline import RandomPolicy
+from sapomdp.solvers.bounds import mdp_q_values
 from sapomdp.solvers.despot import DESPOTSolver
 from sapomdp.solvers.lookahead import LookaheadPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
@@ -218,6 +221,7 @@ def run(args: argparse.Namespace) -> int:
         SparseUpdater(model) if isinstance(model, SparseTabularPOMDP) else DiscreteUpdater(model)
     )
     result = evaluate(model, policy, updater, belief, args.runs, args.seed, args.max_steps)
+    adjusted = _mdp_adjusted(model, result.returns, result.initial_states)
     if args.json:
         report = {
             "model": str(args.model),
@@ -245,6 +249,15 @@ def run(args: argparse.Namespace) -> int:
                 "scenarios": args.scenarios,
                 "depth": DESPOT_DEPTH if args.depth is None else args.depth,
             }
+        if adjusted is not None:
+            report["mdp_control_variate"] = {
+                "mean": adjusted.mean,
+                "ci95": adjusted.ci95,
+                "interval": list(adjusted.interval),
+                "beta": adjusted.beta,
+                "start_value_mean": adjusted.control_mean,
+                "start_value_expectation": adjusted.control_expectation,
+            }
         print(json.dumps(report))
     else:
         print(
@@ -252,4 +265,26 @@ def run(args: argparse.Namespace) -> int:
             f"± {result.ci95:.4f} (95% CI, {result.runs} runs, seed {result.seed}, "
             f"≤ {result.max_steps} steps)"
         )
+        if adjusted is not None:
+            print(
+                f"  corrected for the start states drawn: {adjusted.mean:.4f} ± "
+                f"{adjusted.ci95:.4f} (their mean MDP value {adjusted.control_mean:.4f}, "
+                f"expected {adjusted.control_expectation:.4f})"
+            )
     return 0
+
+
+def _mdp_adjusted(
+    model: TabularModel, returns: tuple[float, ...], starts: tuple[object, ...]
+) -> ControlVariateEstimate | None:
+    """The mean return with the start state's MDP value as control variate, or ``None`` where
+    that does not apply (undiscounted models, fewer than 3 runs, one start value). Any
+    function of the start state is a valid control; its expectation under the start belief is
+    computed exactly for the values used, so value iteration need not have converged."""
+    if not model.discount < 1:
+        return None
+    values = mdp_q_values(model, 1e-6, 10_000).max(axis=0)
+    controls = values[np.asarray(starts, np.int64)]
+    return control_variate_estimate(
+        np.asarray(returns), controls, float(values @ model.initial_belief().probs)
+    )

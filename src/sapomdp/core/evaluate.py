@@ -1,5 +1,5 @@
 """Monte Carlo policy evaluation: mean discounted return with a Student-t 95 % confidence
-interval over independently seeded runs.
+interval over independently seeded runs, and optionally a control-variate estimate.
 
 Run ``i`` of ``evaluate(..., seed=s)`` uses ``numpy.random.default_rng([s, i])``, so any single run
 can be replayed and results do not depend on how runs are split across workers.
@@ -36,10 +36,59 @@ class EvaluationResult:
     seed: int
     max_steps: int
     returns: tuple[float, ...]
+    initial_states: tuple[object, ...]
 
     @property
     def interval(self) -> tuple[float, float]:
         return self.mean - self.ci95, self.mean + self.ci95
+
+
+@dataclass(frozen=True)
+class ControlVariateEstimate:
+    """The mean return corrected by a control ``X`` of known mean (Glasserman 2004, §4.1):
+    ``mean(Y) − β̂ (mean(X) − E[X])`` with ``β̂`` the least-squares slope of the returns on the
+    controls, and a 95 % Student-t half-width from the regression residuals (``n − 2``
+    degrees of freedom). With the start state's MDP value as ``X``, most of the spread that
+    comes from which start states were drawn (e.g. how many rocks are good) is removed.
+
+    Attributes:
+        mean: corrected mean return, reward units.
+        ci95: half-width of its 95 % interval.
+        beta: the fitted slope β̂.
+        control_mean: ``mean(X)`` over the runs' start states.
+        control_expectation: ``E[X]`` under the start belief.
+    """
+
+    mean: float
+    ci95: float
+    beta: float
+    control_mean: float
+    control_expectation: float
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        return self.mean - self.ci95, self.mean + self.ci95
+
+
+def control_variate_estimate(
+    returns: np.ndarray, controls: np.ndarray, expectation: float
+) -> ControlVariateEstimate | None:
+    """:class:`ControlVariateEstimate` of ``returns`` with ``controls`` (same length, known mean
+    ``expectation``); ``None`` with fewer than 3 runs or a constant control."""
+    y, x = np.asarray(returns, np.float64), np.asarray(controls, np.float64)
+    if y.shape != x.shape:
+        raise ValueError(f"{y.size} returns but {x.size} controls")
+    n = y.size
+    dx = x - x.mean()
+    sxx = float(dx @ dx)
+    if n < 3 or not sxx > 1e-12 * max(1.0, float(np.abs(x).max()) ** 2):
+        return None
+    beta = float(dx @ (y - y.mean())) / sxx
+    residuals = y - y.mean() - beta * dx
+    sd = float(np.sqrt(residuals @ residuals / (n - 2)))
+    mean = float(y.mean() - beta * (x.mean() - expectation))
+    half = float(stdtrit(n - 2, 0.975) * sd / np.sqrt(n))
+    return ControlVariateEstimate(mean, half, beta, float(x.mean()), float(expectation))
 
 
 def student_t_interval(values: np.ndarray) -> tuple[float, float, float]:
@@ -68,13 +117,13 @@ def evaluate(
     if runs < 1:
         raise ValueError(f"runs must be at least 1, got {runs}")
     recorder = HistoryRecorder(max_steps)
-    returns = np.array(
-        [
-            recorder.simulate(
-                model, policy, updater, initial_belief, np.random.default_rng([seed, i])
-            ).discounted_return
-            for i in range(runs)
-        ]
-    )
+    histories = [
+        recorder.simulate(model, policy, updater, initial_belief, np.random.default_rng([seed, i]))
+        for i in range(runs)
+    ]
+    returns = np.array([h.discounted_return for h in histories])
     mean, half, sd = student_t_interval(returns)
-    return EvaluationResult(mean, half, sd, runs, seed, max_steps, tuple(float(r) for r in returns))
+    return EvaluationResult(
+        mean, half, sd, runs, seed, max_steps, tuple(float(r) for r in returns),
+        tuple(h.initial_state for h in histories),
+    )  # fmt: skip

@@ -39,10 +39,11 @@ class StepRecord(Generic[StateT, BeliefT]):
 
 @dataclass(frozen=True)
 class History(Generic[StateT, BeliefT]):
-    """The steps of one episode and the discount they are scored with."""
+    """The steps of one episode, the discount they are scored with and the true start state."""
 
     steps: tuple[StepRecord[StateT, BeliefT], ...]
     discount: float
+    initial_state: StateT
 
     @property
     def discounted_return(self) -> float:
@@ -81,7 +82,7 @@ class HistoryRecorder:
             state: StateT = initial_belief.sample(rng)
         else:
             state = initial_state
-        belief = initial_belief
+        start, belief = state, initial_belief
         steps: list[StepRecord[StateT, BeliefT]] = []
         for t in range(self.max_steps):
             if model.is_terminal(state):
@@ -105,7 +106,7 @@ class HistoryRecorder:
                 break
             belief = updater.update(belief, action, out.observation)
             state = out.next_state
-        return History(tuple(steps), model.discount)
+        return History(tuple(steps), model.discount, start)
 
 
 def simulate(
