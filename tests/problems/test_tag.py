@@ -56,6 +56,14 @@ def test_example_files_are_the_generators_models() -> None:
     assert read_pomdp(EXAMPLES / "tag.pomdp").allclose(tag(), atol=1e-12)
 
 
+def test_the_file_loses_the_terminal_flags_and_absorbing_states_recover_them() -> None:
+    from_file, generated = read_pomdp(EXAMPLES / "tag.pomdp"), tag()
+    assert not from_file.terminal.any() and generated.terminal.sum() == N_CELLS
+    assert np.array_equal(from_file.absorbing_states(), generated.terminal)
+    dense = rocksample(3, 1).to_tabular()
+    assert np.array_equal(dense.absorbing_states(), dense.terminal) and dense.terminal.sum() == 1
+
+
 @pytest.mark.slow
 def test_rocksample_7_8_example_file() -> None:
     model = read_pomdp(EXAMPLES / "rocksample_7_8.pomdp")

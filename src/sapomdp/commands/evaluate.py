@@ -16,6 +16,7 @@ decision. ``--policy despot`` plans with the compiled DESPOT (:mod:`sapomdp.solv
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -214,7 +215,10 @@ def run(args: argparse.Namespace) -> int:
     if args.runs < 1 or args.max_steps < 1:
         raise UserError("--runs and --max-steps must be at least 1")
     _check_pomcp_arguments(args)
+    # the format cannot mark terminal states: absorbing zero-reward ones end an episode (the
+    # return is the same), so planners do not search on in them until --max-steps
     model = read_pomdp(args.model)
+    model = dataclasses.replace(model, terminal=model.terminal | model.absorbing_states())
     policy = _policy(model, args)
     belief: CategoricalBelief = model.initial_belief()
     updater: Updater[CategoricalBelief] = (

@@ -243,6 +243,11 @@ class SparseTabularPOMDP:
     def is_terminal(self, state: int) -> bool:
         return bool(self.terminal[state])
 
+    def absorbing_states(self) -> BoolArray:
+        """As :meth:`sapomdp.core.tabular.TabularPOMDP.absorbing_states`."""
+        kept = np.all([m.diagonal() == 1.0 for m in self.T], axis=0)
+        return np.asarray(kept & np.all(self.R == 0.0, axis=0), dtype=bool)
+
     def action_names(self) -> Sequence[str]:
         return self.action_labels
 

@@ -220,6 +220,12 @@ class TabularPOMDP:
     def is_terminal(self, state: int) -> bool:
         return bool(self.terminal[state])
 
+    def absorbing_states(self) -> BoolArray:
+        """States every action keeps with probability 1 at zero reward: they may be marked
+        terminal without changing any return (the Cassandra format cannot mark them)."""
+        diagonal = self.T[:, np.arange(self.n_states), np.arange(self.n_states)]
+        return np.all(diagonal == 1.0, axis=0) & np.all(self.R == 0.0, axis=0)
+
     def action_names(self) -> Sequence[str]:
         return self.action_labels
 
