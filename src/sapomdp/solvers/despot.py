@@ -130,12 +130,14 @@ class DESPOTPlanner:
         n_a, tree = self.model.n_actions, self._tree
         if tree.node["expanded"][0]:
             q_lower = tree.q["lower"][:n_a].copy()
+            q_upper = tree.q["upper"][:n_a].copy()
         else:  # not even the root was expanded: act on the blind bound
             q_lower = self._blind[tree.p_state[: self.solver.scenarios]].mean(axis=0)
+            q_upper = np.full(n_a, tree.upper[0])  # U(b) bounds every Q(b, a)
         action = int(np.argmax(q_lower))
         info = {
             "q_lower": q_lower.tolist(),
-            "q_upper": tree.q["upper"][:n_a].tolist(),
+            "q_upper": q_upper.tolist(),
             "lower": float(tree.lower[0]),
             "upper": float(tree.upper[0]),
             "trials": trials,
@@ -192,13 +194,16 @@ class DESPOTPlanner:
                 tree.next_state, tree.next_obs,
             )  # fmt: skip
             done += ran
+            out_of_time = deadline is not None and time.perf_counter() >= deadline
             if status != self._kernel.RAN:
+                if out_of_time:
+                    break
                 full = not tree.grow(status == self._kernel.PARTICLES_FULL, s.max_tree_mb)
                 if full:
                     break
             elif ran < batch:  # the root's gap closed
                 break
-            if deadline is not None and time.perf_counter() >= deadline:
+            if out_of_time or deadline is not None and time.perf_counter() >= deadline:
                 break
         return done, int(sizes[0]), full
 
@@ -256,4 +261,8 @@ class DESPOTTree:
 
 
 def _doubled(a: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:
-    return np.concatenate([a, np.zeros_like(a)])
+    """``a`` in an array twice its length; the new half is left unwritten (the kernel writes
+    every entry before it reads it), so its pages cost nothing until used."""
+    out = np.empty(2 * a.shape[0], a.dtype)
+    out[: a.shape[0]] = a
+    return out

@@ -60,6 +60,20 @@ class TabularData(NamedTuple):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _first_above(floats: FloatArray, cum: int, lo: int, hi: int, u: float) -> int:
+    """The first entry ``lo ≤ j < hi`` whose cumulative sum ``floats[cum + j]`` exceeds ``u``,
+    by bisection, or ``hi``."""
+    a, b = lo, hi
+    while a < b:
+        mid = (a + b) >> 1
+        if floats[cum + mid] <= u:
+            a = mid + 1
+        else:
+            b = mid
+    return a
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _pick(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int, u: float) -> int:
     """The column of CSR row ``row`` of ``table`` (``_T_PTR`` or ``_O_PTR``; its indices and
     cumulative sums follow at the next header slots) that the uniform ``u`` selects."""
@@ -68,13 +82,7 @@ def _pick(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
     lo, hi = ints[ptr + row], ints[ptr + row + 1]
     if ints[_SCALE_BY_TOTAL] != 0:
         u *= floats[cum + hi - 1]
-    a, b = lo, hi  # first entry whose cumulative sum exceeds u
-    while a < b:
-        mid = (a + b) >> 1
-        if floats[cum + mid] <= u:
-            a = mid + 1
-        else:
-            b = mid
+    a = _first_above(floats, cum, lo, hi, u)
     if a < hi:
         return ints[idx + a]
     return n_cols - 1 if ints[_CLIP_TO_LAST_COLUMN] != 0 else ints[idx + hi - 1]
@@ -123,13 +131,7 @@ def _step(
             u = np.random.random()
             if scale:
                 u *= floats[cum + hi - 1]
-            a, b = lo, hi  # first entry whose cumulative sum exceeds u
-            while a < b:
-                mid = (a + b) >> 1
-                if floats[cum + mid] <= u:
-                    a = mid + 1
-                else:
-                    b = mid
+            a = _first_above(floats, cum, lo, hi, u)
             if a < hi:
                 col = ints[idx + a]
             elif clip:
