@@ -203,7 +203,7 @@ class DESPOTPlanner:
                     break
             elif ran < batch:  # the root's gap closed
                 break
-            if out_of_time or deadline is not None and time.perf_counter() >= deadline:
+            if deadline is not None and time.perf_counter() >= deadline:
                 break
         return done, int(sizes[0]), full
 
