@@ -47,6 +47,15 @@ class Silence(StrEnum):
     REACTIVE = "reactive"
 
 
+class AssistFrom(StrEnum):
+    """When the robot starts to act on its own in an episode."""
+
+    START = "start"  #: from the first step: a silent start is assisted on the prior
+    #: once the operator has first pressed, moved or asked to grasp: until then the robot
+    #: holds still and grasps nothing (for people, who may not want the robot to move first)
+    FIRST_INPUT = "first_input"
+
+
 class OperatorKind(StrEnum):
     SILENT = "silent"
     RATIONAL = "rational"
@@ -184,6 +193,7 @@ class PlannerConfig:
 @dataclass(frozen=True)
 class ArbitrationConfig:
     weight: float = 0.3  #: α, share of the robot's action while the operator presses
+    assist_from: AssistFrom = AssistFrom.START
 
 
 @dataclass(frozen=True)

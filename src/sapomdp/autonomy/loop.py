@@ -22,7 +22,7 @@ import numpy as np
 from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Likelihood, Prior, SAConfig, Space
+from sapomdp.autonomy.config import AssistFrom, Likelihood, Prior, SAConfig, Space
 from sapomdp.autonomy.direction_likelihood import (
     RANDOM_DIRECTION_LOG_DENSITY,
     DirectionLikelihood,
@@ -121,7 +121,15 @@ class SharedControlLoop:
         self.t = 0
         self.grasping: int | None = None
         self.grasp_result: GraspOutcome | None = None
+        self._operator_has_acted = False
         self._plan()
+
+    @property
+    def robot_waiting(self) -> bool:
+        """The robot holds still and grasps nothing until the operator first acts
+        (``arbitration.assist_from = "first_input"``, nothing pressed yet this episode)."""
+        first_input = self.config.arbitration.assist_from is AssistFrom.FIRST_INPUT
+        return first_input and not self._operator_has_acted
 
     @property
     def belief(self) -> GoalBelief:
@@ -269,7 +277,10 @@ class SharedControlLoop:
         if self.finished:
             raise RuntimeError("the episode ended with a grasp; reset() to start another")
         self._check_robot_action(robot_action)
+        self._operator_has_acted |= operator_input != 0
         applied = self._action if robot_action is None else robot_action
+        if self.robot_waiting:
+            applied = 0  # "none": no motion, no grasp
         ee = self._belief.ee
         index = int(applied) if _is_index(applied) else 0  # a direction is a motion
         robot = index if self.arbitration is not ArbitrationMode.OPERATOR_ONLY else 0

@@ -1,0 +1,52 @@
+"""``arbitration.assist_from``: with ``first_input`` the robot holds still and grasps nothing
+until the operator first acts in an episode; ``start`` (the default) assists from step one."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sapomdp.assembly import build
+from sapomdp.autonomy.config import load_config
+from sapomdp.autonomy.loop import SharedControlLoop
+
+
+def _loop(*overrides: str) -> SharedControlLoop:
+    config = load_config(None, ['episode.backend="kinematic"', *overrides])
+    run = build(config)
+    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+
+
+def test_by_default_a_silent_start_is_assisted_on_the_prior() -> None:
+    loop = _loop()
+    start = loop.ee_position
+    records = [loop.step(0) for _ in range(5)]
+    assert not loop.robot_waiting
+    assert float(np.linalg.norm(loop.ee_position - start)) > 0.02
+    assert all(r.robot_action != "stay" for r in records)
+
+
+def test_first_input_holds_the_robot_until_the_operator_acts_then_assists() -> None:
+    loop = _loop('arbitration.assist_from="first_input"')
+    start = loop.ee_position
+    silent = [loop.step(0) for _ in range(20)]
+    assert loop.robot_waiting and not loop.finished
+    np.testing.assert_array_equal(loop.ee_position, start)
+    assert {r.robot_action for r in silent} == {"stay"} and all(r.grasp is None for r in silent)
+    assert silent[-1].next_action != "stay"  # the planner keeps planning on the belief
+    pressed = loop.step(1)  # +x: from here on the robot assists
+    assert not loop.robot_waiting and pressed.robot_action != "stay"
+    after = [loop.step(0) for _ in range(3)]
+    assert all(r.robot_action != "stay" for r in after)
+    assert float(np.linalg.norm(loop.ee_position - start)) > 0.02
+    loop.reset()  # a new episode waits again
+    assert loop.robot_waiting
+
+
+def test_first_input_gates_an_outside_agents_action_and_a_grasp_request_counts() -> None:
+    loop = _loop('arbitration.assist_from="first_input"', "scene.ee_start=[0.7, 0.16, 0.88]")
+    start = loop.ee_position
+    record = loop.step(0, robot_action=loop.model.grasp)  # over the lemon, operator silent
+    assert record.grasp is None and not loop.finished
+    np.testing.assert_array_equal(loop.ee_position, start)
+    record = loop.step(loop.model.grasp)  # the operator asks to grasp: that is acting
+    assert record.grasp == "lemon" and loop.finished
