@@ -50,6 +50,20 @@ def test_a_grasp_request_out_of_reach_is_ignored_and_the_status_says_so(tmp_path
     session.close()
 
 
+def test_the_status_says_when_the_robot_waits_for_the_first_input(tmp_path: Path) -> None:
+    session = _session(tmp_path, 'planner.kind="pomcp"', 'arbitration.assist_from="first_input"')
+    start = session.ee_position()
+    for _ in range(3):
+        session.step()
+    np.testing.assert_array_equal(session.ee_position(), start)
+    event = session_status(session, TERMINAL_KEYMAP).event
+    assert event == "the robot waits for your first input - press a move key to steer"
+    session.handle(Action.MOVE_POS_X)
+    session.step()
+    assert session_status(session, TERMINAL_KEYMAP).event.startswith("moving; most likely goal")
+    session.close()
+
+
 def test_the_terminal_keys_come_from_the_config() -> None:
     config = load_config(None, ['teleop.terminal_keys={grasp="e", quit="z"}'])
     keymap = terminal_keymap(config.teleop.terminal_keys)

@@ -73,6 +73,8 @@ def session_status(session: TeleopSession, keymap: KeyMap) -> SessionStatus:
         event = f"over the {last.reached} - {grasp_key}: grasp it"
     elif session.steps_in_episode() == 0:
         event = "ready - press a move key to steer"
+    elif session.assistance and session.loop.robot_waiting:
+        event = "the robot waits for your first input - press a move key to steer"
     else:
         likely = max(belief, key=lambda name: belief[name])
         event = f"moving; most likely goal: {likely} ({belief[likely]:.2f})"
