@@ -48,8 +48,10 @@ class ControlVariateEstimate:
     """The mean return corrected by a control ``X`` of known mean (Glasserman 2004, §4.1):
     ``mean(Y) − β̂ (mean(X) − E[X])`` with ``β̂`` the least-squares slope of the returns on the
     controls, and a 95 % Student-t half-width from the regression residuals (``n − 2``
-    degrees of freedom). With the start state's MDP value as ``X``, most of the spread that
-    comes from which start states were drawn (e.g. how many rocks are good) is removed.
+    degrees of freedom; as in Glasserman's large-sample interval, the slope's own error term
+    ``(mean(X) − E[X])² / Σ(X − mean(X))²`` is left out — ≈ 1.5 % of the width on RockSample's
+    20 runs). With the start state's MDP value as ``X``, most of the spread that comes from
+    which start states were drawn (e.g. how many rocks are good) is removed.
 
     Attributes:
         mean: corrected mean return, reward units.
