@@ -60,9 +60,16 @@ class TabularData(NamedTuple):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _first_above(floats: FloatArray, cum: int, lo: int, hi: int, u: float) -> int:
-    """The first entry ``lo ≤ j < hi`` whose cumulative sum ``floats[cum + j]`` exceeds ``u``,
-    by bisection, or ``hi``."""
+def _column(
+    ints: IntArray, floats: FloatArray, idx: int, cum: int, lo: int, hi: int, n_cols: int,
+    u: float, scale: bool, clip: bool,
+) -> int:  # fmt: skip
+    """The column the uniform ``u`` selects in the CSR row whose entries are ``lo .. hi−1``
+    (indices at ``ints[idx:]``, cumulative sums at ``floats[cum:]``): the first entry whose sum
+    exceeds ``u`` (times the row total with ``scale``), by bisection; past the last entry, the
+    last column (``clip``) or the last entry."""
+    if scale:
+        u *= floats[cum + hi - 1]
     a, b = lo, hi
     while a < b:
         mid = (a + b) >> 1
@@ -70,7 +77,9 @@ def _first_above(floats: FloatArray, cum: int, lo: int, hi: int, u: float) -> in
             a = mid + 1
         else:
             b = mid
-    return a
+    if a < hi:
+        return ints[idx + a]
+    return n_cols - 1 if clip else ints[idx + hi - 1]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -80,12 +89,8 @@ def _pick(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
     ptr, idx = ints[table], ints[table + 1]
     cum = ints[_T_CUM if table == _T_PTR else _O_CUM]
     lo, hi = ints[ptr + row], ints[ptr + row + 1]
-    if ints[_SCALE_BY_TOTAL] != 0:
-        u *= floats[cum + hi - 1]
-    a = _first_above(floats, cum, lo, hi, u)
-    if a < hi:
-        return ints[idx + a]
-    return n_cols - 1 if ints[_CLIP_TO_LAST_COLUMN] != 0 else ints[idx + hi - 1]
+    scale, clip = ints[_SCALE_BY_TOTAL] != 0, ints[_CLIP_TO_LAST_COLUMN] != 0
+    return _column(ints, floats, idx, cum, lo, hi, n_cols, u, scale, clip)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -110,9 +115,9 @@ def _step(
     scratch: NDArray[np.float64],
 ) -> tuple[int, int, float, bool]:
     """One drawn step: the rows ``T[a, s]`` then ``O[a, s']`` each take one uniform (none for a
-    one-entry row of a sparse model) and pick as :func:`_pick` does. Written as one loop over
-    the two tables, inlined into its dispatch stub (``inline_step=False``): that measured 2.5×
-    the simulations/s of two calls of a row sampler on Tag (BENCHMARKS.md)."""
+    one-entry row of a sparse model) and pick by :func:`_column`, as :func:`_pick` does. One
+    loop over the two tables, inlined into its dispatch stub (``inline_step=False``): that
+    measured 2.5× the simulations/s of two calls of a row sampler on Tag (BENCHMARKS.md)."""
     ints, floats = data.ints, data.floats
     n_states = ints[_N_STATES]
     scale, clip = ints[_SCALE_BY_TOTAL] != 0, ints[_CLIP_TO_LAST_COLUMN] != 0
@@ -128,16 +133,7 @@ def _step(
         if hi - lo == 1 and not draw_on_single:
             col = ints[idx + lo]
         else:
-            u = np.random.random()
-            if scale:
-                u *= floats[cum + hi - 1]
-            a = _first_above(floats, cum, lo, hi, u)
-            if a < hi:
-                col = ints[idx + a]
-            elif clip:
-                col = n_cols - 1
-            else:
-                col = ints[idx + hi - 1]
+            col = _column(ints, floats, idx, cum, lo, hi, n_cols, np.random.random(), scale, clip)
         if table == 0:
             nxt = col
     reward = floats[ints[_REWARD] + action * n_states + hidden]
