@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.policy import NoDecision
@@ -133,13 +134,13 @@ class DESPOTPlanner:
             q_upper = tree.q["upper"][:n_a].copy()
         else:  # not even the root was expanded: act on the blind bound
             q_lower = self._blind[tree.p_state[: self.solver.scenarios]].mean(axis=0)
-            q_upper = np.full(n_a, tree.upper[0])  # U(b) bounds every Q(b, a)
+            q_upper = np.full(n_a, tree.node["upper"][0])  # U(b) bounds every Q(b, a)
         action = int(np.argmax(q_lower))
         info = {
             "q_lower": q_lower.tolist(),
             "q_upper": q_upper.tolist(),
-            "lower": float(tree.lower[0]),
-            "upper": float(tree.upper[0]),
+            "lower": float(tree.node["lower"][0]),
+            "upper": float(tree.node["upper"][0]),
             "trials": trials,
             "tree_nodes": nodes,
             "tree_mb": tree.nbytes() / 1e6,
@@ -176,91 +177,87 @@ class DESPOTPlanner:
         tree.p_state[:k] = states
         self._kernel._init_bounds(
             0, 1.0, 1.0 / k, tree.p_state, node["first"], node["count"], self._blind,
-            self._v_upper, tree.lower, tree.upper, np.zeros(self.model.n_actions),
+            self._v_upper, node["lower"], node["upper"], np.zeros(self.model.n_actions),
         )  # fmt: skip
         sizes = np.array([1, k, 0], np.int64)
         deadline = None if max_time_s is None else start + max_time_s
         done, full = 0, False
         while done < max_trials:
             batch = min(TRIALS_PER_CALL, max_trials - done)
-            node = tree.node  # grow() replaces the arrays
+            node, q = tree.node, tree.q  # grow() replaces the arrays
             ran, status = self._kernel.despot_trials(
                 self._ints, self._floats, float(self.model.discount), streams, self._blind,
                 self._v_upper, float(s.xi), self._gap_tolerance, int(s.max_depth), int(batch),
-                sizes,
-                tree.p_scenario, tree.p_state, node["first"], node["count"], node["depth"],
-                node["parent"], node["expanded"], tree.lower, tree.upper, tree.q["reward"],
-                tree.q["lower"], tree.q["upper"], tree.q_first, tree.q_count, tree.q_children,
+                sizes, tree.p_scenario, tree.p_state, node["first"], node["count"],
+                node["depth"], node["parent"], node["expanded"], node["lower"], node["upper"],
+                q["reward"], q["lower"], q["upper"], q["first"], q["count"], q["children"],
                 tree.next_state, tree.next_obs,
             )  # fmt: skip
             done += ran
-            out_of_time = deadline is not None and time.perf_counter() >= deadline
+            gap_closed = status == self._kernel.RAN and ran < batch
+            if gap_closed or _past(deadline):
+                break
             if status != self._kernel.RAN:
-                if out_of_time:
-                    break
                 full = not tree.grow(status == self._kernel.PARTICLES_FULL, s.max_tree_mb)
-                if full:
+                if full or _past(deadline):
                     break
-            elif ran < batch:  # the root's gap closed
-                break
-            if deadline is not None and time.perf_counter() >= deadline:
-                break
         return done, int(sizes[0]), full
 
 
+#: The integer per-node and per-(node, action) arrays of :class:`DESPOTTree`.
+_NODE_INTS = ("first", "count", "depth", "parent", "expanded")
+_Q_INTS = ("first", "count", "children")
+
+
 class DESPOTTree:
-    """The DESPOT tree in flat arrays, reused across decisions: a particle pool (scenario,
-    state), per-node and per-(node, action) arrays. Pools start small and double when full."""
+    """The DESPOT tree in flat arrays, reused across decisions: a particle pool (``p_scenario``,
+    ``p_state``), per-node arrays (``node``: first particle, count, depth, parent, expanded,
+    lower and upper bound) and per-(node, action) arrays (``q``: reward, bounds, first child
+    slot, child count, children). Pools start small and double when full."""
 
     def __init__(self, n_actions: int, scenarios: int) -> None:
-        self.n_actions = n_actions
         self.p_scenario = np.zeros(max(PARTICLE_CAPACITY, 4 * n_actions * scenarios), np.int32)
         self.p_state = np.zeros_like(self.p_scenario)
         self.next_state = np.zeros(scenarios, np.int64)
         self.next_obs = np.zeros(scenarios, np.int64)
-        self._allocate_nodes(Q_CAPACITY // n_actions)
-
-    def _allocate_nodes(self, nodes: int) -> None:
-        names = ("first", "count", "depth", "parent", "expanded")
-        self.node = {name: np.zeros(nodes, np.int64) for name in names}
-        self.lower, self.upper = np.zeros(nodes), np.zeros(nodes)
-        q = nodes * self.n_actions
-        self.q = {name: np.zeros(q) for name in ("reward", "lower", "upper")}
-        self.q_first = np.zeros(q, np.int64)
-        self.q_count = np.zeros(q, np.int64)
-        self.q_children = np.zeros(q, np.int64)
+        nodes = Q_CAPACITY // n_actions
+        qs = nodes * n_actions
+        self.node: dict[str, NDArray[Any]] = {n: np.zeros(nodes, np.int64) for n in _NODE_INTS}
+        self.node |= {name: np.zeros(nodes) for name in ("lower", "upper")}
+        self.q: dict[str, NDArray[Any]] = {name: np.zeros(qs, np.int64) for name in _Q_INTS}
+        self.q |= {name: np.zeros(qs) for name in ("reward", "lower", "upper")}
 
     def nbytes(self) -> int:
         """Bytes held by the tree's arrays."""
-        arrays: list[np.ndarray[Any, Any]] = [
-            self.p_scenario, self.p_state, self.lower, self.upper, self.q_first, self.q_count,
-            self.q_children, *self.node.values(), *self.q.values(),
-        ]  # fmt: skip
-        return sum(a.nbytes for a in arrays)
+        return self._particle_bytes() + self._node_bytes()
+
+    def _particle_bytes(self) -> int:
+        return int(self.p_scenario.nbytes + self.p_state.nbytes)
+
+    def _node_bytes(self) -> int:
+        return sum(a.nbytes for a in (*self.node.values(), *self.q.values()))
 
     def grow(self, particles: bool, max_mb: float) -> bool:
         """Double the particle pool (``particles``) or the node pool, keeping the contents;
         ``False`` (and nothing changes) if the tree would pass ``max_mb`` MB."""
-        if particles:
-            extra = self.p_scenario.nbytes + self.p_state.nbytes
-        else:
-            extra = self.nbytes() - self.p_scenario.nbytes - self.p_state.nbytes
+        extra = self._particle_bytes() if particles else self._node_bytes()
         if self.nbytes() + extra > max_mb * 1e6:
             return False
         if particles:
             self.p_scenario = _doubled(self.p_scenario)
             self.p_state = _doubled(self.p_state)
-            return True
-        self.node = {name: _doubled(a) for name, a in self.node.items()}
-        self.lower, self.upper = _doubled(self.lower), _doubled(self.upper)
-        self.q = {name: _doubled(a) for name, a in self.q.items()}
-        self.q_first = _doubled(self.q_first)
-        self.q_count = _doubled(self.q_count)
-        self.q_children = _doubled(self.q_children)
+        else:
+            self.node = {name: _doubled(a) for name, a in self.node.items()}
+            self.q = {name: _doubled(a) for name, a in self.q.items()}
         return True
 
 
-def _doubled(a: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:
+def _past(deadline: float | None) -> bool:
+    """Whether ``deadline`` (``time.perf_counter()`` seconds; ``None`` = none) has passed."""
+    return deadline is not None and time.perf_counter() >= deadline
+
+
+def _doubled(a: NDArray[Any]) -> NDArray[Any]:
     """``a`` in an array twice its length; the new half is left unwritten (the kernel writes
     every entry before it reads it), so its pages cost nothing until used."""
     out = np.empty(2 * a.shape[0], a.dtype)
