@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 
+from sapomdp.assembly import build
+from sapomdp.autonomy.config import load_config
+from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.core.tabular import TabularPOMDP
 
 
@@ -45,3 +48,11 @@ REPO = Path(__file__).resolve().parents[1]
 @pytest.fixture
 def paper_config_path() -> Path:
     return REPO / "configs" / "paper.toml"
+
+
+def kinematic_loop(*overrides: str) -> SharedControlLoop:
+    """The shared-control loop of the default config on the kinematic arm, with ``--set``
+    style ``overrides``."""
+    config = load_config(None, ['episode.backend="kinematic"', *overrides])
+    run = build(config)
+    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)

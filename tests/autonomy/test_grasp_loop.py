@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.conftest import kinematic_loop
 
 from sapomdp.assembly import build
 from sapomdp.autonomy.config import SAConfig, load_config
@@ -23,9 +24,7 @@ AT = {0: "[0.62, -0.15, 0.88]", 1: "[0.48, 0.2, 0.86]", 2: "[0.7, 0.16, 0.88]"}
 
 def _loop(*overrides: str, at: int | None = None) -> SharedControlLoop:
     start = () if at is None else (f"scene.ee_start={AT[at]}",)
-    config = load_config(None, [KINEMATIC, *start, *overrides])
-    run = build(config)
-    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+    return kinematic_loop(*start, *overrides)
 
 
 def test_a_grasp_request_within_reach_is_obeyed_even_in_direct_teleop() -> None:

@@ -4,20 +4,11 @@ until the operator first acts in an episode; ``start`` (the default) assists fro
 from __future__ import annotations
 
 import numpy as np
-
-from sapomdp.assembly import build
-from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.loop import SharedControlLoop
-
-
-def _loop(*overrides: str) -> SharedControlLoop:
-    config = load_config(None, ['episode.backend="kinematic"', *overrides])
-    run = build(config)
-    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+from tests.conftest import kinematic_loop
 
 
 def test_by_default_a_silent_start_is_assisted_on_the_prior() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     start = loop.ee_position
     records = [loop.step(0) for _ in range(5)]
     assert not loop.robot_waiting
@@ -26,7 +17,7 @@ def test_by_default_a_silent_start_is_assisted_on_the_prior() -> None:
 
 
 def test_first_input_holds_the_robot_until_the_operator_acts_then_assists() -> None:
-    loop = _loop('arbitration.assist_from="first_input"')
+    loop = kinematic_loop('arbitration.assist_from="first_input"')
     start = loop.ee_position
     silent = [loop.step(0) for _ in range(20)]
     assert loop.robot_waiting and not loop.finished
@@ -43,7 +34,9 @@ def test_first_input_holds_the_robot_until_the_operator_acts_then_assists() -> N
 
 
 def test_first_input_gates_an_outside_agents_action_and_a_grasp_request_counts() -> None:
-    loop = _loop('arbitration.assist_from="first_input"', "scene.ee_start=[0.7, 0.16, 0.88]")
+    loop = kinematic_loop(
+        'arbitration.assist_from="first_input"', "scene.ee_start=[0.7, 0.16, 0.88]"
+    )
     start = loop.ee_position
     record = loop.step(0, robot_action=loop.model.grasp)  # over the lemon, operator silent
     assert record.grasp is None and not loop.finished

@@ -5,20 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tests.conftest import kinematic_loop
 
-from sapomdp.assembly import build
-from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.loop import CONTINUOUS, SharedControlLoop
-
-
-def _loop(*overrides: str) -> SharedControlLoop:
-    config = load_config(None, ['episode.backend="kinematic"', *overrides])
-    run = build(config)
-    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+from sapomdp.autonomy.loop import CONTINUOUS
 
 
 def test_an_action_index_replaces_the_plan_for_one_step() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     start = loop.ee_position
     record = loop.step(0, robot_action=2)  # -x, whatever the planner chose
     assert record.robot_action == "-x"
@@ -28,7 +21,7 @@ def test_an_action_index_replaces_the_plan_for_one_step() -> None:
 
 
 def test_a_direction_is_a_continuous_motion() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     start = loop.ee_position
     record = loop.step(0, robot_action=np.array([0.6, 0.0, -0.8]))
     assert record.robot_action == CONTINUOUS and record.grasp is None
@@ -36,7 +29,7 @@ def test_a_direction_is_a_continuous_motion() -> None:
 
 
 def test_the_grasp_action_grasps_within_reach() -> None:
-    loop = _loop("scene.ee_start=[0.7, 0.16, 0.88]")  # over the lemon
+    loop = kinematic_loop("scene.ee_start=[0.7, 0.16, 0.88]")  # over the lemon
     record = loop.step(0, robot_action=loop.model.grasp)
     assert record.grasp == "lemon" and loop.finished
 
@@ -44,4 +37,4 @@ def test_the_grasp_action_grasps_within_reach() -> None:
 @pytest.mark.parametrize("bad", [8, -1, np.array([1.0, 1.0, 0.0]), np.array([np.nan, 0, 0])])
 def test_invalid_robot_actions_are_refused(bad: object) -> None:
     with pytest.raises(ValueError, match="robot"):
-        _loop().step(0, robot_action=bad)  # type: ignore[arg-type]
+        kinematic_loop().step(0, robot_action=bad)  # type: ignore[arg-type]

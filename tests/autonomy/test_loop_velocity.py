@@ -9,25 +9,17 @@ import math
 
 import numpy as np
 import pytest
+from tests.conftest import kinematic_loop
 
-from sapomdp.assembly import build
-from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.direction_likelihood import (
     RANDOM_DIRECTION_LOG_DENSITY,
     DirectionLikelihood,
 )
-from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.run_directory import StepRecord
 
 
-def _loop(*overrides: str) -> SharedControlLoop:
-    config = load_config(None, ['episode.backend="kinematic"', *overrides])
-    run = build(config)
-    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
-
-
 def test_direct_teleop_moves_by_the_stick_s_speed_share() -> None:
-    loop = _loop('planner.kind="teleop"')
+    loop = kinematic_loop('planner.kind="teleop"')
     start = loop.ee_position
     record = loop.step_velocity((0.03, 0.04, 0.0))  # 0.05 m/s: half of full speed 0.1 m/s
     np.testing.assert_allclose(np.array(record.ee_position) - start, [0.003, 0.004, 0.0])
@@ -38,7 +30,7 @@ def test_direct_teleop_moves_by_the_stick_s_speed_share() -> None:
 
 
 def test_the_belief_scores_the_direction_continuously() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     before = loop.belief
     u = np.array([0.6, 0.8, 0.0])
     record = loop.step_velocity((0.06, 0.08, 0.0))
@@ -52,7 +44,7 @@ def test_the_belief_scores_the_direction_continuously() -> None:
 
 
 def test_keys_keep_today_s_discrete_update() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     before = loop.belief
     record = loop.step(1)
     expected = loop.updater.update(before, np.array(record.ee_position), 1)
@@ -61,7 +53,7 @@ def test_keys_keep_today_s_discrete_update() -> None:
 
 
 def test_zero_command_is_no_input_and_bad_ones_are_refused() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     before = loop.belief
     record = loop.step_velocity((0.0, 0.0, 0.0))
     assert record.operator_input == "none"
@@ -72,7 +64,7 @@ def test_zero_command_is_no_input_and_bad_ones_are_refused() -> None:
 
 
 def test_2d_drops_the_vertical_component() -> None:
-    loop = _loop('scene.space="2d"', 'planner.kind="teleop"')
+    loop = kinematic_loop('scene.space="2d"', 'planner.kind="teleop"')
     record = loop.step_velocity((0.0, 0.0, 0.1))
     assert record.operator_input == "none"
     record = loop.step_velocity((0.1, 0.0, 0.1))
@@ -80,7 +72,7 @@ def test_2d_drops_the_vertical_component() -> None:
 
 
 def test_the_record_keeps_the_command_through_json() -> None:
-    loop = _loop()
+    loop = kinematic_loop()
     record = loop.step_velocity((0.1, 0.1, -0.0123456789012345))
     line = json.loads(json.dumps(record.to_json()))
     assert StepRecord.from_json(line).operator_velocity == record.operator_velocity
