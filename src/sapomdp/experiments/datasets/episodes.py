@@ -224,9 +224,10 @@ def read_episodes(run_dirs: Sequence[Path]) -> list[DatasetEpisode]:
     """The episodes of every run directory, in order; all must have the same objects."""
     seen: set[Path] = set()
     for run_dir in run_dirs:
-        if Path(run_dir).resolve() in seen:
+        resolved = Path(run_dir).resolve()
+        if resolved in seen:
             raise UserError(f"{run_dir} is given twice; export each run once")
-        seen.add(Path(run_dir).resolve())
+        seen.add(resolved)
     episodes = [e for d in run_dirs for e in read_run_episodes(d)]
     first = episodes[0]
     for e in episodes[1:]:
