@@ -160,14 +160,14 @@ class SparseTabularPOMDP:
         object.__setattr__(
             self, "T", tuple(self._rows(m, "T", a, "s'") for a, m in enumerate(self.T))
         )
-        for s in np.flatnonzero(self.terminal):
-            absorbing = all(m[s, s] == 1.0 for m in self.T)
-            if not (absorbing and np.all(self.R[:, s] == 0.0)):
-                raise TabularModelError(
-                    f"terminal state {self.state_labels[s]} must be absorbing with zero reward",
-                    "terminal",
-                    (0, int(s)),
-                )
+        not_absorbing = np.flatnonzero(self.terminal & ~self.absorbing_states())
+        if not_absorbing.size:
+            s = int(not_absorbing[0])
+            raise TabularModelError(
+                f"terminal state {self.state_labels[s]} must be absorbing with zero reward",
+                "terminal",
+                (0, s),
+            )
         object.__setattr__(
             self, "O", tuple(self._rows(m, "O", a, "o") for a, m in enumerate(self.O))
         )

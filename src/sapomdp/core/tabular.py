@@ -152,13 +152,14 @@ class TabularPOMDP:
         if self.terminal.shape != (n_s,):
             raise TabularModelError(f"terminal must have shape ({n_s},)", "terminal")
         object.__setattr__(self, "T", _frozen(self._rows(self.T, "T", "s'")))
-        for s in np.flatnonzero(self.terminal):
-            if not (np.all(self.T[:, s, s] == 1.0) and np.all(self.R[:, s] == 0.0)):
-                raise TabularModelError(
-                    f"terminal state {self.state_labels[s]} must be absorbing with zero reward",
-                    "terminal",
-                    (0, int(s)),
-                )
+        not_absorbing = np.flatnonzero(self.terminal & ~self.absorbing_states())
+        if not_absorbing.size:
+            s = int(not_absorbing[0])
+            raise TabularModelError(
+                f"terminal state {self.state_labels[s]} must be absorbing with zero reward",
+                "terminal",
+                (0, s),
+            )
         object.__setattr__(self, "O", _frozen(self._rows(self.O, "O", "o")))
         start = self._rows(self.initial[None, None, :], "start", "s")[0, 0]
         object.__setattr__(self, "initial", _frozen(start))
