@@ -28,6 +28,7 @@ LAYERS: dict[str, int] = {
     "ros": 7,
     "experiments": 7,
     "envs": 7,
+    "explorer": 7,
     "commands": 8,
     "cli": 9,
     "__main__": 9,

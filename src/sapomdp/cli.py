@@ -23,6 +23,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "sapomdp.commands.ros",
     "sapomdp.commands.export_bag",
     "sapomdp.commands.export_dataset",
+    "sapomdp.commands.view",
+    "sapomdp.commands.tree",
     "sapomdp.commands.sweep",
     "sapomdp.commands.report",
     "sapomdp.commands.study",

@@ -20,6 +20,15 @@ class ArbitrationMode(StrEnum):
     OPERATOR_ONLY = "operator_only"  #: direct teleoperation
 
 
+def arbitration_mode(kind: PlannerKind) -> ArbitrationMode:
+    """How the actions of a ``kind`` planner are arbitrated with the operator's input."""
+    if kind is PlannerKind.BLEND:
+        return ArbitrationMode.CONFIDENCE
+    if kind is PlannerKind.TELEOP:
+        return ArbitrationMode.OPERATOR_ONLY
+    return ArbitrationMode.FIXED
+
+
 def make_policy(
     config: SAConfig, model: SharedAutonomyPOMDP, seed: int
 ) -> tuple[Policy[Any], ArbitrationMode]:
@@ -37,9 +46,9 @@ def make_policy(
                 SearchBackend.NUMBA if p.backend is PlannerBackend.NUMBA else SearchBackend.PYTHON
             ),
         )
-        return solver.solve(model), ArbitrationMode.FIXED
+        return solver.solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.HINDSIGHT:
-        return HindsightSolver().solve(model), ArbitrationMode.FIXED
+        return HindsightSolver().solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.PBVI:
         pbvi = GridPBVISolver(
             anchor=config.scene.ee_start,
@@ -47,7 +56,7 @@ def make_policy(
             margin=p.pbvi_margin,
             solver=MOMDPPBVISolver(max_time_s=p.pbvi_time_s, max_beliefs=p.pbvi_beliefs, seed=seed),
         )
-        return pbvi.solve(model), ArbitrationMode.FIXED
+        return pbvi.solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.BLEND:
-        return BlendSolver().solve(model), ArbitrationMode.CONFIDENCE
-    return TeleopSolver().solve(model), ArbitrationMode.OPERATOR_ONLY
+        return BlendSolver().solve(model), arbitration_mode(p.kind)
+    return TeleopSolver().solve(model), arbitration_mode(p.kind)

@@ -2,7 +2,8 @@
 
 A run directory holds ``episode.jsonl`` (one deterministic JSON object per step, flushed as it
 is written, so an interrupted run keeps every finished step), ``timings.jsonl`` (wall-clock
-planning time per step, kept apart so ``episode.jsonl`` is reproducible), ``summary.json`` (an
+planning time per step and the decision's root statistics, :data:`PLANNER_INFO_KEYS`; kept
+apart so ``episode.jsonl`` is reproducible), ``summary.json`` (an
 :class:`EpisodeSummary`, or a teleop session's list of them) and ``config.json`` (the exact
 configuration). Demo, sweeps, teleop, bag export and dataset export all go through here.
 """
@@ -27,6 +28,10 @@ EPISODE_FILE = "episode.jsonl"
 TIMINGS_FILE = "timings.jsonl"
 SUMMARY_FILE = "summary.json"
 CONFIG_FILE = "config.json"
+#: What ``timings.jsonl`` keeps of a decision's planner info, when the planner reports it:
+#: POMCP's simulations and per-root-action visits and mean values (action order of the
+#: model), and the blend policy's arbitration weight (the robot's share).
+PLANNER_INFO_KEYS = ("simulations", "visits", "q_values", "arbitration_weight")
 
 
 @dataclass(frozen=True)
@@ -295,8 +300,7 @@ class RunWriter:
         self._episode.write(json.dumps(line) + "\n")
         self._episode.flush()
         timing: dict[str, Any] = {"t": record.t, "planning_ms": round(record.planning_ms, 4)}
-        if "simulations" in record.planner_info:
-            timing["simulations"] = record.planner_info["simulations"]
+        timing |= {k: record.planner_info[k] for k in PLANNER_INFO_KEYS if k in record.planner_info}
         self._timings.write(json.dumps(timing) + "\n")
         self._timings.flush()
 

@@ -112,7 +112,9 @@ class DESPOTPlanner:
         gamma = float(model.discount)
         self._gap_tolerance = 2 * MDP_TOLERANCE * gamma / (1 - gamma)
         self._tree = DESPOTTree(model.n_actions, solver.scenarios)
+        self._last: tuple[NDArray[np.float64], NDArray[np.int64]] | None = None
         self.warm_up_s = self._warm_up()
+        self._last = None  # the warm-up's tree is no decision
 
     def _warm_up(self) -> float:
         """Compile (or load) the kernel with a tiny search; returns the seconds it took."""
@@ -201,7 +203,66 @@ class DESPOTPlanner:
                 full = not tree.grow(status == self._kernel.PARTICLES_FULL, s.max_tree_mb)
                 if full or _past(deadline):
                     break
+        self._last = (streams, sizes)
         return done, int(sizes[0]), full
+
+    def last_tree(self) -> DESPOTTreeView:
+        """A read-only copy of the latest decision's tree (the reused pools stay as they are).
+
+        Raises:
+            RuntimeError: no decision was made yet.
+        """
+        if self._last is None:
+            raise RuntimeError("the planner has made no decision yet")
+        streams, sizes = self._last
+        tree, n_a = self._tree, self.model.n_actions
+        nodes, particles, slots = (int(x) for x in sizes)
+        return DESPOTTreeView(
+            node={name: _read_only(a[:nodes]) for name, a in tree.node.items()},
+            q={
+                name: _read_only(a[: nodes * n_a])
+                for name, a in tree.q.items()
+                if name != "children"
+            },
+            q_children=_read_only(tree.q["children"][:slots]),
+            p_scenario=_read_only(tree.p_scenario[:particles]),
+            p_state=_read_only(tree.p_state[:particles]),
+            streams=_read_only(streams),
+            n_actions=n_a,
+        )
+
+
+@dataclass(frozen=True)
+class DESPOTTreeView:
+    """A read-only copy of a DESPOT tree after a decision (:meth:`DESPOTPlanner.last_tree`).
+
+    Attributes:
+        node: per-node arrays (``first``, ``count`` particles, ``depth``, ``parent`` (the
+            (node, action) slot ``parent_node·A + a``, −1 at the root), ``expanded``, ``lower``
+            and ``upper`` bound).
+        q: per-(node, action) arrays, slot ``node·A + a`` (``reward``, ``lower``, ``upper``,
+            ``first`` child slot, ``count`` of children).
+        q_children: child node ids, by child slot.
+        p_scenario, p_state: each particle's scenario and state (a node's particles are
+            ``first … first + count``).
+        streams: (scenarios, depth, 2) the uniforms that fix each scenario's successors and
+            observations.
+        n_actions: actions of the model.
+    """
+
+    node: dict[str, NDArray[Any]]
+    q: dict[str, NDArray[Any]]
+    q_children: NDArray[np.int64]
+    p_scenario: NDArray[np.int32]
+    p_state: NDArray[np.int32]
+    streams: NDArray[np.float64]
+    n_actions: int
+
+
+def _read_only(array: NDArray[Any]) -> NDArray[Any]:
+    out = np.array(array, copy=True)
+    out.flags.writeable = False
+    return out
 
 
 #: The integer per-node and per-(node, action) arrays of :class:`DESPOTTree`.

@@ -139,6 +139,33 @@ class SearchTree:
         return node
 
 
+@dataclass(frozen=True)
+class TreeView:
+    """A read-only copy of a POMCP tree after a decision (:meth:`POMCPPlanner.last_tree`,
+    :meth:`FastPOMCPPlanner.last_tree`): node ``n`` (0 = root), action ``a``, observation
+    ``o``. Every array is a copy marked read-only; the planner's own tree is not touched.
+
+    Attributes:
+        node_visits: (nodes,) simulations that passed through each node.
+        action_visits: (nodes, actions) simulations that took ``a`` at ``n``.
+        action_values: (nodes, actions) mean discounted return of ``a`` at ``n``.
+        edges: (edges, 4) rows ``(node, action, observation, child)``.
+        exploration_constant: the UCB1 ``c`` the search used.
+    """
+
+    node_visits: NDArray[np.int64]
+    action_visits: NDArray[np.int64]
+    action_values: NDArray[np.float64]
+    edges: NDArray[np.int64]
+    exploration_constant: float
+
+
+def _read_only(array: NDArray[Any]) -> NDArray[Any]:
+    out = np.array(array, copy=True)
+    out.flags.writeable = False
+    return out
+
+
 class POMCPPlanner(Generic[StateT]):
     """The policy returned by :meth:`POMCPSolver.solve`: plans afresh at every call."""
 
@@ -156,6 +183,7 @@ class POMCPPlanner(Generic[StateT]):
             )
         self._rollout_action = model.rollout_action if uses_model else None  # type: ignore[attr-defined]
         self._stream = rng
+        self._last_tree: SearchTree | None = None
 
     def action(self, belief: SamplableBelief[StateT]) -> int:
         return self.action_info(belief)[0]
@@ -179,7 +207,27 @@ class POMCPPlanner(Generic[StateT]):
             if deadline is not None and time.perf_counter() >= deadline:
                 break
         elapsed = time.perf_counter() - start
+        self._last_tree = tree
         return _decide(tree.action_values[0], tree.action_visits[0], n_sims, tree.size, elapsed)
+
+    def last_tree(self) -> TreeView:
+        """A read-only copy of the latest decision's tree.
+
+        Raises:
+            RuntimeError: no decision was made yet.
+        """
+        tree = self._last_tree
+        if tree is None:
+            raise RuntimeError("the planner has made no decision yet")
+        n = tree.size
+        edges = [(*key, child) for key, child in tree.children.items()]
+        return TreeView(
+            node_visits=_read_only(tree.node_visits[:n]),
+            action_visits=_read_only(tree.action_visits[:n]),
+            action_values=_read_only(tree.action_values[:n]),
+            edges=_read_only(np.array(sorted(edges), dtype=np.int64).reshape(-1, 4)),
+            exploration_constant=self.solver.exploration_constant,
+        )
 
     def _ucb_action(self, tree: SearchTree, node: int) -> int:
         visits = tree.action_visits[node]
@@ -308,6 +356,7 @@ class FastPOMCPPlanner:
         #: s to compile the kernels (first run on a machine) or load them from numba's cache,
         #: paid here so that the first decision is as fast as the rest
         self.warm_up_s = pomcp_numba.warm_up(model)
+        self._decided = False
 
     def action(self, belief: CategoricalRoot) -> int:
         return self.action_info(belief)[0]
@@ -332,10 +381,31 @@ class FastPOMCPPlanner:
             greedy_rollout=self.solver.rollout is RolloutPolicy.MODEL,
         )
         tree = self._tree
+        self._decided = True
         return _decide(
             tree.action_values[0].copy(),
             tree.action_visits[0].copy(),
             result.simulations,
             result.tree_nodes,
             result.planning_s,
+        )
+
+    def last_tree(self) -> TreeView:
+        """A read-only copy of the latest decision's tree (the reused arrays stay as they are).
+
+        Raises:
+            RuntimeError: no decision was made yet.
+        """
+        if not self._decided:
+            raise RuntimeError("the planner has made no decision yet")
+        tree, n = self._tree, self._tree.size
+        children = tree.children[:n]
+        node, action, obs = np.nonzero(children >= 0)
+        edges = np.stack([node, action, obs, children[node, action, obs]], axis=1)
+        return TreeView(
+            node_visits=_read_only(tree.node_visits[:n]),
+            action_visits=_read_only(tree.action_visits[:n]),
+            action_values=_read_only(tree.action_values[:n]),
+            edges=_read_only(edges.astype(np.int64).reshape(-1, 4)),
+            exploration_constant=self.solver.exploration_constant,
         )

@@ -1,0 +1,117 @@
+"""``sapomdp view``: open a run, a teleop session or a study in the run explorer (Rerun's web
+viewer, served from this machine), or save it as a ``.rrd`` recording.
+
+See docs/explorer.md. The viewer is the optional ``view`` extra (rerun-sdk)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+from sapomdp.errors import UserError
+
+NAME = "view"
+HELP = "Open a run (or a study, episode by episode) in the timeline explorer, or --save it."
+
+#: Said when the viewer's package is missing.
+MISSING_VIEWER = "the run explorer needs rerun-sdk: pip install 'sapomdp[view]'"
+
+
+def require_viewer() -> None:
+    """Raises :class:`UserError` (one line naming the extra) when rerun-sdk is missing."""
+    if importlib.util.find_spec("rerun") is None:
+        raise UserError(MISSING_VIEWER)
+
+
+def add_live_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--live`` and ``--live-port``, shared by demo and teleop."""
+    parser.add_argument(
+        "--live",
+        action="store_true",
+        help="stream every step to the run explorer (web viewer; needs sapomdp[view])",
+    )
+    parser.add_argument(
+        "--live-port", type=int, default=9090, help="web viewer port for --live (0: any free)"
+    )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "path",
+        type=Path,
+        metavar="PATH",
+        help="a run directory, a directory of runs (a study), or saved .rrd recording(s)",
+    )
+    parser.add_argument(
+        "--save",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the recording (.rrd; a directory for several episodes) and exit",
+    )
+    parser.add_argument(
+        "--episode",
+        type=int,
+        default=None,
+        metavar="N",
+        help="only the N-th episode (1-based, as --list numbers them)",
+    )
+    parser.add_argument("--list", action="store_true", help="list the episodes found and exit")
+    parser.add_argument("--port", type=int, default=9090, help="web viewer port (0: any free)")
+    parser.add_argument(
+        "--serve-seconds",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop serving after S seconds (default: until Ctrl-C)",
+    )
+
+
+def _is_recording(path: Path) -> bool:
+    if path.is_file():
+        return path.suffix == ".rrd"
+    return path.is_dir() and any(path.glob("*.rrd")) and not any(path.rglob("episode.jsonl"))
+
+
+def run(args: argparse.Namespace) -> int:
+    if not 0 <= args.port <= 65535:
+        raise UserError(f"--port {args.port} must be in 0..65535")
+    if args.serve_seconds is not None and not args.serve_seconds > 0:
+        raise UserError(f"--serve-seconds {args.serve_seconds} must be > 0")
+    require_viewer()
+    from sapomdp.explorer import viewer
+    from sapomdp.explorer.episodes import find_episodes
+
+    if _is_recording(args.path):
+        if args.save is not None or args.episode is not None or args.list:
+            raise UserError("a saved recording only reopens: --save, --episode, --list need runs")
+        files = viewer.recording_files(args.path)
+        served = viewer.serve_saved(files, args.port)
+        print(f"sapomdp view: {len(files)} recording(s) at {served.web_url}", flush=True)
+        viewer.wait(args.serve_seconds)
+        return 0
+    episodes = find_episodes(args.path)
+    if args.list:
+        for i, episode in enumerate(episodes, start=1):
+            print(f"{i:4d}  {episode.label}  ({len(episode.records)} steps)")
+        return 0
+    if args.episode is not None:
+        if not 1 <= args.episode <= len(episodes):
+            raise UserError(
+                f"--episode {args.episode} is not one of 1..{len(episodes)} (see --list)"
+            )
+        episodes = [episodes[args.episode - 1]]
+    if args.save is not None:
+        files = viewer.save_episodes(episodes, args.save)
+        print(f"wrote {', '.join(str(f) for f in files)}")
+        return 0
+    served = viewer.serve_episodes(episodes, args.port)
+    print(
+        f"sapomdp view: {len(episodes)} episode(s) at {served.web_url} (Ctrl-C to stop)",
+        flush=True,
+    )
+    print(f"sapomdp view: recordings at {served.source_url}", file=sys.stderr, flush=True)
+    viewer.wait(args.serve_seconds)
+    return 0

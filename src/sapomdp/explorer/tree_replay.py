@@ -1,0 +1,190 @@
+"""Replay a recorded run to one decision and export that decision's POMCP tree.
+
+The episodes are deterministic (same config and seed → the same steps), so re-running the
+recorded ``config.json`` reaches the recorded decision with the same belief and the planner's
+generator in the same state; the search then builds the same tree. The replay checks every
+step it re-runs against ``episode.jsonl`` and stops at the decision.
+
+Decision ``T`` is the search at the end of step ``T`` (``T = 0``: the first plan, before any
+step), which chose step ``T``'s ``next_action``. The belief at each belief node comes from the
+reference search re-run on a copy of the generator
+(:func:`~sapomdp.solvers.tree_export.pomcp_particle_beliefs`); its tree must equal the
+planner's own, which is checked.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sapomdp.assembly import build
+from sapomdp.autonomy.belief import GoalBelief
+from sapomdp.autonomy.config import PlannerKind, SAConfig
+from sapomdp.autonomy.episode import run_episode
+from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
+from sapomdp.autonomy.planners import ArbitrationMode, make_policy
+from sapomdp.autonomy.run_directory import StepRecord, read_step_lines
+from sapomdp.core.policy import Policy
+from sapomdp.errors import UserError
+from sapomdp.explorer.episodes import read_config
+from sapomdp.solvers.pomcp import FastPOMCPPlanner, POMCPPlanner, POMCPSolver, TreeView
+from sapomdp.solvers.tree_export import ExportLimits, pomcp_particle_beliefs, pomcp_tree_json
+
+
+@dataclass(frozen=True)
+class CapturedDecision:
+    """What the planner had and made at the decision: the root belief, its generator before
+    the search (a copy), the tree it built and its info."""
+
+    belief: GoalBelief
+    rng_before: np.random.Generator
+    tree: TreeView
+    info: dict[str, Any]
+    solver: POMCPSolver
+
+
+class _Captured(Exception):
+    """Ends the replay at the decision (raised out of the loop's planning call)."""
+
+    def __init__(self, decision: CapturedDecision) -> None:
+        super().__init__("decision captured")
+        self.decision = decision
+
+
+class _CapturingPolicy:
+    """The run's POMCP policy, unchanged, that stops the run after decision ``target``."""
+
+    def __init__(self, inner: FastPOMCPPlanner | POMCPPlanner[Any], target: int) -> None:
+        self.inner = inner
+        self.target = target
+        self.decisions = 0
+
+    def action(self, belief: GoalBelief) -> int:
+        return self.action_info(belief)[0]
+
+    def action_info(self, belief: GoalBelief) -> tuple[int, dict[str, Any]]:
+        rng_before = copy.deepcopy(self.inner.rng)
+        action, info = self.inner.action_info(belief)
+        if self.decisions == self.target:
+            tree = self.inner.last_tree()
+            raise _Captured(CapturedDecision(belief, rng_before, tree, info, self.inner.solver))
+        self.decisions += 1
+        return action, info
+
+
+def _check_replayable(config: SAConfig) -> None:
+    if config.planner.kind is not PlannerKind.POMCP:
+        raise UserError(
+            f"planner.kind = {config.planner.kind.value!r} builds no search tree; "
+            "tree export needs 'pomcp'"
+        )
+    if config.planner.budget_seconds > 0:
+        raise UserError(
+            f"planner.budget_seconds = {config.planner.budget_seconds}: a time budget makes the "
+            "search depend on the clock, so the recorded tree cannot be rebuilt; only runs with "
+            "budget_seconds = 0 replay"
+        )
+
+
+def replay_decision(run_dir: Path, step: int) -> tuple[CapturedDecision, SAConfig]:
+    """Re-run ``run_dir``'s episode up to decision ``step`` and capture it.
+
+    Raises:
+        UserError: not a run of a simulated operator with POMCP, ``step`` not a decision of
+            the run, or the replay differs from ``episode.jsonl`` (named step).
+    """
+    config = read_config(run_dir)
+    _check_replayable(config)
+    recorded = {
+        int(line["t"]): line
+        for _, line in read_step_lines(run_dir)
+        if isinstance(line.get("t"), int)
+    }
+    if any("episode" in line for line in recorded.values()):
+        raise UserError(
+            f"{run_dir} is a teleop session: its decisions follow a person's inputs; replay "
+            "it with `sapomdp teleop --input replay` into a run directory first"
+        )
+    # a plan follows every step but the one that decides a grasp (and the grasp motion's)
+    decisions = {0} | {t for t, line in recorded.items() if line.get("grasp") is None}
+    if step not in decisions:
+        raise UserError(
+            f"--step {step} is not a decision of this run: choose 0..{max(decisions)} (a plan "
+            "follows every step before the grasp)"
+        )
+    captured: list[_CapturingPolicy] = []
+
+    def factory(
+        cfg: SAConfig, model: SharedAutonomyPOMDP, seed: int
+    ) -> tuple[Policy[Any], ArbitrationMode]:
+        policy, mode = make_policy(cfg, model, seed)
+        if not isinstance(policy, FastPOMCPPlanner | POMCPPlanner):
+            raise TypeError(f"planner.kind = pomcp built a {type(policy).__name__}")
+        wrapper = _CapturingPolicy(policy, step)
+        captured.append(wrapper)
+        return wrapper, mode
+
+    def check(record: StepRecord) -> None:
+        line = recorded.get(record.t)
+        if line is None or record.to_json() != _comparable(line):
+            raise UserError(
+                f"the replay differs from {run_dir}/episode.jsonl at step {record.t}: the run "
+                "was not made by this version's demo from its config.json"
+            )
+
+    with build(config, policy_factory=factory) as run:
+        try:
+            run_episode(run, None, on_progress=check)
+        except _Captured as done:
+            return done.decision, config
+    raise UserError(f"the replay ended before decision {step}")
+
+
+def _comparable(line: dict[str, Any]) -> dict[str, Any]:
+    """A recorded line without fields the loop's record does not produce."""
+    return {k: v for k, v in line.items() if k not in ("episode", "assistance")}
+
+
+def export_decision_tree(run_dir: Path, step: int, limits: ExportLimits) -> dict[str, Any]:
+    """The tree of decision ``step`` of the run in ``run_dir`` as JSON (module docstring),
+    with ``run``, ``step`` and the ``chosen`` action added.
+
+    Raises:
+        UserError: as :func:`replay_decision`.
+        RuntimeError: the reference search built another tree than the planner's (a bug).
+    """
+    decision, config = replay_decision(run_dir, step)
+    model = SharedAutonomyPOMDP.from_config(config)
+    names = tuple(config.object_names)
+    view, beliefs = pomcp_particle_beliefs(
+        decision.solver, model, decision.rng_before, decision.belief, _goal_of, names
+    )
+    own = decision.tree
+    same = (
+        np.array_equal(view.node_visits, own.node_visits)
+        and np.array_equal(view.action_visits, own.action_visits)
+        and np.array_equal(view.edges, own.edges)
+        and np.allclose(view.action_values, own.action_values, rtol=1e-9, atol=1e-9)
+    )
+    if not same:
+        raise RuntimeError("the reference search rebuilt another tree than the planner's")
+    tree = pomcp_tree_json(
+        own,
+        model.action_names(),
+        model.observation_names(),
+        limits=limits,
+        root_belief=decision.belief.as_dict(),
+        node_beliefs=beliefs,
+        simulations=int(decision.info["simulations"]),
+    )
+    values = np.where(own.action_visits[0] > 0, own.action_values[0], -np.inf)
+    chosen = model.action_names()[int(np.argmax(values))]
+    return {"run": str(run_dir), "step": step, "chosen": chosen, **tree}
+
+
+def _goal_of(state: SAState) -> int:
+    return int(state.goal)
