@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-EXTRAS ?= sim,bench,ray,ros,learn,devices,dev
+EXTRAS ?= sim,bench,ray,ros,learn,devices,view,dev
 PYTEST_ARGS ?=
 LINT_PATHS := src tests $(wildcard benchmarks)
 

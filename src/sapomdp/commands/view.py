@@ -6,7 +6,7 @@ See docs/explorer.md. The viewer is the optional ``view`` extra (rerun-sdk)."""
 from __future__ import annotations
 
 import argparse
-import importlib.util
+import importlib
 import sys
 from pathlib import Path
 
@@ -21,8 +21,10 @@ MISSING_VIEWER = "the run explorer needs rerun-sdk: pip install 'sapomdp[view]'"
 
 def require_viewer() -> None:
     """Raises :class:`UserError` (one line naming the extra) when rerun-sdk is missing."""
-    if importlib.util.find_spec("rerun") is None:
-        raise UserError(MISSING_VIEWER)
+    try:
+        importlib.import_module("rerun")
+    except ModuleNotFoundError:
+        raise UserError(MISSING_VIEWER) from None
 
 
 def add_live_arguments(parser: argparse.ArgumentParser) -> None:

@@ -1,0 +1,140 @@
+"""The explorer's recording read back: every step, every channel, equal to the run directory
+it was made from (episode.jsonl, timings.jsonl, config.json)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sapomdp.autonomy.config import PlannerKind
+from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.autonomy.run_directory import RunWriter, summarize
+from sapomdp.cli import main
+from sapomdp.explorer import recording as rec
+from sapomdp.explorer.episodes import find_episodes
+from sapomdp.explorer.readback import read_recording
+from tests.conftest import kinematic_loop
+
+
+def _rgba(rgb: np.ndarray) -> int:
+    """Rerun's packed colour (0xRRGGBBAA) of an opaque RGB."""
+    r, g, b = (int(x) for x in rgb)
+    return (r << 24) | (g << 16) | (b << 8) | 0xFF
+
+
+def _check_recording(run_dir: Path, rrd: Path) -> None:
+    (episode,) = find_episodes(run_dir)
+    steps, static = read_recording(rrd)
+    lines = [json.loads(x) for x in (run_dir / "episode.jsonl").read_text().splitlines()]
+    timings = {
+        t["t"]: t for t in map(json.loads, (run_dir / "timings.jsonl").read_text().splitlines())
+    }
+    config = episode.config
+    names = list(config.object_names)
+    positions = [list(o.position) for o in config.scene.objects]
+    actions = SharedAutonomyPOMDP.from_config(config).action_names()
+    blend = config.planner.kind is PlannerKind.BLEND
+    assert {int(line["t"]) for line in lines} == set(steps[rec.END_EFFECTOR])
+    path = [list(config.scene.ee_start)]
+    previous_t = None
+    for line in lines:
+        t = line["t"]
+        probs = [line["belief"][n] for n in names]
+        objects = steps[rec.OBJECTS][t]
+        np.testing.assert_allclose(objects["Points3D:positions"], positions, rtol=1e-6)
+        assert objects["Points3D:labels"] == [f"{n} {p:.2f}" for n, p in zip(names, probs)]
+        assert objects["Points3D:colors"] == [_rgba(c) for c in rec.belief_colors(probs)]
+        ee = steps[rec.END_EFFECTOR][t]["Points3D:positions"]
+        np.testing.assert_allclose(ee, [line["ee_position"]], rtol=1e-6)
+        start = path[-1]
+        path.append(line["ee_position"])
+        strip = steps[rec.EE_PATH][t]["LineStrips3D:strips"]
+        np.testing.assert_allclose(strip, [path], rtol=1e-6, atol=1e-7)
+        arrow = steps[rec.COMMAND][t]
+        np.testing.assert_allclose(arrow["Arrows3D:origins"], [start], rtol=1e-6)
+        np.testing.assert_allclose(arrow["Arrows3D:vectors"], [line["command"]], atol=1e-8)
+        bars = steps[rec.BELIEF_BARS][t]["BarChart:values"][0]
+        assert bars["buffer"] == pytest.approx(probs, abs=1e-12)
+        for name, p in zip(names, probs):
+            history = steps[f"{rec.BELIEF_HISTORY}/{name}"][t]["Scalars:scalars"]
+            assert history == pytest.approx([p], abs=1e-12)
+        assert steps[rec.ENTROPY][t]["Scalars:scalars"] == pytest.approx([line["entropy_bits"]])
+        ce = line["cross_entropy_bits"]
+        if ce is None:
+            assert t not in steps.get(rec.CROSS_ENTROPY, {})
+        else:
+            assert steps[rec.CROSS_ENTROPY][t]["Scalars:scalars"] == pytest.approx([ce])
+        goal = line["operator_goal"]
+        text = f"input {line['operator_input']}" + ("" if goal is None else f" (goal {goal})")
+        assert steps[rec.OPERATOR_INPUT][t]["TextLog:text"] == [text]
+        velocity = line.get("operator_velocity")
+        if velocity is None:
+            assert t not in steps.get(rec.OPERATOR_VELOCITY, {})
+        else:
+            got = steps[rec.OPERATOR_VELOCITY][t]["Scalars:scalars"]
+            assert got == pytest.approx(velocity)
+        assert steps[rec.ROBOT_ACTION][t]["TextLog:text"] == [f"robot {line['robot_action']}"]
+        timing = episode.timings.get(t)
+        if blend:  # the weight the policy reported for the decision that chose this action
+            share = None if previous_t is None else timings[previous_t]["arbitration_weight"]
+        else:
+            pressed = line["operator_input"] not in ("none", "grasp") or velocity is not None
+            share = config.arbitration.weight if pressed else 1.0
+        if share is None:
+            assert t not in steps[rec.ARBITRATION_WEIGHT]
+        else:
+            assert steps[rec.ARBITRATION_WEIGHT][t]["Scalars:scalars"] == pytest.approx([share])
+        if line["grasp"] is not None:
+            phase = line["grasp_phase"] or "decided"
+            assert steps[rec.GRASP_PHASE][t]["TextLog:text"] == [f"grasp {line['grasp']}: {phase}"]
+        elif line["grasp_ignored"]:
+            assert steps[rec.GRASP_PHASE][t]["TextLog:text"][0].startswith("grasp ignored")
+        else:
+            assert t not in steps.get(rec.GRASP_PHASE, {})
+        ms = steps[rec.PLANNING_MS][t]["Scalars:scalars"]
+        assert ms == pytest.approx([timings[t]["planning_ms"]])
+        if "visits" in timings[t]:
+            visits = steps[rec.ROOT_VISITS][t]["BarChart:values"][0]["buffer"]
+            assert visits == timings[t]["visits"]
+        else:
+            assert t not in steps.get(rec.ROOT_VISITS, {})
+        document = steps[rec.ROOT_CHILDREN][t]["TextDocument:text"][0]
+        assert document == rec.root_children_markdown(actions, timing)
+        if timing is not None and timing.visits is not None:
+            assert f"({timings[t]['simulations']} simulations)" in document
+        previous_t = t
+    goals = static[rec.GOAL_POINTS]["Points3D:positions"]
+    hover = config.scene.hover_height
+    np.testing.assert_allclose(goals, [[x, y, z + hover] for x, y, z in positions], rtol=1e-6)
+
+
+def test_demo_recording_reads_back_equal_to_the_run(demo_run: Path, tmp_path: Path) -> None:
+    rrd = tmp_path / "demo.rrd"
+    assert main(["view", str(demo_run), "--save", str(rrd)]) == 0
+    _check_recording(demo_run, rrd)
+    lines = (demo_run / "episode.jsonl").read_text().splitlines()
+    assert len(lines) > 20  # the scenario: a switch, a grasp
+    assert any(json.loads(x)["grasp"] for x in lines)
+
+
+def test_velocity_steps_and_the_blend_weight_read_back(tmp_path: Path) -> None:
+    """Operator velocities (a stick) and the blend policy's reported arbitration weight."""
+    loop = kinematic_loop('planner.kind="blend"')
+    run_dir = tmp_path / "stick"
+    writer = RunWriter(run_dir, loop.config)
+    records = []
+    for velocity in [(0.05, 0.0, 0.0), (0.0, -0.08, 0.0), (0.0, 0.0, 0.0), (0.02, 0.02, -0.1)]:
+        record = loop.step_velocity(velocity, true_goal=2)
+        writer.write_step(record)
+        records.append(record)
+    writer.write_summary(summarize(loop.config, records, "lemon", 0.0, 1.0))
+    writer.close()
+    assert "arbitration_weight" in (run_dir / "timings.jsonl").read_text()
+    rrd = tmp_path / "stick.rrd"
+    assert main(["view", str(run_dir), "--save", str(rrd)]) == 0
+    _check_recording(run_dir, rrd)
+    steps, _ = read_recording(rrd)
+    assert len(steps[rec.OPERATOR_VELOCITY]) == 4  # the zero command too, as given
