@@ -1,0 +1,124 @@
+"""``sapomdp tree``: the replayed decision's tree equals what the run recorded of it."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from sapomdp.assembly import run_config
+from sapomdp.autonomy.config import load_config
+from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.cli import main
+
+
+def _lines(run_dir: Path, name: str) -> dict[int, dict[str, Any]]:
+    rows = map(json.loads, (run_dir / name).read_text().splitlines())
+    return {row["t"]: row for row in rows}
+
+
+def _belief_nodes(node: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    yield node
+    for action in node.get("children", []):
+        for child in action["children"]:
+            yield from _belief_nodes(child)
+
+
+def _tree(run_dir: Path, step: int, capsys: pytest.CaptureFixture[str], *extra: str) -> Any:
+    assert main(["tree", str(run_dir), "--step", str(step), *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("step", [1, 7])
+def test_the_replayed_tree_is_the_recorded_decision(
+    demo_run: Path, step: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    steps, timings = _lines(demo_run, "episode.jsonl"), _lines(demo_run, "timings.jsonl")
+    tree = _tree(demo_run, step, capsys, "--depth", "2")
+    root = tree["root"]
+    assert root["visits"] == tree["simulations"] == timings[step]["simulations"] == 1000
+    actions = SharedAutonomyPOMDP.from_config(load_config()).action_names()
+    recorded = {a: (n, q) for a, n, q in zip(actions, timings[step]["visits"],
+                                             timings[step]["q_values"]) if n}  # fmt: skip
+    assert {a["action"]: (a["visits"], pytest.approx(a["q"])) for a in root["children"]} == {
+        a: (n, q) for a, (n, q) in recorded.items()
+    }
+    assert sum(a["visits"] for a in root["children"]) == root["visits"]
+    assert tree["chosen"] == steps[step]["next_action"]
+    assert root["belief"] == pytest.approx(steps[step]["belief"], abs=1e-12)
+    for node in _belief_nodes(root):
+        assert sum(node["belief"].values()) == pytest.approx(1.0)
+        if node["children"]:
+            assert sum(a["visits"] for a in node["children"]) == node["visits"]
+
+
+def test_the_first_decision_and_dot_output(
+    demo_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    tree = _tree(demo_run, 0, capsys, "--depth", "0")
+    assert tree["chosen"] == _lines(demo_run, "episode.jsonl")[1]["robot_action"]
+    assert all(a["children"] == [] for a in tree["root"]["children"])
+    out = tmp_path / "tree.dot"
+    args = ["--format", "dot", "--depth", "1", "--min-visits", "50", "--out", str(out)]
+    assert main(["tree", str(demo_run), "--step", "3", *args]) == 0
+    dot = out.read_text()
+    assert dot.startswith("digraph pomcp_tree {")
+    assert "visits 1000" in dot  # the root
+
+
+def test_a_run_that_does_not_replay_is_named(
+    demo_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    changed = tmp_path / "changed"
+    shutil.copytree(demo_run, changed)
+    config = json.loads((changed / "config.json").read_text())
+    config["episode"]["seed"] = 1  # not the seed the steps were recorded with
+    (changed / "config.json").write_text(json.dumps(config))
+    assert main(["tree", str(changed), "--step", "20"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "replay differs" in err and "step" in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--step", "100000"], "is not a decision of this run"),
+        (["--step", "-1"], "is not a decision of this run"),
+        (["--step", "2", "--depth", "-1"], "--depth -1 must be >= 0"),
+        (["--step", "2", "--min-visits", "-3"], "--min-visits -3 must be >= 0"),
+        (["--step", "2", "--out", "/nonexistent/dir/t.json"], "does not exist"),
+        (["--step", "2", "--format", "svg"], "invalid choice"),
+    ],
+)
+def test_bad_input_is_one_line_and_status_2(
+    demo_run: Path, args: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert status_of(["tree", str(demo_run), *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+
+
+def status_of(argv: list[str]) -> int:
+    """The exit status of ``sapomdp ARGV`` (argparse's errors exit)."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+
+
+def test_planners_without_a_tree_and_missing_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    hindsight = tmp_path / "hindsight"
+    run_config(
+        load_config(None, ['episode.backend="kinematic"', 'planner.kind="hindsight"',
+                           "episode.max_steps=5"]), hindsight,
+    )  # fmt: skip
+    assert main(["tree", str(hindsight), "--step", "1"]) == 2
+    assert "builds no search tree" in capsys.readouterr().err
+    assert main(["tree", str(tmp_path / "nowhere"), "--step", "1"]) == 2
+    assert "not a run directory" in capsys.readouterr().err
