@@ -45,7 +45,8 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
         probs = [line["belief"][n] for n in names]
         objects = steps[rec.OBJECTS][t]
         np.testing.assert_allclose(objects["Points3D:positions"], positions, rtol=1e-6)
-        assert objects["Points3D:labels"] == [f"{n} {p:.2f}" for n, p in zip(names, probs)]
+        labels = [f"{n} {p:.2f}" for n, p in zip(names, probs, strict=True)]
+        assert objects["Points3D:labels"] == labels
         assert objects["Points3D:colors"] == [_rgba(c) for c in rec.belief_colors(probs)]
         ee = steps[rec.END_EFFECTOR][t]["Points3D:positions"]
         np.testing.assert_allclose(ee, [line["ee_position"]], rtol=1e-6)
@@ -58,7 +59,7 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
         np.testing.assert_allclose(arrow["Arrows3D:vectors"], [line["command"]], atol=1e-8)
         bars = steps[rec.BELIEF_BARS][t]["BarChart:values"][0]
         assert bars["buffer"] == pytest.approx(probs, abs=1e-12)
-        for name, p in zip(names, probs):
+        for name, p in zip(names, probs, strict=True):
             history = steps[f"{rec.BELIEF_HISTORY}/{name}"][t]["Scalars:scalars"]
             assert history == pytest.approx([p], abs=1e-12)
         assert steps[rec.ENTROPY][t]["Scalars:scalars"] == pytest.approx([line["entropy_bits"]])

@@ -42,11 +42,9 @@ def test_the_replayed_tree_is_the_recorded_decision(
     root = tree["root"]
     assert root["visits"] == tree["simulations"] == timings[step]["simulations"] == 1000
     actions = SharedAutonomyPOMDP.from_config(load_config()).action_names()
-    recorded = {a: (n, q) for a, n, q in zip(actions, timings[step]["visits"],
-                                             timings[step]["q_values"]) if n}  # fmt: skip
-    assert {a["action"]: (a["visits"], pytest.approx(a["q"])) for a in root["children"]} == {
-        a: (n, q) for a, (n, q) in recorded.items()
-    }
+    rows = zip(actions, timings[step]["visits"], timings[step]["q_values"], strict=True)
+    recorded = {a: (n, pytest.approx(q)) for a, n, q in rows if n}
+    assert {a["action"]: (a["visits"], a["q"]) for a in root["children"]} == recorded
     assert sum(a["visits"] for a in root["children"]) == root["visits"]
     assert tree["chosen"] == steps[step]["next_action"]
     assert root["belief"] == pytest.approx(steps[step]["belief"], abs=1e-12)

@@ -86,7 +86,7 @@ def test_both_backends_build_the_same_tree_and_the_particles_count_the_visits() 
     np.testing.assert_array_equal(view.edges, own.edges)
     np.testing.assert_allclose(view.action_values, own.action_values, rtol=1e-12)
     assert set(beliefs) == {int(n) for n in np.flatnonzero(own.node_visits)}
-    for node, dist in beliefs.items():
+    for dist in beliefs.values():
         assert sum(dist.values()) == pytest.approx(1.0)
     # the root's particles are samples of the root belief: all 500 of them
     assert beliefs[0]["tiger-right"] == pytest.approx(0.7, abs=0.1)

@@ -116,7 +116,9 @@ def blueprint(has_video: bool, names: Sequence[str]) -> rrb.Blueprint:
     history, entropy | inputs and actions, arbitration weight, planning time, the decision's
     root children."""
     order = ", ".join(f"{i} {name}" for i, name in enumerate(names))
-    scene: list[rrb.Spatial3DView | rrb.Spatial2DView] = [rrb.Spatial3DView(origin="/scene", name="Scene (workspace, m)")]
+    scene: list[rrb.Spatial3DView | rrb.Spatial2DView] = [
+        rrb.Spatial3DView(origin="/scene", name="Scene (workspace, m)")
+    ]
     if has_video:
         scene.append(rrb.Spatial2DView(origin=f"/{CAMERA}", name="Camera"))
     return rrb.Blueprint(
