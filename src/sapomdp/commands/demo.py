@@ -15,6 +15,12 @@ from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
+from sapomdp.commands.view import (
+    add_live_arguments,
+    check_live_arguments,
+    keep_serving,
+    open_live,
+)
 from sapomdp.errors import UserError
 from sapomdp.experiments.episode_figures import write_episode_figures
 
@@ -36,6 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-video", action="store_true", help="do not render episode.mp4 (robosuite backend)"
     )
+    add_live_arguments(parser)
 
 
 def _overrides(args: argparse.Namespace) -> list[str]:
@@ -80,17 +87,19 @@ def run(args: argparse.Namespace) -> int:
     out_dir = args.out or Path("runs") / dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     if out_dir.exists() and not out_dir.is_dir():
         raise UserError(f"--out {out_dir} exists and is not a directory")
+    check_live_arguments(args)
     print(
         f"sapomdp demo: {config.operator.kind.value} operator, {config.planner.kind.value} "
         f"planner, {config.episode.backend.value} arm, {config.belief.likelihood.value} "
         f"likelihood, seed {config.episode.seed} -> {out_dir}",
         file=sys.stderr,
     )
+    live = open_live(args, config, f"demo {out_dir.name}", NAME)
     out_dir.mkdir(parents=True, exist_ok=True)
     writer = None if args.no_video else _open_video(config, out_dir)
     arm = make_arm(config)
     try:
-        observers: list[StepObserver] = []
+        observers: list[StepObserver] = [] if live is None else [live]
         if writer is not None:
             from sapomdp.robot.video import VideoObserver
 
@@ -118,5 +127,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"mean entropy: {s.mean_entropy_bits:.3f} bits, mean cross-entropy: {ce} bits")
     print(f"planning: {s.planning_ms_mean:.1f} ms mean, {s.planning_ms_max:.1f} ms max")
     video = " and episode.mp4" if (out_dir / "episode.mp4").exists() else ""
-    print(f"wrote {out_dir}/episode.jsonl, summary.json, figures{video}")
+    print(f"wrote {out_dir}/episode.jsonl, summary.json, figures{video}", flush=True)
+    if live is not None:
+        keep_serving(args, NAME)
     return 0

@@ -3,9 +3,20 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from sapomdp.commands._config_args import add_config_arguments
+from sapomdp.commands.view import (
+    add_live_arguments,
+    check_live_arguments,
+    keep_serving,
+    open_live,
+)
 from sapomdp.errors import UserError
+
+if TYPE_CHECKING:
+    from sapomdp.autonomy.config import SAConfig
+    from sapomdp.autonomy.episode import StepObserver
 
 NAME = "ros"
 HELP = (
@@ -48,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="wait this long for a ROS master at start-up (default 10 s)",
     )
+    add_live_arguments(parser)
     parser.add_argument(
         "ros_args",
         nargs="*",
@@ -80,4 +92,16 @@ def run(args: argparse.Namespace) -> int:
         master_wait_s=args.master_wait,
         ros_argv=("sapomdp-ros", *args.ros_args),
     )
-    return run_node(settings)
+    check_live_arguments(args)
+    if not args.live:
+        return run_node(settings)
+    lives: list[StepObserver] = []
+
+    def live_explorer(config: SAConfig) -> StepObserver:
+        lives.append(open_live(args, config, "ros", NAME))
+        return lives[-1]
+
+    status = run_node(settings, live_explorer)
+    if lives:
+        keep_serving(args, NAME)
+    return status

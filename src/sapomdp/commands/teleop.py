@@ -18,6 +18,7 @@ from pathlib import Path
 from sapomdp.autonomy.config import ArmKind, SAConfig, config_from_mapping
 from sapomdp.autonomy.run_directory import CONFIG_FILE
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
+from sapomdp.commands.view import add_live_arguments, keep_serving, open_live
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputSource
 
@@ -59,6 +60,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--max-seconds", type=float, default=None, help="end the session after this long (s)"
     )
+    add_live_arguments(parser)
     parser.add_argument(
         "--hold-steps",
         type=int,
@@ -98,8 +100,13 @@ def run(args: argparse.Namespace) -> int:
         from sapomdp.teleop.runner import run_replay
 
         lines = read_trace(args.trace)
-        summary = run_replay(_recorded_config(args.trace), out_dir, lines)
-        print(f"replayed {args.trace} into {out_dir} ({summary['steps']} steps)")
+        config = _recorded_config(args.trace)
+        live = open_live(args, config, f"teleop {out_dir.name}", NAME)
+        observers = [] if live is None else [live]
+        summary = run_replay(config, out_dir, lines, observers)
+        print(f"replayed {args.trace} into {out_dir} ({summary['steps']} steps)", flush=True)
+        if live is not None:
+            keep_serving(args, NAME)
         return 0
     hold = [] if args.hold_steps is None else [f"teleop.hold_steps={args.hold_steps}"]
     backend = args.backend or ArmKind.ROBOSUITE.value
@@ -107,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
     analog = source in (InputSource.GAMEPAD, InputSource.SPACEMOUSE)
     if args.view and not analog:
         raise UserError("--view goes with --input gamepad or spacemouse")
+    live = open_live(args, config, f"teleop {out_dir.name}", NAME)
+    observers = [] if live is None else [live]
     if source is InputSource.VIEWER or args.view:
         if config.episode.backend is not ArmKind.ROBOSUITE:
             raise UserError("the viewer shows the robosuite Sawyer: use --backend robosuite")
@@ -124,13 +133,18 @@ def run(args: argparse.Namespace) -> int:
             max_seconds=args.max_seconds,
             device=device,
             device_keymap=device_keymap,
+            observers=observers,
         )
     else:
         from sapomdp.teleop.runner import open_device, run_device_teleop
 
         device, keymap = open_device(source, config)
-        summary = run_device_teleop(config, out_dir, device, keymap, args.max_seconds)
-    print(f"session recorded to {out_dir} ({summary['steps']} steps)")
+        summary = run_device_teleop(
+            config, out_dir, device, keymap, args.max_seconds, observers=observers
+        )
+    print(f"session recorded to {out_dir} ({summary['steps']} steps)", flush=True)
+    if live is not None:
+        keep_serving(args, NAME)
     return 0
 
 

@@ -9,8 +9,12 @@ import argparse
 import importlib
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from sapomdp.errors import UserError
+
+if TYPE_CHECKING:
+    from sapomdp.autonomy.config import SAConfig
 
 NAME = "view"
 HELP = "Open a run (or a study, episode by episode) in the timeline explorer, or --save it."
@@ -28,7 +32,7 @@ def require_viewer() -> None:
 
 
 def add_live_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--live`` and ``--live-port``, shared by demo and teleop."""
+    """``--live``, ``--live-port`` and ``--live-seconds``, shared by demo, teleop and ros."""
     parser.add_argument(
         "--live",
         action="store_true",
@@ -37,6 +41,55 @@ def add_live_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--live-port", type=int, default=9090, help="web viewer port for --live (0: any free)"
     )
+    parser.add_argument(
+        "--live-seconds",
+        type=float,
+        default=None,
+        metavar="S",
+        help="with --live: keep serving S seconds after the run ends (default: until Ctrl-C)",
+    )
+
+
+def check_live_arguments(args: argparse.Namespace) -> None:
+    """Raises :class:`UserError` for bad ``--live-*`` options, or ``--live`` without the
+    viewer installed."""
+    if not args.live:
+        if args.live_seconds is not None:
+            raise UserError("--live-seconds goes with --live")
+        return
+    if not 0 <= args.live_port <= 65535:
+        raise UserError(f"--live-port {args.live_port} must be in 0..65535")
+    if args.live_seconds is not None and not args.live_seconds > 0:
+        raise UserError(f"--live-seconds {args.live_seconds} must be > 0")
+    require_viewer()
+
+
+def open_live(args: argparse.Namespace, config: SAConfig, label: str, command: str) -> Any:
+    """The live explorer ``--live`` asks for (``None`` without it), its address printed.
+
+    Raises:
+        UserError: as :func:`check_live_arguments`; the port is taken.
+    """
+    check_live_arguments(args)
+    if not args.live:
+        return None
+    from sapomdp.explorer.live import LiveExplorer
+
+    live = LiveExplorer(config, label, args.live_port)
+    print(f"sapomdp {command}: run explorer at {live.served.web_url}", file=sys.stderr, flush=True)
+    return live
+
+
+def keep_serving(args: argparse.Namespace, command: str) -> None:
+    """After a ``--live`` run: serve until ``--live-seconds`` pass or Ctrl-C."""
+    from sapomdp.explorer.viewer import wait
+
+    until = "" if args.live_seconds is not None else " (Ctrl-C to stop)"
+    print(f"sapomdp {command}: the run explorer keeps serving{until}", file=sys.stderr, flush=True)
+    try:
+        wait(args.live_seconds)
+    except KeyboardInterrupt:
+        print(file=sys.stderr)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

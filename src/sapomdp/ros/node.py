@@ -39,7 +39,7 @@ import math
 import signal
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
@@ -66,8 +66,12 @@ from sapomdp.ros.watchdog import MasterWatchdog, wait_for_master
 
 if TYPE_CHECKING:
     from sapomdp.autonomy.config import SAConfig
+    from sapomdp.autonomy.episode import StepObserver
     from sapomdp.autonomy.loop import SharedControlLoop
     from sapomdp.autonomy.run_directory import StepRecord
+
+#: Makes a step observer for the node's loaded configuration.
+ObserverFactory = Callable[["SAConfig"], "StepObserver"]
 
 
 def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
@@ -85,7 +89,12 @@ def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
 class SapomdpNode:
     """Owns the loop, the ROS publishers/subscribers and the watchdog. Call :meth:`spin`."""
 
-    def __init__(self, settings: NodeSettings, ros: RosModules | None = None) -> None:
+    def __init__(
+        self,
+        settings: NodeSettings,
+        ros: RosModules | None = None,
+        observer_factory: ObserverFactory | None = None,
+    ) -> None:
         from sapomdp.autonomy.config import Space, load_config
 
         self.ros = ros if ros is not None else load_ros()
@@ -100,6 +109,8 @@ class SapomdpNode:
         if settings.backend is not None:
             overrides.append(f"episode.backend={settings.backend}")
         self.config = config = load_config(settings.config_path, overrides)
+        #: receive every step (e.g. the live run explorer), made for the loaded config
+        self.observers = [] if observer_factory is None else [observer_factory(config)]
         self.names = tuple(config.object_names)
         self.positions = tuple(
             (float(o.position[0]), float(o.position[1]), float(o.position[2]))
@@ -298,6 +309,8 @@ class SapomdpNode:
                 self.publish_step(
                     step_messages(self._state(record), self._now(), self.settings.frame_id)
                 )
+                for observer in self.observers:
+                    observer.on_step(record, self.loop)
                 if record.grasp_ignored:
                     rospy.loginfo("sapomdp: grasp request ignored: no object within reach")
                 if record.reached is not None and record.reached != reached:
@@ -321,6 +334,8 @@ class SapomdpNode:
         finally:
             self.stop.set()
             self.arm.close()
+            for observer in self.observers:
+                observer.close()
             self.watchdog.join(timeout=5.0)
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
@@ -357,11 +372,12 @@ class SapomdpNode:
         )
 
 
-def run_node(settings: NodeSettings) -> int:
-    """Start the node and spin until shutdown. Raises UserError for bad configuration."""
+def run_node(settings: NodeSettings, observer_factory: ObserverFactory | None = None) -> int:
+    """Start the node and spin until shutdown; ``observer_factory`` makes, for the loaded
+    config, an observer of every step. Raises UserError for bad configuration."""
     ros = load_ros()
     try:
-        node = SapomdpNode(settings, ros)
+        node = SapomdpNode(settings, ros, observer_factory)
     except BaseException:
         ros.rospy.signal_shutdown("sapomdp node failed to start")
         raise

@@ -5,11 +5,13 @@ window: the terminal keyboard, a gamepad, a SpaceMouse (in real time, one contro
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from sapomdp.assembly import make_arm
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.episode import StepObserver
 from sapomdp.teleop.devices import InputDevice, InputSource, TerminalKeyboard
 from sapomdp.teleop.input_trace import TraceLine, replay_trace
 from sapomdp.teleop.keymap import KeyMap, terminal_keymap
@@ -24,6 +26,7 @@ def run_device_teleop(
     keymap: KeyMap,
     max_seconds: float | None = None,
     display: StatusDisplay | None = None,
+    observers: Sequence[StepObserver] = (),
 ) -> dict[str, Any]:
     """Poll ``device`` and step the session once per ``model.dt`` (wall clock) until the quit
     action or ``max_seconds``; show the session on ``display`` (default: the live terminal
@@ -32,7 +35,11 @@ def run_device_teleop(
         arm = make_arm(config)
         try:
             return _run_in_real_time(
-                TeleopSession(config, arm, out_dir), device, keymap, max_seconds, display
+                TeleopSession(config, arm, out_dir, observers),
+                device,
+                keymap,
+                max_seconds,
+                display,
             )
         finally:
             arm.close()
@@ -71,10 +78,16 @@ def _run_in_real_time(
     return summary
 
 
-def run_replay(config: SAConfig, out_dir: Path, lines: list[TraceLine]) -> dict[str, Any]:
-    """Re-run a recorded session from its input trace; returns the summary."""
+def run_replay(
+    config: SAConfig,
+    out_dir: Path,
+    lines: list[TraceLine],
+    observers: Sequence[StepObserver] = (),
+) -> dict[str, Any]:
+    """Re-run a recorded session from its input trace (``observers`` receive every step);
+    returns the summary."""
     arm = make_arm(config)
-    session = TeleopSession(config, arm, out_dir)
+    session = TeleopSession(config, arm, out_dir, observers)
     try:
         replay_trace(session, lines)
     finally:

@@ -13,13 +13,14 @@ step's input goes to ``inputs.jsonl`` (:mod:`sapomdp.teleop.input_trace`, for re
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from sapomdp.assembly import build
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.loop import SharedControlLoop
@@ -39,6 +40,8 @@ class TeleopSession:
         config: the run configuration (scene, planner, dt).
         arm: the arm (normally :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm`).
         out_dir: where ``episode.jsonl`` and ``summary.json`` go.
+        observers: also receive every step (e.g. the live run explorer); closed by
+            :meth:`close`.
     The model, policy and planner stream come from :func:`sapomdp.assembly.build` (seeded by
     ``config.episode.seed``, as in ``sapomdp demo``).
     """
@@ -48,8 +51,10 @@ class TeleopSession:
         config: SAConfig,
         arm: ArmBackend,
         out_dir: Path,
+        observers: Sequence[StepObserver] = (),
     ) -> None:
         self.config = config
+        self._observers = tuple(observers)
         run = build(config, arm=arm)
         self.model = run.model
         self._assisted_mode = run.arbitration
@@ -158,6 +163,8 @@ class TeleopSession:
             record = next_record
         self.records.append((self.episode, record))
         self._writer.write_step(record, {"episode": self.episode, "assistance": self.assistance})
+        for observer in self._observers:
+            observer.on_step(record, self.loop)
         return record
 
     def _loop_step(self) -> StepRecord:
@@ -181,6 +188,8 @@ class TeleopSession:
             self._trace.write(self._trace_actions, self.velocity_mps, step=False)
         self._trace.close()
         self._writer.close()
+        for observer in self._observers:
+            observer.close()
         episodes: dict[int, list[StepRecord]] = {}
         for ep, rec in self.records:
             episodes.setdefault(ep, []).append(rec)

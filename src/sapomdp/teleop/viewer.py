@@ -18,10 +18,12 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.episode import StepObserver
 from sapomdp.errors import UserError
 from sapomdp.robot.sawyer import CameraView
 from sapomdp.robot.video import belief_tints
@@ -76,13 +78,14 @@ def run_viewer_teleop(
     max_seconds: float | None = None,
     device: InputDevice | None = None,
     device_keymap: KeyMap | None = None,
+    observers: Sequence[StepObserver] = (),
 ) -> dict[str, object]:
     """Run a session until quit, the window closes, or ``max_seconds`` (wall clock) pass.
 
     ``device`` (a gamepad or SpaceMouse, named in the overlay by ``device_keymap``) is polled
     once per control step beside the keypad. Prints the key help first and the frame rate the
     viewer was given at the end. Returns the session summary (also written to
-    ``out_dir/summary.json``).
+    ``out_dir/summary.json``). ``observers`` receive every step (the live run explorer).
     """
     require_display()
     import mujoco.viewer
@@ -92,7 +95,7 @@ def run_viewer_teleop(
     arm = RobosuiteSawyerArm.from_config(config)
     keys = KeyQueue(keymap)
     shown_keymap = keymap if device_keymap is None else device_keymap
-    session = TeleopSession(config, arm, out_dir)
+    session = TeleopSession(config, arm, out_dir, observers)
     print("sapomdp teleop keys:\n" + shown_keymap.help_text(), flush=True)
     dt = config.model.dt
     frames = 0

@@ -1,0 +1,49 @@
+"""The run explorer live: a step observer (:class:`~sapomdp.autonomy.episode.StepObserver`)
+that logs every step to the web viewer as it happens (``sapomdp demo --live``,
+``sapomdp teleop --live``, ``sapomdp ros --live``). A step whose ``t`` does not follow the
+last one starts a new episode (a teleop reset, the ROS node's next episode), shown as its own
+recording."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
+from sapomdp.explorer.viewer import live_stream
+
+
+class LiveExplorer:
+    """Serves the web viewer on ``web_port`` (0: a free port) and logs each step to it.
+
+    Attributes:
+        served: the running viewer (``served.web_url`` is the address to open).
+    """
+
+    def __init__(self, config: SAConfig, label: str, web_port: int) -> None:
+        self.config = config
+        self.label = label
+        stream, self.served = live_stream(label, config, False, web_port)
+        self._recorder = EpisodeRecorder(stream, config, None)
+        self._streams = [stream]
+        self._last_t = 0
+
+    @property
+    def episodes(self) -> int:
+        """Episodes logged so far."""
+        return len(self._streams)
+
+    def on_step(self, record: StepRecord, loop: Any) -> None:
+        if record.t <= self._last_t:  # the loop was reset: a new episode
+            self._recorder.finish()
+            stream = new_stream(f"{self.label} episode {len(self._streams) + 1}")
+            stream.connect_grpc(self.served.source_url)
+            self._streams.append(stream)
+            self._recorder = EpisodeRecorder(stream, self.config, None)
+        self._recorder.log_step(record, timing_of(record))
+        self._last_t = record.t
+
+    def close(self) -> None:
+        """Flush; the viewer keeps serving while this process runs."""
+        self._recorder.finish()
