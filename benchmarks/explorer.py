@@ -1,0 +1,162 @@
+"""The run explorer's costs: what recording adds to a demo, and how fast a run opens.
+
+1. Recording overhead: the default demo (switching operator, POMCP, no video) with and
+   without the explorer recording every step (:class:`~sapomdp.explorer.recording.
+   EpisodeRecorder` on a stream saved to an ``.rrd`` file), in alternating pairs so that a
+   changing machine load hits both: the control steps' wall time (``summary.wall_time_s``),
+   the process's CPU time over the episode (every thread: Rerun encodes and writes in its own
+   threads; CPU time is far less disturbed by other jobs on a shared machine than wall time),
+   and the wall time spent inside the recorder's ``on_step`` calls.
+2. Opening a run: ``sapomdp view RUN_DIR`` until it prints the viewer's address (every step
+   recorded and sent to the gRPC server), and ``--save`` of the same run.
+
+Run: ``PYTHONPATH=src python benchmarks/explorer.py [--pairs N] [--backend kinematic|robosuite]
+[--open RUN_DIR]``; prints Markdown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sapomdp.assembly import run_config
+from sapomdp.autonomy.config import SAConfig, load_config
+from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
+
+CLI = "import sys; from sapomdp.cli import main; sys.exit(main(sys.argv[1:]))"
+
+
+class _FileRecorder:
+    """The explorer's recorder as a step observer, saving to ``path``."""
+
+    def __init__(self, config: SAConfig, path: Path) -> None:
+        self.stream = new_stream("bench")
+        self.stream.save(path)
+        self.recorder = EpisodeRecorder(self.stream, config, None)
+        self.in_step_s = 0.0
+
+    def on_step(self, record: StepRecord, loop: object) -> None:
+        start = time.perf_counter()
+        self.recorder.log_step(record, timing_of(record))
+        self.in_step_s += time.perf_counter() - start
+
+    def close(self) -> None:
+        self.recorder.finish()
+        self.stream.disconnect()
+
+
+@dataclass(frozen=True)
+class Pair:
+    """One run without and one with recording: wall s of the control steps, CPU s of the
+    episode (all threads), and the wall s inside the recorder."""
+
+    wall_without: float
+    wall_with: float
+    cpu_without: float
+    cpu_with: float
+    in_recorder: float
+    steps: int
+
+
+def _cpu_run(config: SAConfig, out: Path, observers: list[_FileRecorder]) -> tuple[float, Any]:
+    start = time.process_time()
+    result = run_config(config, out, observers=observers)
+    return time.process_time() - start, result
+
+
+def recording_overhead(backend: str, pairs: int) -> list[Pair]:
+    """One :class:`Pair` per pair of runs."""
+    config = load_config(None, [f'episode.backend="{backend}"'])
+    out: list[Pair] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        run_config(config, Path(tmp) / "warm")  # compile / load the kernels
+        for i in range(pairs):
+            cpu_plain, plain = _cpu_run(config, Path(tmp) / f"plain{i}", [])
+            recorder = _FileRecorder(config, Path(tmp) / f"run{i}.rrd")
+            cpu_rec, recorded = _cpu_run(config, Path(tmp) / f"rec{i}", [recorder])
+            walls = (plain.summary.wall_time_s, recorded.summary.wall_time_s)
+            pair = Pair(*walls, cpu_plain, cpu_rec, recorder.in_step_s, recorded.summary.steps)
+            out.append(pair)
+    return out
+
+
+def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float]]:
+    """Seconds of ``sapomdp view RUN_DIR`` until it prints the address, and of ``--save``."""
+    serve, save = [], []
+    env = dict(os.environ)
+    for _ in range(repeats):
+        start = time.perf_counter()
+        process = subprocess.Popen(
+            [sys.executable, "-c", CLI, "view", str(run_dir), "--port", "0",
+             "--serve-seconds", "30"],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env,
+        )  # fmt: skip
+        try:
+            assert process.stdout is not None
+            line = process.stdout.readline()
+            serve.append(time.perf_counter() - start)
+            if "http://" not in line:
+                raise RuntimeError(f"sapomdp view printed {line!r}")
+        finally:
+            process.kill()
+            process.wait(timeout=30)
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-c", CLI, "view", str(run_dir), "--save", f"{tmp}/r.rrd"],
+                check=True, capture_output=True, env=env,
+            )  # fmt: skip
+            save.append(time.perf_counter() - start)
+    return serve, save
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--pairs", type=int, default=5)
+    parser.add_argument("--backend", choices=["kinematic", "robosuite"], default="robosuite")
+    parser.add_argument("--open", type=Path, default=None, metavar="RUN_DIR")
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print(f"load average at start: {os.getloadavg()}")
+    pairs = recording_overhead(args.backend, args.pairs)
+    print(f"\n### Recording overhead, {args.backend} arm, {args.pairs} pairs\n")
+    print(
+        "| pair | steps | wall without (s) | wall with (s) | CPU without (s) | CPU with (s) "
+        "| CPU ratio | in recorder (s) | in recorder / wall without |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for i, p in enumerate(pairs, start=1):
+        print(
+            f"| {i} | {p.steps} | {p.wall_without:.3f} | {p.wall_with:.3f} | "
+            f"{p.cpu_without:.3f} | {p.cpu_with:.3f} | {p.cpu_with / p.cpu_without:.3f} | "
+            f"{p.in_recorder:.3f} | {p.in_recorder / p.wall_without:.3f} |"
+        )
+    cpu = [p.cpu_with / p.cpu_without for p in pairs]
+    wall = [p.wall_with / p.wall_without for p in pairs]
+    share = [p.in_recorder / p.wall_without for p in pairs]
+    print(
+        f"\nmedian CPU ratio {statistics.median(cpu):.3f} (range {min(cpu):.3f}–{max(cpu):.3f});"
+        f" median wall ratio {statistics.median(wall):.3f} (range {min(wall):.3f}–"
+        f"{max(wall):.3f}); median time in the recorder {statistics.median(share):.1%} of the "
+        "wall time without it"
+    )
+    if args.open is not None:
+        serve, save = open_times(args.open, args.repeats)
+        steps = len((args.open / "episode.jsonl").read_text().splitlines())
+        print(f"\n### Opening {args.open} ({steps} steps)\n")
+        print(f"- `sapomdp view` until the address is printed: {[round(s, 2) for s in serve]} s")
+        print(f"- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
+    print(f"\nload average at end: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
