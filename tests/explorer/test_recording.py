@@ -59,9 +59,8 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
         np.testing.assert_allclose(arrow["Arrows3D:vectors"], [line["command"]], atol=1e-8)
         bars = steps[rec.BELIEF_BARS][t]["BarChart:values"][0]
         assert bars["buffer"] == pytest.approx(probs, abs=1e-12)
-        for name, p in zip(names, probs, strict=True):
-            history = steps[f"{rec.BELIEF_HISTORY}/{name}"][t]["Scalars:scalars"]
-            assert history == pytest.approx([p], abs=1e-12)
+        history = steps[rec.BELIEF_HISTORY][t]["Scalars:scalars"]
+        assert history == pytest.approx(probs, abs=1e-12)
         assert steps[rec.ENTROPY][t]["Scalars:scalars"] == pytest.approx([line["entropy_bits"]])
         ce = line["cross_entropy_bits"]
         if ce is None:
@@ -97,16 +96,12 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
             assert t not in steps.get(rec.GRASP_PHASE, {})
         ms = steps[rec.PLANNING_MS][t]["Scalars:scalars"]
         assert ms == pytest.approx([timings[t]["planning_ms"]])
-        if "visits" in timings[t]:
-            visits = steps[rec.ROOT_VISITS][t]["BarChart:values"][0]["buffer"]
-            assert visits == timings[t]["visits"]
-        else:
-            assert t not in steps.get(rec.ROOT_VISITS, {})
         document = steps[rec.ROOT_CHILDREN][t]["TextDocument:text"][0]
         assert document == rec.root_children_markdown(actions, timing)
         if timing is not None and timing.visits is not None:
             assert f"({timings[t]['simulations']} simulations)" in document
         previous_t = t
+    assert static[rec.BELIEF_HISTORY]["SeriesLines:names"] == names
     goals = static[rec.GOAL_POINTS]["Points3D:positions"]
     hover = config.scene.hover_height
     np.testing.assert_allclose(goals, [[x, y, z + hover] for x, y, z in positions], rtol=1e-6)

@@ -7,6 +7,7 @@ runs (:func:`record_episode`) and live ones (:class:`EpisodeRecorder` per step).
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -33,7 +34,7 @@ EE_PATH = "scene/ee_path"
 COMMAND = "scene/command"
 CAMERA = "camera"
 BELIEF_BARS = "belief/bars"
-BELIEF_HISTORY = "belief/history"  #: one child per object
+BELIEF_HISTORY = "belief/history"  #: one series per object, in object order
 ENTROPY = "metrics/entropy_bits"
 CROSS_ENTROPY = "metrics/cross_entropy_bits"
 OPERATOR_INPUT = "operator/input"
@@ -42,14 +43,13 @@ ROBOT_ACTION = "robot/action"
 ARBITRATION_WEIGHT = "robot/arbitration_weight"
 GRASP_PHASE = "grasp/phase"
 PLANNING_MS = "planner/planning_ms"
-ROOT_VISITS = "planner/root_visits"
 ROOT_CHILDREN = "planner/root_children"
 
 #: Every per-step channel (the read-back test checks each against ``episode.jsonl``).
 CHANNELS = (
     OBJECTS, END_EFFECTOR, EE_PATH, COMMAND, BELIEF_BARS, BELIEF_HISTORY, ENTROPY,
     CROSS_ENTROPY, OPERATOR_INPUT, OPERATOR_VELOCITY, ROBOT_ACTION, ARBITRATION_WEIGHT,
-    GRASP_PHASE, PLANNING_MS, ROOT_VISITS, ROOT_CHILDREN,
+    GRASP_PHASE, PLANNING_MS, ROOT_CHILDREN,
 )  # fmt: skip
 
 #: An object's colour at belief 0 and at belief 1 (RGB); linear in between.
@@ -141,10 +141,7 @@ def blueprint(has_video: bool, names: Sequence[str]) -> rrb.Blueprint:
                     name="Robot share, operator velocity",
                 ),
                 rrb.TimeSeriesView(origin=f"/{PLANNING_MS}", name="Planning (ms)"),
-                rrb.Tabs(
-                    rrb.TextDocumentView(origin=f"/{ROOT_CHILDREN}", name="Root children"),
-                    rrb.BarChartView(origin=f"/{ROOT_VISITS}", name="Root visits"),
-                ),
+                rrb.TextDocumentView(origin=f"/{ROOT_CHILDREN}", name="Root children"),
             ),
             column_shares=[2, 2, 2],
         ),
@@ -176,6 +173,9 @@ class EpisodeRecorder:
         self._steps: list[int] = []
         self._video = video
         self._log_static(np.asarray(model.environment.goals, dtype=np.float64))
+        # Rerun imports pyarrow.compute (≈ 1 s) on the first bar chart: pay it here, in the
+        # set-up, rather than in the first control step
+        importlib.import_module("pyarrow.compute")
 
     def _log_static(self, goals: np.ndarray) -> None:
         s = self.stream
@@ -184,8 +184,7 @@ class EpisodeRecorder:
             rr.Points3D(goals, radii=0.004, colors=[60, 60, 60]),
             static=True,
         )
-        for name in self.names:
-            s.log(f"{BELIEF_HISTORY}/{name}", rr.SeriesLines(names=name), static=True)
+        s.log(BELIEF_HISTORY, rr.SeriesLines(names=list(self.names)), static=True)
         s.log(ENTROPY, rr.SeriesLines(names="entropy (bits)"), static=True)
         s.log(CROSS_ENTROPY, rr.SeriesLines(names="cross-entropy (bits)"), static=True)
         s.log(ARBITRATION_WEIGHT, rr.SeriesLines(names="robot share α"), static=True)
@@ -216,8 +215,7 @@ class EpisodeRecorder:
             COMMAND, rr.Arrows3D(origins=[start], vectors=[record.command], colors=[255, 127, 14])
         )
         s.log(BELIEF_BARS, rr.BarChart(probs))
-        for name, p in zip(self.names, probs, strict=True):
-            s.log(f"{BELIEF_HISTORY}/{name}", rr.Scalars(p))
+        s.log(BELIEF_HISTORY, rr.Scalars(probs))
         s.log(ENTROPY, rr.Scalars(record.entropy_bits))
         if record.cross_entropy_bits is not None:
             s.log(CROSS_ENTROPY, rr.Scalars(record.cross_entropy_bits))
@@ -236,8 +234,6 @@ class EpisodeRecorder:
             s.log(GRASP_PHASE, rr.TextLog("grasp ignored: nothing within reach", level="WARN"))
         if timing is not None:
             s.log(PLANNING_MS, rr.Scalars(timing.planning_ms))
-            if timing.visits is not None:
-                s.log(ROOT_VISITS, rr.BarChart(np.asarray(timing.visits, dtype=np.int64)))
         s.log(
             ROOT_CHILDREN,
             rr.TextDocument(
