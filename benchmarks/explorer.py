@@ -8,7 +8,9 @@
    threads; CPU time is far less disturbed by other jobs on a shared machine than wall time),
    and the wall time spent inside the recorder's ``on_step`` calls.
 2. Opening a run: ``sapomdp view RUN_DIR`` until it prints the viewer's address (every step
-   recorded and sent to the gRPC server), and ``--save`` of the same run.
+   recorded and sent to the gRPC server), until headless chromium (software WebGL) shows the
+   scene and the belief plot (screenshots every second, the check of
+   ``tests/explorer/test_web_viewer.py``), and ``--save`` of the same run.
 
 Run: ``PYTHONPATH=src python benchmarks/explorer.py [--pairs N] [--backend kinematic|robosuite]
 [--open RUN_DIR]``; prints Markdown.
@@ -89,15 +91,31 @@ def recording_overhead(backend: str, pairs: int) -> list[Pair]:
     return out
 
 
-def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float]]:
-    """Seconds of ``sapomdp view RUN_DIR`` until it prints the address, and of ``--save``."""
-    serve, save = [], []
+def _until_shown(url: str, start: float, png: Path) -> float:
+    """Seconds from ``start`` until the page at ``url`` shows the scene and the plot."""
+    from tests.explorer.chromium import HeadlessChromium
+    from tests.explorer.test_web_viewer import _pixels, _scene_and_plot
+
+    with HeadlessChromium() as browser:
+        browser.open(url)
+        for _ in range(600):
+            red, blue, plot = _scene_and_plot(_pixels(browser.screenshot(png)))
+            if red > 200 and blue > 50 and plot > 300:
+                return time.perf_counter() - start
+            time.sleep(1.0)
+    raise RuntimeError("the page never showed the scene and the plot")
+
+
+def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], list[float]]:
+    """Seconds of ``sapomdp view RUN_DIR`` until it prints the address and until the page
+    shows, and of ``--save``."""
+    serve, shown, save = [], [], []
     env = dict(os.environ)
     for _ in range(repeats):
         start = time.perf_counter()
         process = subprocess.Popen(
             [sys.executable, "-c", CLI, "view", str(run_dir), "--port", "0",
-             "--serve-seconds", "30"],
+             "--serve-seconds", "900"],
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env,
         )  # fmt: skip
         try:
@@ -106,6 +124,9 @@ def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float]]:
             serve.append(time.perf_counter() - start)
             if "http://" not in line:
                 raise RuntimeError(f"sapomdp view printed {line!r}")
+            url = line.split(" at ", 1)[1].split()[0]
+            with tempfile.TemporaryDirectory() as tmp:
+                shown.append(_until_shown(url, start, Path(tmp) / "page.png"))
         finally:
             process.kill()
             process.wait(timeout=30)
@@ -116,19 +137,12 @@ def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float]]:
                 check=True, capture_output=True, env=env,
             )  # fmt: skip
             save.append(time.perf_counter() - start)
-    return serve, save
+    return serve, shown, save
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--pairs", type=int, default=5)
-    parser.add_argument("--backend", choices=["kinematic", "robosuite"], default="robosuite")
-    parser.add_argument("--open", type=Path, default=None, metavar="RUN_DIR")
-    parser.add_argument("--repeats", type=int, default=3)
-    args = parser.parse_args()
-    print(f"load average at start: {os.getloadavg()}")
-    pairs = recording_overhead(args.backend, args.pairs)
-    print(f"\n### Recording overhead, {args.backend} arm, {args.pairs} pairs\n")
+def _print_overhead(backend: str, n_pairs: int) -> None:
+    pairs = recording_overhead(backend, n_pairs)
+    print(f"\n### Recording overhead, {backend} arm, {n_pairs} pairs\n")
     print(
         "| pair | steps | wall without (s) | wall with (s) | CPU without (s) | CPU with (s) "
         "| CPU ratio | in recorder (s) | in recorder / wall without |"
@@ -149,12 +163,29 @@ def main() -> None:
         f"{max(wall):.3f}); median time in the recorder {statistics.median(share):.1%} of the "
         "wall time without it"
     )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--pairs", type=int, default=5)
+    parser.add_argument("--backend", choices=["kinematic", "robosuite"], default="robosuite")
+    parser.add_argument("--open", type=Path, default=None, metavar="RUN_DIR")
+    parser.add_argument("--no-overhead", action="store_true", help="only --open")
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print(f"load average at start: {os.getloadavg()}")
+    if not args.no_overhead:
+        _print_overhead(args.backend, args.pairs)
     if args.open is not None:
-        serve, save = open_times(args.open, args.repeats)
+        serve, shown, save = open_times(args.open, args.repeats)
         steps = len((args.open / "episode.jsonl").read_text().splitlines())
         print(f"\n### Opening {args.open} ({steps} steps)\n")
         print(f"- `sapomdp view` until the address is printed: {[round(s, 2) for s in serve]} s")
+        print(f"- until chromium shows scene and plot: {[round(s, 2) for s in shown]} s")
         print(f"- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
+        started = time.perf_counter()
+        subprocess.run([sys.executable, "-c", CLI, "--help"], check=True, capture_output=True)
+        print(f"- `sapomdp --help` (the CLI's start-up): {time.perf_counter() - started:.2f} s")
     print(f"\nload average at end: {os.getloadavg()}")
 
 

@@ -4,6 +4,7 @@ it was made from (episode.jsonl, timings.jsonl, config.json)."""
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -134,3 +135,24 @@ def test_velocity_steps_and_the_blend_weight_read_back(tmp_path: Path) -> None:
     _check_recording(run_dir, rrd)
     steps, _ = read_recording(rrd)
     assert len(steps[rec.OPERATOR_VELOCITY]) == 4  # the zero command too, as given
+
+
+def test_the_camera_video_is_on_the_step_timeline(demo_run: Path, tmp_path: Path) -> None:
+    """Frame i of episode.mp4 (one per step, as the demo renders it) shows at the i-th step."""
+    import imageio.v2 as imageio
+
+    run_dir = tmp_path / "with-video"
+    shutil.copytree(demo_run, run_dir)
+    steps_t = [json.loads(x)["t"] for x in (run_dir / "episode.jsonl").read_text().splitlines()]
+    writer = imageio.get_writer(run_dir / "episode.mp4", fps=10, codec="libx264", quality=5)
+    for i in range(len(steps_t)):
+        frame = np.zeros((64, 96, 3), dtype=np.uint8)
+        frame[:, : 1 + i % 96] = (200, 30, 30)
+        writer.append_data(frame)
+    writer.close()
+    rrd = tmp_path / "video.rrd"
+    assert main(["view", str(run_dir), "--save", str(rrd)]) == 0
+    steps, static = read_recording(rrd)
+    assert static[rec.CAMERA]["AssetVideo:media_type"] == ["video/mp4"]
+    frames = {t: v["VideoFrameReference:timestamp"][0] for t, v in steps[rec.CAMERA].items()}
+    assert frames == {t: i * 100_000_000 for i, t in enumerate(steps_t)}  # ns, 10 fps
