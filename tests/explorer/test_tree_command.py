@@ -120,3 +120,36 @@ def test_planners_without_a_tree_and_missing_runs(
     assert "builds no search tree" in capsys.readouterr().err
     assert main(["tree", str(tmp_path / "nowhere"), "--step", "1"]) == 2
     assert "not a run directory" in capsys.readouterr().err
+
+
+def test_a_teleop_session_replays_from_its_inputs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Decision 2 of the second episode (after a reset) of a POMCP teleop session."""
+    from sapomdp.assembly import make_arm
+    from sapomdp.teleop.devices import InputFrame
+    from sapomdp.teleop.keymap import Action
+    from sapomdp.teleop.session import TeleopSession
+
+    config = load_config(None, ['episode.backend="kinematic"'])
+    session_dir = tmp_path / "session"
+    session = TeleopSession(config, make_arm(config), session_dir)
+    frames = [InputFrame((Action.MOVE_POS_Y,))] + [InputFrame()] * 3
+    frames += [InputFrame(velocity_mps=(0.08, 0.06, -0.05))] * 3
+    frames += [InputFrame((Action.RESET,), (0.0, 0.0, 0.0))]
+    frames += [InputFrame((Action.MOVE_NEG_X,))] * 4
+    for frame in frames:
+        session.apply(frame)
+        session.step()
+    session.close()
+    steps = [json.loads(x) for x in (session_dir / "episode.jsonl").read_text().splitlines()]
+    timings = [json.loads(x) for x in (session_dir / "timings.jsonl").read_text().splitlines()]
+    at = next(i for i, s in enumerate(steps) if s["episode"] == 2 and s["t"] == 2)
+    tree = _tree(session_dir, 2, capsys, "--episode", "2", "--depth", "1")
+    assert tree["episode"] == 2 and tree["root"]["visits"] == timings[at]["simulations"]
+    assert [a["visits"] for a in tree["root"]["children"]] == [
+        v for v in timings[at]["visits"] if v
+    ]
+    assert tree["chosen"] == steps[at]["next_action"]
+    assert status_of(["tree", str(session_dir), "--step", "2", "--episode", "5"]) == 2
+    assert "--episode 5 is not one of [1, 2]" in capsys.readouterr().err

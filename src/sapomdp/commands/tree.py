@@ -1,5 +1,6 @@
-"""``sapomdp tree``: replay a recorded run to one decision and export its POMCP search tree
-(JSON or Graphviz DOT), depth- and visit-limited. See docs/explorer.md."""
+"""``sapomdp tree``: replay a recorded run (a demo's config and seed, a teleop session's
+inputs.jsonl) to one decision and export its POMCP search tree (JSON or Graphviz DOT), depth-
+and visit-limited. See docs/explorer.md."""
 
 from __future__ import annotations
 
@@ -23,6 +24,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         required=True,
         metavar="T",
         help="the decision at the end of step T (0: the first plan); it chose next_action of T",
+    )
+    parser.add_argument(
+        "--episode",
+        type=int,
+        default=1,
+        metavar="E",
+        help="a teleop session's episode (1); its inputs.jsonl is replayed",
     )
     parser.add_argument(
         "--format",
@@ -51,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if not (args.run_dir / "episode.jsonl").is_file():
         raise UserError(f"{args.run_dir} is not a run directory: episode.jsonl is missing")
     limits = ExportLimits(max_depth=args.depth, min_visits=args.min_visits)
-    tree = export_decision_tree(args.run_dir, args.step, limits)
+    tree = export_decision_tree(args.run_dir, args.step, limits, args.episode)
     text = render_tree(tree, TreeFormat(args.format))
     if args.out is None:
         sys.stdout.write(text)

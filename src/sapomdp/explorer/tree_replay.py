@@ -1,13 +1,15 @@
 """Replay a recorded run to one decision and export that decision's POMCP tree.
 
 The episodes are deterministic (same config and seed → the same steps), so re-running the
-recorded ``config.json`` reaches the recorded decision with the same belief and the planner's
-generator in the same state; the search then builds the same tree. The replay checks every
-step it re-runs against ``episode.jsonl`` and stops at the decision.
+recorded ``config.json`` — a simulated operator's run — or feeding a teleop session's
+``inputs.jsonl`` back into a session reaches the recorded decision with the same belief and the
+planner's generator in the same state; the search then builds the same tree. The replay checks
+every step it re-runs against ``episode.jsonl`` and stops at the decision.
 
 Decision ``T`` is the search at the end of step ``T`` (``T = 0``: the first plan, before any
-step), which chose step ``T``'s ``next_action``. The belief at each belief node comes from the
-reference search re-run on a copy of the generator
+step), which chose step ``T``'s ``next_action``; in a teleop session, of its episode ``E``.
+The belief at each belief node comes from the reference search re-run on a copy of the
+generator
 (:func:`~sapomdp.solvers.tree_export.pomcp_particle_beliefs`); its tree must equal the
 planner's own, which is checked.
 """
@@ -15,13 +17,15 @@ planner's own, which is checked.
 from __future__ import annotations
 
 import copy
+import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from sapomdp.assembly import build
+from sapomdp.assembly import PolicyFactory, build, make_arm
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.config import PlannerKind, SAConfig
 from sapomdp.autonomy.episode import run_episode
@@ -90,32 +94,51 @@ def _check_replayable(config: SAConfig) -> None:
         )
 
 
-def replay_decision(run_dir: Path, step: int) -> tuple[CapturedDecision, SAConfig]:
-    """Re-run ``run_dir``'s episode up to decision ``step`` and capture it.
+def _recorded_steps(run_dir: Path) -> list[dict[str, Any]]:
+    return [line for _, line in read_step_lines(run_dir)]
+
+
+def _decisions(lines: list[dict[str, Any]]) -> list[tuple[int, int]]:
+    """``(episode, step)`` of every decision, in the order the planner made them: the first
+    plan of each episode (step 0), then one after every step but the one that decides a grasp
+    and the grasp motion's."""
+    out = [(1, 0)]
+    episode = 1
+    for line in lines:
+        number = int(line.get("episode", 1))
+        while episode < number:  # a reset: the next episode's first plan
+            episode += 1
+            out.append((episode, 0))
+        if line.get("grasp") is None:
+            out.append((episode, int(line["t"])))
+    return out
+
+
+def replay_decision(
+    run_dir: Path, step: int, episode: int = 1
+) -> tuple[CapturedDecision, SAConfig]:
+    """Re-run ``run_dir`` up to decision ``step`` (of teleop episode ``episode``) and capture it.
 
     Raises:
-        UserError: not a run of a simulated operator with POMCP, ``step`` not a decision of
-            the run, or the replay differs from ``episode.jsonl`` (named step).
+        UserError: not a POMCP run, not a decision of the run, or the replay differs from
+            ``episode.jsonl`` (named step).
     """
     config = read_config(run_dir)
     _check_replayable(config)
-    recorded = {
-        int(line["t"]): line
-        for _, line in read_step_lines(run_dir)
-        if isinstance(line.get("t"), int)
-    }
-    if any("episode" in line for line in recorded.values()):
+    lines = _recorded_steps(run_dir)
+    teleop = any("episode" in line for line in lines)
+    decisions = _decisions(lines)
+    if (episode, step) not in decisions:
+        mine = [t for e, t in decisions if e == episode]
+        if not mine:
+            episodes = sorted({e for e, _ in decisions})
+            raise UserError(f"--episode {episode} is not one of {episodes} in {run_dir}")
         raise UserError(
-            f"{run_dir} is a teleop session: its decisions follow a person's inputs; replay "
-            "it with `sapomdp teleop --input replay` into a run directory first"
-        )
-    # a plan follows every step but the one that decides a grasp (and the grasp motion's)
-    decisions = {0} | {t for t, line in recorded.items() if line.get("grasp") is None}
-    if step not in decisions:
-        raise UserError(
-            f"--step {step} is not a decision of this run: choose 0..{max(decisions)} (a plan "
+            f"--step {step} is not a decision of this run: choose 0..{max(mine)} (a plan "
             "follows every step before the grasp)"
         )
+    target = decisions.index((episode, step))
+    recorded = {(int(line.get("episode", 1)), int(line["t"])): line for line in lines}
     captured: list[_CapturingPolicy] = []
 
     def factory(
@@ -124,24 +147,56 @@ def replay_decision(run_dir: Path, step: int) -> tuple[CapturedDecision, SAConfi
         policy, mode = make_policy(cfg, model, seed)
         if not isinstance(policy, FastPOMCPPlanner | POMCPPlanner):
             raise TypeError(f"planner.kind = pomcp built a {type(policy).__name__}")
-        wrapper = _CapturingPolicy(policy, step)
+        wrapper = _CapturingPolicy(policy, target)
         captured.append(wrapper)
         return wrapper, mode
 
-    def check(record: StepRecord) -> None:
-        line = recorded.get(record.t)
+    def check(record: StepRecord, number: int) -> None:
+        line = recorded.get((number, record.t))
         if line is None or record.to_json() != _comparable(line):
             raise UserError(
                 f"the replay differs from {run_dir}/episode.jsonl at step {record.t}: the run "
-                "was not made by this version's demo from its config.json"
+                "was not made by this version from its config.json"
+                + (" and inputs.jsonl" if teleop else "")
             )
 
-    with build(config, policy_factory=factory) as run:
-        try:
-            run_episode(run, None, on_progress=check)
-        except _Captured as done:
-            return done.decision, config
+    try:
+        if teleop:
+            _replay_session(run_dir, config, factory, check)
+        else:
+            with build(config, policy_factory=factory) as run:
+                run_episode(run, None, on_progress=lambda record: check(record, 1))
+    except _Captured as done:
+        return done.decision, config
     raise UserError(f"the replay ended before decision {step}")
+
+
+def _replay_session(
+    run_dir: Path,
+    config: SAConfig,
+    factory: PolicyFactory,
+    check: Callable[[StepRecord, int], None],
+) -> None:
+    """Feed the session's ``inputs.jsonl`` to a new session (written to a scratch directory)."""
+    from sapomdp.teleop.input_trace import INPUTS_FILE, read_trace
+    from sapomdp.teleop.session import TeleopSession
+
+    trace = read_trace(run_dir / INPUTS_FILE)
+    arm = make_arm(config)
+    with tempfile.TemporaryDirectory(prefix="sapomdp-tree-") as scratch:
+        try:
+            session = TeleopSession(config, arm, Path(scratch), policy_factory=factory)
+            try:
+                for line in trace:
+                    session.apply(line.frame)
+                    if line.step:
+                        record = session.step()
+                        if record is not None:
+                            check(record, session.records[-1][0])
+            finally:
+                session.close()
+        finally:
+            arm.close()
 
 
 def _comparable(line: dict[str, Any]) -> dict[str, Any]:
@@ -149,15 +204,18 @@ def _comparable(line: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in line.items() if k not in ("episode", "assistance")}
 
 
-def export_decision_tree(run_dir: Path, step: int, limits: ExportLimits) -> dict[str, Any]:
-    """The tree of decision ``step`` of the run in ``run_dir`` as JSON (module docstring),
-    with ``run``, ``step`` and the ``chosen`` action added.
+def export_decision_tree(
+    run_dir: Path, step: int, limits: ExportLimits, episode: int = 1
+) -> dict[str, Any]:
+    """The tree of decision ``step`` (of teleop episode ``episode``) of the run in ``run_dir``
+    as JSON (module docstring), with ``run``, ``episode``, ``step`` and the ``chosen`` action
+    added.
 
     Raises:
         UserError: as :func:`replay_decision`.
         RuntimeError: the reference search built another tree than the planner's (a bug).
     """
-    decision, config = replay_decision(run_dir, step)
+    decision, config = replay_decision(run_dir, step, episode)
     model = SharedAutonomyPOMDP.from_config(config)
     names = tuple(config.object_names)
     view, beliefs = pomcp_particle_beliefs(
@@ -183,7 +241,7 @@ def export_decision_tree(run_dir: Path, step: int, limits: ExportLimits) -> dict
     )
     values = np.where(own.action_visits[0] > 0, own.action_values[0], -np.inf)
     chosen = model.action_names()[int(np.argmax(values))]
-    return {"run": str(run_dir), "step": step, "chosen": chosen, **tree}
+    return {"run": str(run_dir), "episode": episode, "step": step, "chosen": chosen, **tree}
 
 
 def _goal_of(state: SAState) -> int:

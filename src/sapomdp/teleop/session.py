@@ -17,14 +17,14 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from sapomdp.assembly import build
+from sapomdp.assembly import PolicyFactory, build
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.loop import SharedControlLoop
-from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.autonomy.planners import ArbitrationMode, make_policy
 from sapomdp.autonomy.run_directory import RunWriter, StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
@@ -42,6 +42,8 @@ class TeleopSession:
         out_dir: where ``episode.jsonl`` and ``summary.json`` go.
         observers: also receive every step (e.g. the live run explorer); closed by
             :meth:`close`.
+        policy_factory: builds the policy (:func:`sapomdp.assembly.build`'s; a replay that
+            inspects the planner wraps it).
     The model, policy and planner stream come from :func:`sapomdp.assembly.build` (seeded by
     ``config.episode.seed``, as in ``sapomdp demo``).
     """
@@ -52,10 +54,11 @@ class TeleopSession:
         arm: ArmBackend,
         out_dir: Path,
         observers: Sequence[StepObserver] = (),
+        policy_factory: PolicyFactory = make_policy,
     ) -> None:
         self.config = config
         self._observers = tuple(observers)
-        run = build(config, arm=arm)
+        run = build(config, arm=arm, policy_factory=policy_factory)
         self.model = run.model
         self._assisted_mode = run.arbitration
         self.loop = SharedControlLoop(config, self.model, arm, run.policy, run.arbitration)
