@@ -155,7 +155,8 @@ class EpisodeRecorder:
     Args:
         stream: the recording (a file, a gRPC server or a live viewer behind it).
         config: the run's configuration (objects, goal points, actions, arbitration).
-        video: the episode's camera video, logged once (frame ``i`` ↔ the ``i``-th step).
+        video: the episode's camera video (:meth:`log_video`; frame ``i`` ↔ the ``i``-th
+            step).
     """
 
     def __init__(self, stream: rr.RecordingStream, config: SAConfig, video: Path | None) -> None:
@@ -170,7 +171,6 @@ class EpisodeRecorder:
         x0, y0, z0 = config.scene.ee_start
         self._path: list[tuple[float, float, float]] = [(x0, y0, z0)]
         self._previous_timing: Timing | None = None
-        self._steps: list[int] = []
         self._video = video
         self._log_static(np.asarray(model.environment.goals, dtype=np.float64))
         # Rerun imports pyarrow.compute (≈ 1 s) on the first bar chart: pay it here, in the
@@ -241,19 +241,23 @@ class EpisodeRecorder:
             ),
         )
         self._previous_timing = timing
-        self._steps.append(record.t)
+
+    def log_video(self, steps: Sequence[int]) -> None:
+        """Log the camera video (if any), frame ``i`` at ``steps[i]``; before the steps, so
+        that a viewer shows the camera as soon as the first steps arrive."""
+        if self._video is None or not steps:
+            return
+        asset = rr.AssetVideo(path=self._video)
+        self.stream.log(CAMERA, asset, static=True)
+        frames = asset.read_frame_timestamps_nanos()[: len(steps)]
+        self.stream.send_columns(
+            CAMERA,
+            indexes=[rr.TimeColumn(STEP_TIMELINE, sequence=list(steps)[: len(frames)])],
+            columns=rr.VideoFrameReference.columns_nanos(frames),
+        )
 
     def finish(self) -> None:
-        """Log the camera video (if any) against the steps logged, and flush."""
-        if self._video is not None and self._steps:
-            asset = rr.AssetVideo(path=self._video)
-            self.stream.log(CAMERA, asset, static=True)
-            frames = asset.read_frame_timestamps_nanos()[: len(self._steps)]
-            self.stream.send_columns(
-                CAMERA,
-                indexes=[rr.TimeColumn(STEP_TIMELINE, sequence=self._steps[: len(frames)])],
-                columns=rr.VideoFrameReference.columns_nanos(frames),
-            )
+        """Flush what was logged."""
         self.stream.flush()
 
 
@@ -267,6 +271,7 @@ def new_stream(label: str) -> rr.RecordingStream:
 def record_episode(stream: rr.RecordingStream, episode: Episode) -> None:
     """Log every step of a recorded episode to ``stream``."""
     recorder = EpisodeRecorder(stream, episode.config, episode.video)
+    recorder.log_video([record.t for record in episode.records])
     for record in episode.records:
         recorder.log_step(record, episode.timings.get(record.t))
     recorder.finish()
