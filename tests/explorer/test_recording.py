@@ -79,7 +79,9 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
             assert got == pytest.approx(velocity)
         assert steps[rec.ROBOT_ACTION][t]["TextLog:text"] == [f"robot {line['robot_action']}"]
         timing = episode.timings.get(t)
-        if blend:  # the weight the policy reported for the decision that chose this action
+        if line.get("assistance") is False:  # a teleop session with assistance off
+            share = 0.0
+        elif blend:  # the weight the policy reported for the decision that chose this action
             share = None if previous_t is None else timings[previous_t]["arbitration_weight"]
         else:
             pressed = line["operator_input"] not in ("none", "grasp") or velocity is not None
@@ -156,3 +158,28 @@ def test_the_camera_video_is_on_the_step_timeline(demo_run: Path, tmp_path: Path
     assert static[rec.CAMERA]["AssetVideo:media_type"] == ["video/mp4"]
     frames = {t: v["VideoFrameReference:timestamp"][0] for t, v in steps[rec.CAMERA].items()}
     assert frames == {t: i * 100_000_000 for i, t in enumerate(steps_t)}  # ns, 10 fps
+
+
+def test_a_teleop_session_with_assistance_switched_off(tmp_path: Path) -> None:
+    """The robot's share is 0 while the person drives alone."""
+    from sapomdp.assembly import make_arm
+    from sapomdp.autonomy.config import load_config
+    from sapomdp.teleop.devices import InputFrame
+    from sapomdp.teleop.keymap import Action
+    from sapomdp.teleop.session import TeleopSession
+
+    config = load_config(None, ['episode.backend="kinematic"'])
+    session_dir = tmp_path / "session"
+    session = TeleopSession(config, make_arm(config), session_dir)
+    frames = [InputFrame((Action.MOVE_POS_X,))] + [InputFrame()] * 3
+    frames += [InputFrame((Action.TOGGLE_ASSISTANCE, Action.MOVE_POS_Y))] + [InputFrame()] * 4
+    for frame in frames:
+        session.apply(frame)
+        session.step()
+    session.close()
+    rrd = tmp_path / "session.rrd"
+    assert main(["view", str(session_dir), "--save", str(rrd)]) == 0
+    _check_recording(session_dir, rrd)
+    steps, _ = read_recording(rrd)
+    shares = [v["Scalars:scalars"][0] for _, v in sorted(steps[rec.ARBITRATION_WEIGHT].items())]
+    assert shares[-5:] == [0.0] * 5 and 0.0 not in shares[:4]

@@ -50,6 +50,8 @@ class Episode:
         records: its steps, in order.
         timings: planning time and root statistics by step ``t``.
         video: the camera video of the episode, or ``None``.
+        assistance: per step, whether assistance was on (a teleop session's ``assistance``;
+            always on in other runs).
     """
 
     label: str
@@ -59,6 +61,7 @@ class Episode:
     records: tuple[StepRecord, ...]
     timings: dict[int, Timing]
     video: Path | None
+    assistance: tuple[bool, ...]
 
 
 def read_config(run_dir: Path) -> SAConfig:
@@ -115,11 +118,15 @@ def read_run(run_dir: Path, label: str) -> list[Episode]:
     """
     config = read_config(run_dir)
     grouped: dict[int, list[StepRecord]] = {}
+    assisted: dict[int, list[bool]] = {}
     for where, line in read_step_lines(run_dir):
-        number = line.get("episode", 1)
+        number, assistance = line.get("episode", 1), line.get("assistance", True)
         if not isinstance(number, int):
             raise UserError(f"{where}: episode must be an integer, got {number!r}")
+        if not isinstance(assistance, bool):
+            raise UserError(f"{where}: assistance must be true or false, got {assistance!r}")
         grouped.setdefault(number, []).append(StepRecord.from_json(line, where))
+        assisted.setdefault(number, []).append(assistance)
     if not grouped:
         raise UserError(f"{run_dir / EPISODE_FILE}: no steps")
     timings = read_timings(run_dir)
@@ -134,6 +141,7 @@ def read_run(run_dir: Path, label: str) -> list[Episode]:
             records=tuple(records),
             timings=timings if single else {},
             video=video if single and video.exists() else None,
+            assistance=tuple(assisted[number]),
         )
         for number, records in sorted(grouped.items())
     ]

@@ -6,9 +6,8 @@ recording."""
 
 from __future__ import annotations
 
-from typing import Any
-
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 from sapomdp.explorer.viewer import live_stream
@@ -34,14 +33,16 @@ class LiveExplorer:
         """Episodes logged so far."""
         return len(self._streams)
 
-    def on_step(self, record: StepRecord, loop: Any) -> None:
+    def on_step(self, record: StepRecord, loop: SharedControlLoop) -> None:
+        """Log ``record`` with the arbitration in force (a teleop session may switch
+        assistance off)."""
         if record.t <= self._last_t:  # the loop was reset: a new episode
             self._recorder.finish()
             stream = new_stream(f"{self.label} episode {len(self._streams) + 1}")
             stream.connect_grpc(self.served.source_url)
             self._streams.append(stream)
             self._recorder = EpisodeRecorder(stream, self.config, None)
-        self._recorder.log_step(record, timing_of(record))
+        self._recorder.log_step(record, timing_of(record), loop.arbitration)
         self._last_t = record.t
 
     def close(self) -> None:

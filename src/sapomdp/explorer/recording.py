@@ -161,7 +161,6 @@ class EpisodeRecorder:
 
     def __init__(self, stream: rr.RecordingStream, config: SAConfig, video: Path | None) -> None:
         self.stream = stream
-        self.config = config
         model = SharedAutonomyPOMDP.from_config(config)
         self.names = tuple(config.object_names)
         self.actions = tuple(model.action_names())
@@ -191,9 +190,13 @@ class EpisodeRecorder:
         s.log(OPERATOR_VELOCITY, rr.SeriesLines(names=["vx", "vy", "vz"]), static=True)
         s.log(PLANNING_MS, rr.SeriesLines(names="planning (ms)"), static=True)
 
-    def log_step(self, record: StepRecord, timing: Timing | None) -> None:
+    def log_step(
+        self, record: StepRecord, timing: Timing | None, mode: ArbitrationMode | None = None
+    ) -> None:
         """Log ``record`` at its step; ``timing`` is the decision at its end (planning time,
-        root statistics). The robot's share uses the decision before (its action)."""
+        root statistics). The robot's share uses the decision before (its action) and the
+        arbitration in force, ``mode`` (default: the configured planner's; a teleop session
+        with assistance switched off arbitrates as direct teleoperation)."""
         s = self.stream
         s.set_time(STEP_TIMELINE, sequence=record.t)
         s.set_time(TIME_TIMELINE, duration=record.time_s)
@@ -224,7 +227,8 @@ class EpisodeRecorder:
         if record.operator_velocity is not None:
             s.log(OPERATOR_VELOCITY, rr.Scalars(list(record.operator_velocity)))
         s.log(ROBOT_ACTION, rr.TextLog(f"robot {record.robot_action}", level="DEBUG"))
-        share = robot_share(record, self.mode, self.fixed_weight, self._previous_timing)
+        in_force = self.mode if mode is None else mode
+        share = robot_share(record, in_force, self.fixed_weight, self._previous_timing)
         if share is not None:
             s.log(ARBITRATION_WEIGHT, rr.Scalars(share))
         if record.grasp_phase is not None or record.grasp is not None:
@@ -272,6 +276,8 @@ def record_episode(stream: rr.RecordingStream, episode: Episode) -> None:
     """Log every step of a recorded episode to ``stream``."""
     recorder = EpisodeRecorder(stream, episode.config, episode.video)
     recorder.log_video([record.t for record in episode.records])
-    for record in episode.records:
-        recorder.log_step(record, episode.timings.get(record.t))
+    direct = ArbitrationMode.OPERATOR_ONLY
+    for record, assisted in zip(episode.records, episode.assistance, strict=True):
+        mode = None if assisted else direct
+        recorder.log_step(record, episode.timings.get(record.t), mode)
     recorder.finish()
