@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -136,3 +137,27 @@ def test_a_teleop_session_is_split_into_its_episodes(demo_run: Path, tmp_path: P
     episodes = find_episodes(session)
     assert [e.label for e in episodes] == ["session episode 1", "session episode 2"]
     assert [len(e.records) for e in episodes] == [half, len(lines) - half]
+
+
+def test_a_broken_recording_and_a_taken_port(
+    demo_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    broken = tmp_path / "broken.rrd"
+    broken.write_text("not a recording")
+    _one_line_error(capsys, ["view", str(broken)], "not a readable Rerun recording")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "notes.txt").write_text("")
+    _one_line_error(capsys, ["view", str(empty)], "is not a run directory")
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as taken:
+        taken.bind(("0.0.0.0", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        done = subprocess.run(
+            [sys.executable, "-c", "import sys; from sapomdp.cli import main; "
+             "sys.exit(main(sys.argv[1:]))", "view", str(demo_run), "--port", str(port)],
+            capture_output=True, text=True, timeout=300, check=False,
+        )  # fmt: skip
+    assert done.returncode == 2
+    assert done.stderr.strip().startswith(f"sapomdp view: error: --port {port}: cannot serve")
+    assert len(done.stderr.strip().splitlines()) == 1

@@ -169,7 +169,7 @@ def serve_saved(files: Sequence[Path], web_port: int) -> Served:
     for path in files:
         try:
             RrdReader(path).recordings()
-        except (OSError, ValueError) as exc:
+        except (OSError, ValueError, RuntimeError) as exc:  # RuntimeError: Rerun's decoder
             raise UserError(f"{path}: not a readable Rerun recording ({exc})") from None
     folder = files[0].resolve().parent
     if any(f.resolve().parent != folder for f in files):
