@@ -17,7 +17,9 @@ HELP = "Export the POMCP search tree behind one decision of a recorded run (JSON
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a demo run directory")
+    parser.add_argument(
+        "run_dir", type=Path, metavar="RUN_DIR", help="a demo run or a teleop session directory"
+    )
     parser.add_argument(
         "--step",
         type=int,

@@ -114,7 +114,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="only the N-th episode (1-based, as --list numbers them)",
     )
     parser.add_argument("--list", action="store_true", help="list the episodes found and exit")
-    parser.add_argument("--port", type=int, default=9090, help="web viewer port (0: any free)")
+    parser.add_argument(
+        "--port", type=int, default=9090, help="web viewer port (default 9090; 0: any free)"
+    )
     parser.add_argument(
         "--serve-seconds",
         type=float,
