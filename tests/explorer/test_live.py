@@ -17,6 +17,7 @@ from sapomdp.explorer.viewer import free_port
 from tests.explorer.test_web_viewer import CLI, _check_explorer_page, _look
 
 
+@pytest.mark.slow
 def test_a_live_demo_shows_in_the_web_viewer(tmp_path: Path) -> None:
     process = subprocess.Popen(
         [sys.executable, "-c", CLI, "demo", "--backend", "kinematic", "--quiet", "--live",

@@ -12,11 +12,15 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from sapomdp.cli import main
 from sapomdp.explorer.viewer import free_port
 from tests.explorer.chromium import HeadlessChromium
+
+#: headless chromium loading a WebAssembly viewer with software WebGL
+pytestmark = pytest.mark.slow
 
 #: Panel titles the explorer's layout shows.
 TITLES = ("Scene", "Belief history", "Entropy")
