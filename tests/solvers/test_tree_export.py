@@ -137,8 +137,12 @@ def _levels(node: dict[str, Any], depth: int = 0) -> Iterator[dict[str, Any]]:
 def test_despot_export_matches_its_scenarios() -> None:
     model = Tiger().to_tabular()
     planner = DESPOTSolver(scenarios=64, max_time_s=None, max_trials=40, seed=5).solve(model)
+    with pytest.raises(RuntimeError, match="no decision"):
+        planner.last_tree()  # the warm-up's tree is not handed out
     _, info = planner.action_info(model.initial_belief())
     view = planner.last_tree()
+    with pytest.raises(ValueError, match="read-only"):
+        view.node["count"][0] = 0
     tree = despot_tree_json(view, model, limits=ExportLimits(max_depth=4))
     root = tree["root"]
     assert root["scenarios"] == 64
