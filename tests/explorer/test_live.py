@@ -62,3 +62,30 @@ def test_bad_live_options(
     argv = ["demo", "--backend", "kinematic", "--out", str(tmp_path / "r"), *args]
     assert main(argv) == 2
     assert capsys.readouterr().err == f"sapomdp demo: error: {message}\n"
+
+
+def test_a_teleop_replay_streams_live(tmp_path: Path) -> None:
+    """``sapomdp teleop --input replay FILE --live``: served, recorded as without ``--live``."""
+    from sapomdp.assembly import make_arm
+    from sapomdp.teleop.devices import InputFrame
+    from sapomdp.teleop.keymap import Action
+    from sapomdp.teleop.session import TeleopSession
+
+    config = load_config(None, ['episode.backend="kinematic"', 'planner.kind="hindsight"'])
+    recorded = tmp_path / "recorded"
+    session = TeleopSession(config, make_arm(config), recorded)
+    for frame in [InputFrame((Action.MOVE_POS_Y,))] + [InputFrame()] * 5:
+        session.apply(frame)
+        session.step()
+    session.close()
+    replayed = tmp_path / "replayed"
+    done = subprocess.run(
+        [sys.executable, "-c", CLI, "teleop", "--input", "replay", str(recorded / "inputs.jsonl"),
+         "--out", str(replayed), "--live", "--live-port", "0", "--live-seconds", "1"],
+        capture_output=True, text=True, timeout=300, check=False,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "run explorer at http://127.0.0.1:" in done.stderr
+    assert "keeps serving" in done.stderr
+    episode = (replayed / "episode.jsonl").read_bytes()
+    assert episode == (recorded / "episode.jsonl").read_bytes()
