@@ -13,17 +13,18 @@ step's input goes to ``inputs.jsonl`` (:mod:`sapomdp.teleop.input_trace`, for re
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from sapomdp.assembly import build
+from sapomdp.assembly import PolicyFactory, build
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.loop import SharedControlLoop
-from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.autonomy.planners import ArbitrationMode, make_policy
 from sapomdp.autonomy.run_directory import RunWriter, StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
@@ -39,6 +40,10 @@ class TeleopSession:
         config: the run configuration (scene, planner, dt).
         arm: the arm (normally :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm`).
         out_dir: where ``episode.jsonl`` and ``summary.json`` go.
+        observers: also receive every step (e.g. the live run explorer); closed by
+            :meth:`close`.
+        policy_factory: builds the policy (:func:`sapomdp.assembly.build`'s; a replay that
+            inspects the planner wraps it).
     The model, policy and planner stream come from :func:`sapomdp.assembly.build` (seeded by
     ``config.episode.seed``, as in ``sapomdp demo``).
     """
@@ -48,9 +53,12 @@ class TeleopSession:
         config: SAConfig,
         arm: ArmBackend,
         out_dir: Path,
+        observers: Sequence[StepObserver] = (),
+        policy_factory: PolicyFactory = make_policy,
     ) -> None:
         self.config = config
-        run = build(config, arm=arm)
+        self._observers = tuple(observers)
+        run = build(config, arm=arm, policy_factory=policy_factory)
         self.model = run.model
         self._assisted_mode = run.arbitration
         self.loop = SharedControlLoop(config, self.model, arm, run.policy, run.arbitration)
@@ -158,6 +166,8 @@ class TeleopSession:
             record = next_record
         self.records.append((self.episode, record))
         self._writer.write_step(record, {"episode": self.episode, "assistance": self.assistance})
+        for observer in self._observers:
+            observer.on_step(record, self.loop)
         return record
 
     def _loop_step(self) -> StepRecord:
@@ -181,6 +191,8 @@ class TeleopSession:
             self._trace.write(self._trace_actions, self.velocity_mps, step=False)
         self._trace.close()
         self._writer.close()
+        for observer in self._observers:
+            observer.close()
         episodes: dict[int, list[StepRecord]] = {}
         for ep, rec in self.records:
             episodes.setdefault(ep, []).append(rec)
