@@ -37,15 +37,36 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _load_commands() -> list[ModuleType]:
-    return [importlib.import_module(name) for name in COMMAND_MODULES]
+def command_name(module_name: str) -> str:
+    """The subcommand a module of :data:`COMMAND_MODULES` defines (``export_bag``: export-bag)."""
+    return module_name.rsplit(".", 1)[-1].replace("_", "-")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _requested_command(argv: Sequence[str]) -> str | None:
+    """The subcommand named on the command line, or ``None`` (``--help``, ``--version``, a typo)."""
+    names = {command_name(m) for m in COMMAND_MODULES}
+    for arg in argv:
+        if not arg.startswith("-"):
+            return arg if arg in names else None
+        if arg in ("-h", "--help", "--version"):
+            return None
+    return None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser. Given the command line, it imports only the subcommand named there
+    (each subcommand's module pulls in its own part of the library: importing all of them costs
+    seconds); otherwise every subcommand, for ``sapomdp --help``."""
+    requested = _requested_command(argv) if argv is not None else None
     parser = _Parser(prog="sapomdp", description=__doc__.splitlines()[0] if __doc__ else None)
     parser.add_argument("--version", action="version", version=f"sapomdp {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in _load_commands():
+    for module_name in COMMAND_MODULES:
+        name = command_name(module_name)
+        if requested is not None and name != requested:
+            sub.add_parser(name)  # listed among the choices, never parsed
+            continue
+        module: ModuleType = importlib.import_module(module_name)
         cmd = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(cmd)
         cmd.set_defaults(_run=module.run)
@@ -53,8 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    arguments = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(arguments)
+    args = parser.parse_args(arguments)
     try:
         return int(args._run(args))
     except UserError as exc:
