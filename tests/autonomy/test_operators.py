@@ -1,4 +1,5 @@
-"""The simulated operators that react to the robot (reactive, corrective)."""
+"""The simulated operators that react to the robot (reactive, corrective), and when every
+simulated operator asks for the grasp."""
 
 from __future__ import annotations
 
@@ -6,8 +7,9 @@ import numpy as np
 import pytest
 
 from sapomdp.autonomy.config import SAConfig, load_config
-from sapomdp.autonomy.geometry import goal_points
-from sapomdp.autonomy.operators import ReactiveOperator, make_operator
+from sapomdp.autonomy.geometry import directions, goal_points, reached_index
+from sapomdp.autonomy.operators import ReactiveOperator, make_operator, wants_grasp
+from sapomdp.experiments.scenarios import load_scenario
 
 STEP = 0.01  # model.step_size, m
 PLUS_X, MINUS_X, PLUS_Y = 1, 2, 3  # input indices of +x, −x, +y (geometry.directions)
@@ -136,3 +138,45 @@ def test_same_seed_same_presses(kind: str) -> None:
     a = _presses(_operator(*overrides), positions, seed=3)
     b = _presses(_operator(*overrides), positions, seed=3)
     assert a == b and any(a) and 0 in a
+
+
+@pytest.mark.parametrize("kind", ["rational", "switching", "reactive", "corrective"])
+def test_grasp_asked_only_when_the_goal_is_the_object_the_loop_would_grasp(kind: str) -> None:
+    """Clutter: the goal points of the lemon and the bowl are 3.8 cm apart, so a point can lie
+    within the 2 cm threshold of both. There the operator moves closer to the lemon first, as
+    a person would (the loop grasps the nearest object), and asks for the grasp once the lemon
+    is the nearest."""
+    config = load_scenario(
+        "clutter",
+        [
+            f'operator.kind="{kind}"',
+            'operator.goal="lemon"',
+            'operator.initial_goal="lemon"',
+            "operator.switch_step=0",
+            "operator.press_probability=1.0",
+            "operator.rationality=0.0001",
+        ],
+    )
+    names = list(config.object_names)
+    goals = goal_points(config)
+    lemon, bowl = goals[names.index("lemon")], goals[names.index("bowl")]
+    threshold = config.model.goal_threshold
+    between = (lemon + bowl) / 2.0 + 0.0005 * (bowl - lemon) / np.linalg.norm(bowl - lemon)
+    assert np.linalg.norm(between - lemon) <= threshold  # the lemon is within reach ...
+    assert reached_index(between, goals, threshold) == names.index("bowl")  # ... the bowl nearer
+    operator = make_operator(config)
+    grasp = len(directions(config.scene.space))
+    key = operator.act(0, between, np.random.default_rng(0))
+    assert key not in (0, grasp)
+    closer = between + config.model.step_size * directions(config.scene.space)[key]
+    assert np.linalg.norm(closer - lemon) < np.linalg.norm(between - lemon)
+    assert reached_index(closer, goals, threshold) == names.index("lemon")
+    assert operator.act(1, closer, np.random.default_rng(0)) == grasp
+
+
+def test_wants_grasp_is_the_loops_choice() -> None:
+    goals = np.array([[0.0, 0.0, 0.0], [0.03, 0.0, 0.0]])
+    at = np.array([0.016, 0.0, 0.0])  # 1.6 cm from goal 0, 1.4 cm from goal 1
+    assert not wants_grasp(at, 0, goals, 0.02)
+    assert wants_grasp(at, 1, goals, 0.02)
+    assert not wants_grasp(np.array([0.1, 0.0, 0.0]), 1, goals, 0.02)  # out of reach

@@ -4,8 +4,9 @@ Each operator has a *true goal* at every step (used for cross-entropy and succes
 input index (0 = none, else a direction of :func:`~sapomdp.autonomy.geometry.directions`).
 
 - ``silent`` never presses; its goal is the default goal, so the robot must get there alone.
-- ``rational`` presses with ``press_probability``: ``grasp`` once the end effector is within
-  ``model.goal_threshold`` of its goal, otherwise a key picked noisily-rationally by progress
+- ``rational`` presses with ``press_probability``: ``grasp`` once its goal is the object the
+  loop would grasp (its goal point is the nearest within ``model.goal_threshold`` of the end
+  effector, see :func:`wants_grasp`), otherwise a key picked noisily-rationally by progress
   toward its goal (Boltzmann with temperature ``rationality``, m).
 - ``switching`` is rational toward ``initial_goal`` until ``switch_step``, then toward ``goal``
   (the paper's bowl → lemon scenario); both are a :class:`RationalOperator`.
@@ -37,6 +38,15 @@ from sapomdp.autonomy.geometry import (
     reached_index,
 )
 from sapomdp.autonomy.likelihood import key_log_probs
+
+
+def wants_grasp(ee: FloatArray, goal: int, goals: FloatArray, threshold: float) -> bool:
+    """Whether an operator whose goal is ``goal`` asks for the grasp with the end effector at
+    ``ee``: only when the loop would grasp that object, i.e. its goal point is the nearest one
+    within ``threshold`` m (:func:`~sapomdp.autonomy.geometry.reached_index`). Within reach of
+    its goal but nearer another object's point, a person moves closer first rather than have
+    the robot pick up the wrong thing. Points and ``ee`` in m, workspace frame."""
+    return reached_index(ee, goals, threshold) == goal
 
 
 class SimulatedOperator(Protocol):
@@ -87,7 +97,7 @@ class RationalOperator:
         if rng.random() >= self.press_probability:
             return 0
         goal = self.goal_at(t)
-        if reached_index(ee, self.goals[goal : goal + 1], self.goal_threshold) is not None:
+        if wants_grasp(ee, goal, self.goals, self.goal_threshold):
             return self.grasp_input
         logp = key_log_probs(
             ee, self.goals[goal : goal + 1], self.directions, self.step, self.rationality
@@ -119,7 +129,9 @@ class ReactiveOperator:
     motion ``p[t−d−1] → p[t−d]`` (``d = delay_steps``, the reaction delay; positions before the
     start count as the start, so they press at first, before the robot has moved):
 
-    - within ``goal_threshold`` m of their goal point they request the grasp;
+    - when their goal is the object the loop would grasp (:func:`wants_grasp`) they request
+      the grasp; within reach of their goal but nearer another object's point they carry on
+      as below, moving closer to their own goal first;
     - while a key is held (``hold_steps`` steps at least once pressed) they keep pressing it;
     - if that motion made at least ``tolerance`` m of progress toward their goal they let go;
     - otherwise they press, with ``press_probability`` (a person does not react to every
@@ -164,7 +176,7 @@ class ReactiveOperator:
         s = self.schedule
         goal = s.goal_at(t)
         point = s.goals[goal]
-        if reached_index(ee, s.goals[goal : goal + 1], s.goal_threshold) is not None:
+        if wants_grasp(ee, goal, s.goals, s.goal_threshold):
             self._hold_left = 0
             return s.grasp_input
         if self._hold_left > 0:
