@@ -70,6 +70,12 @@ class GraspableObject(Protocol):
         """The grip site's position at the grasp pose, object frame, m."""
         ...
 
+    @property
+    def footprint_radius_m(self) -> float:
+        """Radius of the smallest vertical cylinder about the body origin that holds the
+        object, m (what it needs of the table)."""
+        ...
+
 
 def _box_volume(half_sizes: tuple[float, ...]) -> float:
     return 8.0 * half_sizes[0] * half_sizes[1] * half_sizes[2]
@@ -186,6 +192,9 @@ class BowlObject(CompositeObject):
         wall: wall and rim thickness, m.
         panels: boxes per ring (a multiple of 4).
         mass: total mass, kg.
+        grasp_across: take the bowl across its whole rim (both fingers outside, on the rim's
+            edges at ±y) instead of by the rim on its +y side; for a bowl narrower than the
+            open fingers (:meth:`compact`).
     """
 
     def __init__(
@@ -200,6 +209,7 @@ class BowlObject(CompositeObject):
         panels: int = 24,
         mass: float = BOWL_MASS,
         rgba: tuple[float, float, float, float] = BOWL_RGBA,
+        grasp_across: bool = False,
     ) -> None:
         half_h = height / 2.0
         bottom = -half_h
@@ -230,12 +240,35 @@ class BowlObject(CompositeObject):
             "rim", (wall_top_radius - wall / 2.0, rim_z), (rim_radius, rim_z), rim_thickness, panels
         )
         inner_wall_r = wall_top_radius - wall / 2.0
-        self._grasp_point: Point3 = (0.0, (inner_wall_r + rim_radius) / 2.0, half_h - 0.002)
+        self._grasp_point: Point3 = (
+            (0.0, 0.0, half_h - 0.006)
+            if grasp_across
+            else (0.0, (inner_wall_r + rim_radius) / 2.0, half_h - 0.002)
+        )
         self._rest_height = half_h
+        self._footprint = rim_radius
         super().__init__(
             name=name,
             total_size=[rim_radius, rim_radius, half_h],
             **geoms.composite_args(mass),
+        )
+
+    @classmethod
+    def compact(cls, name: str, rim_radius: float) -> BowlObject:
+        """A small bowl (a dip bowl) of outer radius ``rim_radius`` (m, at most the open
+        fingers' half span), 2.5 cm tall on a wide foot (it stands when a finger brushes it),
+        3 mm walls, its mass scaled with its surface, taken across the whole rim."""
+        k = rim_radius / 0.085
+        return cls(
+            name,
+            height=0.025,
+            foot_radius=0.6 * rim_radius,
+            shoulder_rz=(0.8 * rim_radius, 0.012),
+            wall_top_radius=0.85 * rim_radius,
+            rim_radius=rim_radius,
+            wall=0.003,
+            mass=BOWL_MASS * k * k,
+            grasp_across=True,
         )
 
     @property
@@ -245,8 +278,14 @@ class BowlObject(CompositeObject):
     @property
     def grasp_point_obj(self) -> Point3:
         """On the rim's +y side, halfway between the inner wall and the rim's edge, 2 mm below
-        the rim top (the pads then cover the top 1.2 cm of the wall and the whole rim edge)."""
+        the rim top (the pads then cover the top 1.2 cm of the wall and the whole rim edge);
+        taken across, over the centre 6 mm below the rim top (the pads cover the rim's edges
+        and the top of the outer wall)."""
         return self._grasp_point
+
+    @property
+    def footprint_radius_m(self) -> float:
+        return self._footprint
 
 
 class SpoonObject(CompositeObject):
@@ -314,6 +353,8 @@ class SpoonObject(CompositeObject):
         # The pads' lower edge 1.5 mm below the handle's edge; the fingertips 6 mm over the table.
         self._grasp_point: Point3 = (grasp_x - origin[0], 0.0, grasp_z + 0.006 - origin[1])
         self._rest_height = origin[1]
+        half_length, half_width = (hx - end[0]) / 2.0, max(hy, handle_width / 2.0)
+        self._footprint = math.hypot(half_length, half_width)
         super().__init__(
             name=name,
             total_size=[(hx - end[0]) / 2.0, max(hy, handle_width / 2.0), top / 2.0],
@@ -324,10 +365,32 @@ class SpoonObject(CompositeObject):
     def rest_height_m(self) -> float:
         return self._rest_height
 
+    @classmethod
+    def compact(cls, name: str, footprint_radius: float) -> SpoonObject:
+        """A small spoon (a salt spoon) that fits a footprint of ``footprint_radius`` m: head
+        2 cm long and 1.6 cm wide, a handle as wide rising to a 1.2 cm high neck, taken just
+        behind the neck; 10 g."""
+        head = (0.01, 0.008, 0.005)
+        handle_width = 0.016
+        half_length = math.sqrt(footprint_radius**2 - (handle_width / 2.0) ** 2)
+        return cls(
+            name,
+            head_half_sizes=head,
+            handle_length=2.0 * half_length - 2.0 * head[0] + 0.005,
+            handle_width=handle_width,
+            neck_height=0.012,
+            grasp_from_neck=0.006,
+            mass=0.01,
+        )
+
     @property
     def grasp_point_obj(self) -> Point3:
         """Over the handle's centre line, ``grasp_from_neck`` behind the neck, m."""
         return self._grasp_point
+
+    @property
+    def footprint_radius_m(self) -> float:
+        return self._footprint
 
 
 class LemonObject(MujocoXMLObject):
@@ -342,6 +405,8 @@ class LemonObject(MujocoXMLObject):
 
     #: Half height of robosuite's unscaled lemon, m (its mesh spans ±0.02 m in z).
     _HALF_HEIGHT = 0.02
+    #: Half length of robosuite's unscaled lemon, m (along x).
+    HALF_LENGTH = 0.03375
 
     def __init__(self, name: str, scale: float = 1.2, mass: float = LEMON_MASS) -> None:
         super().__init__(
@@ -358,6 +423,18 @@ class LemonObject(MujocoXMLObject):
                 geom.set("mass", str(mass))
                 geom.set("friction", " ".join(str(f) for f in LEMON_FRICTION))
         self._rest_height = self._HALF_HEIGHT * scale
+        self._footprint = self.HALF_LENGTH * scale
+
+    @classmethod
+    def compact(cls, name: str, footprint_radius: float) -> LemonObject:
+        """The lemon scaled down to ``footprint_radius`` m of half length (a lime, a kumquat),
+        its mass with its volume."""
+        scale = footprint_radius / cls.HALF_LENGTH
+        return cls(name, scale=scale, mass=LEMON_MASS * (scale / 1.2) ** 3)
+
+    @property
+    def footprint_radius_m(self) -> float:
+        return self._footprint
 
     @property
     def rest_height_m(self) -> float:
@@ -383,6 +460,16 @@ class MarkerObject(BoxObject):
             rng=None,
         )
         self._rest_height = half_size
+        self._footprint = math.sqrt(2.0) * half_size
+
+    @classmethod
+    def compact(cls, name: str, footprint_radius: float) -> MarkerObject:
+        """A smaller cube whose footprint fits ``footprint_radius`` m."""
+        return cls(name, half_size=footprint_radius / math.sqrt(2.0))
+
+    @property
+    def footprint_radius_m(self) -> float:
+        return self._footprint
 
     @property
     def rest_height_m(self) -> float:

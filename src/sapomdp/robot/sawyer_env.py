@@ -10,12 +10,14 @@ This module imports robosuite at import time; :mod:`sapomdp.robot.sawyer` import
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from sapomdp.errors import UserError
 from sapomdp.robot.robosuite_runtime import import_robosuite
 
 import_robosuite()
@@ -42,24 +44,71 @@ TABLE_TOP_Z = 0.8
 SAWYER_BASE_X_WORLD = -0.16 - TABLE_FULL_SIZE[0] / 2.0
 
 
-def make_scene_object(name: str) -> SceneObject:
+#: Clear table kept between the footprints of neighbouring objects, m.
+FOOTPRINT_GAP = 0.004
+#: The smallest room an object can be built for and still be grasped, m (a lemon scaled to it
+#: is 1.5 cm wide, just over the Rethink fingers' 1.3 cm fully closed).
+MIN_ROOM = 0.013
+#: The largest compact bowl's rim radius, m: the open fingers (5.9 cm apart) still pass it.
+_COMPACT_BOWL_MAX_RADIUS = 0.026
+
+
+def object_rooms(positions_world: Mapping[str, tuple[float, float, float]]) -> dict[str, float]:
+    """Each object's room on the table: half the horizontal distance to its nearest neighbour
+    less half :data:`FOOTPRINT_GAP`, m (infinite for a lone object). Footprints within their
+    rooms cannot overlap.
+
+    Raises:
+        UserError: two objects are so close that neither could be grasped (room below
+            :data:`MIN_ROOM`).
+    """
+    rooms: dict[str, float] = {}
+    for name, p in positions_world.items():
+        nearest, other = math.inf, ""
+        for other_name, q in positions_world.items():
+            d = math.hypot(p[0] - q[0], p[1] - q[1])
+            if other_name != name and d < nearest:
+                nearest, other = d, other_name
+        room = (nearest - FOOTPRINT_GAP) / 2.0
+        if room < MIN_ROOM:
+            raise UserError(
+                f"scene objects {name!r} and {other!r} are {100 * nearest:.1f} cm apart; the "
+                f"Sawyer scene needs at least {100 * (2 * MIN_ROOM + FOOTPRINT_GAP):.1f} cm "
+                "between object centres"
+            )
+        rooms[name] = room
+    return rooms
+
+
+def make_scene_object(name: str, room_m: float = math.inf) -> SceneObject:
     """The robosuite object for a scene object name: ``bowl``, ``spoon`` and ``lemon`` get their
-    models; any other name gets a small grey cube marker."""
+    models; any other name gets a small grey cube marker. An object whose model needs more
+    table than ``room_m`` (its footprint radius, m; see :func:`object_rooms`) is built compact
+    to fit it: a dip bowl, a salt spoon, a lime-sized lemon, a smaller cube (their
+    ``compact`` constructors), so that no two objects start inside each other."""
     key = name.lower()
+    full: SceneObject
     if "bowl" in key:
-        return BowlObject(name)
+        full = BowlObject(name)
+        if full.footprint_radius_m > room_m:
+            return BowlObject.compact(name, min(room_m, _COMPACT_BOWL_MAX_RADIUS))
+        return full
     if "spoon" in key:
-        return SpoonObject(name)
+        full = SpoonObject(name)
+        return SpoonObject.compact(name, room_m) if full.footprint_radius_m > room_m else full
     if "lemon" in key:
-        return LemonObject(name)
-    return MarkerObject(name)
+        full = LemonObject(name)
+        return LemonObject.compact(name, room_m) if full.footprint_radius_m > room_m else full
+    full = MarkerObject(name)
+    return MarkerObject.compact(name, room_m) if full.footprint_radius_m > room_m else full
 
 
 class SapomdpTableEnv(ManipulationEnv):
     """Sawyer + table + free objects; no reward, never done (the caller ends episodes).
 
     Each object starts at rest on the table top below its given position: at the given x and y,
-    its body origin ``rest_height_m`` above the table (the given z is not used). A reset
+    its body origin ``rest_height_m`` above the table (the given z is not used), built compact
+    where its neighbours leave it too little table (:func:`make_scene_object`). A reset
     (``sim.reset``) puts the objects back there.
 
     Args:
@@ -85,8 +134,9 @@ class SapomdpTableEnv(ManipulationEnv):
         )
         arena.set_origin([0, 0, 0])
         self.scene_objects = {}
+        rooms = object_rooms(self.object_positions_world)
         for name, pos in self.object_positions_world.items():
-            obj = make_scene_object(name)
+            obj = make_scene_object(name, rooms[name])
             start = (pos[0], pos[1], TABLE_TOP_Z + obj.rest_height_m)
             obj.get_obj().set("pos", array_to_string(np.asarray(start, dtype=np.float64)))
             self.scene_objects[name] = obj
