@@ -455,6 +455,11 @@ class RobosuiteSawyerArm:
         """The current position of object ``name``'s MuJoCo body, world frame, m."""
         return np.array(self.mj_data.xpos[self._object_bodies[name]], dtype=np.float64)
 
+    def object_up_axis_world(self, name: str) -> Vec3:
+        """Object ``name``'s body z axis in the world frame (unit vector; (0, 0, 1) = upright)."""
+        xmat = np.asarray(self.mj_data.xmat[self._object_bodies[name]]).reshape(3, 3)
+        return np.array(xmat[:, 2], dtype=np.float64)
+
     def grasp_point_ws(self, name: str) -> Vec3:
         """Where the grip site goes to grasp object ``name``: its ``grasp_point_obj`` on the
         body's current position and heading (yaw), workspace frame, m."""

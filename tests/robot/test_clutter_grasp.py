@@ -1,0 +1,70 @@
+"""The Sawyer grasps the lemon in the clutter layout, objects 3.8-5.6 cm apart, on MuJoCo's
+contact physics alone: the objects are built to fit the table their neighbours leave them, so
+none starts inside another (the full-size bowl is 17 cm wide; built as it was, it tipped over the
+lemon at the first physics step and most grasps of the lemon failed to lift it)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from sapomdp.autonomy.config import SAConfig
+from sapomdp.errors import UserError
+from sapomdp.experiments.scenarios import load_scenario
+from sapomdp.robot.sawyer import RobosuiteSawyerArm
+from sapomdp.robot.sawyer_env import FOOTPRINT_GAP, make_scene_object, object_rooms
+
+
+@pytest.fixture(scope="module")
+def clutter() -> SAConfig:
+    return load_scenario("clutter")
+
+
+def test_rooms_keep_footprints_apart(clutter: SAConfig) -> None:
+    positions = {o.name: o.position for o in clutter.scene.objects}
+    rooms = object_rooms(positions)
+    built = {name: make_scene_object(name, rooms[name]) for name in positions}
+    for a, b in [("bowl", "spoon"), ("bowl", "lemon"), ("spoon", "lemon")]:
+        (ax, ay, _), (bx, by, _) = positions[a], positions[b]
+        reach = built[a].footprint_radius_m + built[b].footprint_radius_m
+        assert reach + FOOTPRINT_GAP <= math.hypot(ax - bx, ay - by) + 1e-12
+
+
+def test_paper_objects_keep_their_full_size() -> None:
+    positions = {o.name: o.position for o in load_scenario("paper").scene.objects}
+    rooms = object_rooms(positions)
+    for name in positions:
+        full = make_scene_object(name)
+        assert make_scene_object(name, rooms[name]).footprint_radius_m == full.footprint_radius_m
+
+
+def test_objects_too_close_to_grasp_are_a_user_error() -> None:
+    with pytest.raises(UserError, match=r"'bowl' and 'lemon' are 2\.0 cm apart"):
+        object_rooms({"bowl": (0.0, 0.0, 0.8), "lemon": (0.02, 0.0, 0.8)})
+
+
+@pytest.fixture(scope="module")
+def arm(clutter: SAConfig) -> Iterator[RobosuiteSawyerArm]:
+    sawyer = RobosuiteSawyerArm.from_config(clutter)
+    yield sawyer
+    sawyer.close()
+
+
+@pytest.mark.slow
+def test_lemon_is_grasped_and_lifted_in_clutter(arm: RobosuiteSawyerArm, clutter: SAConfig) -> None:
+    lemon = next(o.position for o in clutter.scene.objects if o.name == "lemon")
+    hover = np.array([0.0, 0.0, clutter.scene.hover_height])
+    arm.reset(np.asarray(lemon, dtype=np.float64) + hover)
+    # every object rests upright where the layout put it (no pile)
+    for o in clutter.scene.objects:
+        rest = arm.frame.to_workspace(arm.object_position_world(o.name))
+        np.testing.assert_allclose(rest[:2], o.position[:2], atol=0.003)
+        assert arm.object_up_axis_world(o.name)[2] > 0.99
+    for _ in arm.grasp_steps("lemon"):
+        pass
+    outcome = arm.grasp_outcome()
+    assert outcome.held
+    assert outcome.lift_height_m is not None and outcome.lift_height_m >= 0.05
