@@ -25,7 +25,7 @@ def clutter() -> SAConfig:
 
 def test_rooms_keep_footprints_apart(clutter: SAConfig) -> None:
     positions = {o.name: o.position for o in clutter.scene.objects}
-    rooms = object_rooms(positions)
+    rooms = object_rooms(positions, _full_footprints(positions))
     built = {name: make_scene_object(name, rooms[name]) for name in positions}
     for a, b in [("bowl", "spoon"), ("bowl", "lemon"), ("spoon", "lemon")]:
         (ax, ay, _), (bx, by, _) = positions[a], positions[b]
@@ -33,17 +33,30 @@ def test_rooms_keep_footprints_apart(clutter: SAConfig) -> None:
         assert reach + FOOTPRINT_GAP <= math.hypot(ax - bx, ay - by) + 1e-12
 
 
-def test_paper_objects_keep_their_full_size() -> None:
-    positions = {o.name: o.position for o in load_scenario("paper").scene.objects}
-    rooms = object_rooms(positions)
-    for name in positions:
-        full = make_scene_object(name)
-        assert make_scene_object(name, rooms[name]).footprint_radius_m == full.footprint_radius_m
+def _full_footprints(positions: dict[str, tuple[float, float, float]]) -> dict[str, float]:
+    return {name: make_scene_object(name).footprint_radius_m for name in positions}
+
+
+@pytest.mark.parametrize("scenario", ["paper", "ambiguous", "n-objects-10"])
+def test_objects_with_room_keep_their_full_size(scenario: str) -> None:
+    positions = {o.name: o.position for o in load_scenario(scenario).scene.objects}
+    rooms = object_rooms(positions, _full_footprints(positions))
+    assert all(math.isinf(room) for room in rooms.values())
+
+
+def test_only_the_crowded_object_is_built_compact() -> None:
+    # a lemon 10 cm from the bowl's centre: the bowl (8.5 cm) and the lemon (4 cm) overlap; the
+    # spoon far away keeps its full size
+    positions = {"bowl": (0.0, 0.0, 0.8), "lemon": (0.10, 0.0, 0.8), "spoon": (0.0, 0.35, 0.8)}
+    rooms = object_rooms(positions, _full_footprints(positions))
+    assert math.isinf(rooms["spoon"])
+    assert rooms["bowl"] == pytest.approx((0.10 - FOOTPRINT_GAP) / 2.0)
 
 
 def test_objects_too_close_to_grasp_are_a_user_error() -> None:
     with pytest.raises(UserError, match=r"'bowl' and 'lemon' are 2\.0 cm apart"):
-        object_rooms({"bowl": (0.0, 0.0, 0.8), "lemon": (0.02, 0.0, 0.8)})
+        positions = {"bowl": (0.0, 0.0, 0.8), "lemon": (0.02, 0.0, 0.8)}
+        object_rooms(positions, _full_footprints(positions))
 
 
 @pytest.fixture(scope="module")

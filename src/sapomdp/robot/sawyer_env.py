@@ -53,30 +53,47 @@ MIN_ROOM = 0.013
 _COMPACT_BOWL_MAX_RADIUS = 0.026
 
 
-def object_rooms(positions_world: Mapping[str, tuple[float, float, float]]) -> dict[str, float]:
-    """Each object's room on the table: half the horizontal distance to its nearest neighbour
-    less half :data:`FOOTPRINT_GAP`, m (infinite for a lone object). Footprints within their
-    rooms cannot overlap.
+def object_rooms(
+    positions_world: Mapping[str, tuple[float, float, float]], full_footprints: Mapping[str, float]
+) -> dict[str, float]:
+    """Each object's room on the table, m: the footprint radius it may have so that no two
+    footprints overlap or come closer than :data:`FOOTPRINT_GAP`. An object whose full model
+    (footprint radius ``full_footprints[name]``, m) keeps that gap to every neighbour's full model
+    gets infinite room (it stays as it is); another gets, from each neighbour, the distance less
+    the gap less that neighbour's footprint if the neighbour stays full size, else half the
+    distance less the gap, and the least of these.
 
     Raises:
-        UserError: two objects are so close that neither could be grasped (room below
-            :data:`MIN_ROOM`).
+        UserError: two objects are so close that an object's room is below :data:`MIN_ROOM`
+            (nothing left to grasp).
     """
+
+    def apart(a: str, b: str) -> float:
+        (ax, ay, _), (bx, by, _) = positions_world[a], positions_world[b]
+        return math.hypot(ax - bx, ay - by) - FOOTPRINT_GAP
+
+    names = list(positions_world)
+    fits = {
+        a: all(full_footprints[a] + full_footprints[b] <= apart(a, b) for b in names if b != a)
+        for a in names
+    }
     rooms: dict[str, float] = {}
-    for name, p in positions_world.items():
-        nearest, other = math.inf, ""
-        for other_name, q in positions_world.items():
-            d = math.hypot(p[0] - q[0], p[1] - q[1])
-            if other_name != name and d < nearest:
-                nearest, other = d, other_name
-        room = (nearest - FOOTPRINT_GAP) / 2.0
+    for a in names:
+        room, nearest = math.inf, ""
+        if not fits[a]:
+            for b in names:
+                if b != a:
+                    share = apart(a, b) - full_footprints[b] if fits[b] else apart(a, b) / 2.0
+                    if share < room:
+                        room, nearest = share, b
         if room < MIN_ROOM:
+            distance = apart(a, nearest) + FOOTPRINT_GAP
             raise UserError(
-                f"scene objects {name!r} and {other!r} are {100 * nearest:.1f} cm apart; the "
+                f"scene objects {a!r} and {nearest!r} are {100 * distance:.1f} cm apart; the "
                 f"Sawyer scene needs at least {100 * (2 * MIN_ROOM + FOOTPRINT_GAP):.1f} cm "
                 "between object centres"
             )
-        rooms[name] = room
+        rooms[a] = room
     return rooms
 
 
@@ -134,7 +151,10 @@ class SapomdpTableEnv(ManipulationEnv):
         )
         arena.set_origin([0, 0, 0])
         self.scene_objects = {}
-        rooms = object_rooms(self.object_positions_world)
+        full = {
+            name: make_scene_object(name).footprint_radius_m for name in self.object_positions_world
+        }
+        rooms = object_rooms(self.object_positions_world, full)
         for name, pos in self.object_positions_world.items():
             obj = make_scene_object(name, rooms[name])
             start = (pos[0], pos[1], TABLE_TOP_Z + obj.rest_height_m)
