@@ -15,7 +15,7 @@ from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.experiments.scenarios import load_scenario
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
-from sapomdp.robot.sawyer_env import FOOTPRINT_GAP, make_scene_object, object_rooms
+from sapomdp.robot.sawyer_env import FOOTPRINT_GAP, MIN_ROOM, make_scene_object, object_rooms
 
 
 @pytest.fixture(scope="module")
@@ -81,3 +81,10 @@ def test_lemon_is_grasped_and_lifted_in_clutter(arm: RobosuiteSawyerArm, clutter
     outcome = arm.grasp_outcome()
     assert outcome.held
     assert outcome.lift_height_m is not None and outcome.lift_height_m >= 0.05
+
+
+@pytest.mark.parametrize("name", ["bowl", "spoon", "lemon", "cup"])
+def test_every_compact_model_builds_down_to_the_smallest_room(name: str) -> None:
+    obj = make_scene_object(name, MIN_ROOM)
+    assert obj.footprint_radius_m <= MIN_ROOM + 1e-12
+    assert obj.rest_height_m > 0.0

@@ -46,9 +46,10 @@ SAWYER_BASE_X_WORLD = -0.16 - TABLE_FULL_SIZE[0] / 2.0
 
 #: Clear table kept between the footprints of neighbouring objects, m.
 FOOTPRINT_GAP = 0.004
-#: The smallest room an object can be built for and still be grasped, m (a lemon scaled to it
-#: is 1.5 cm wide, just over the Rethink fingers' 1.3 cm fully closed).
-MIN_ROOM = 0.013
+#: The smallest room an object can be built for and still be grasped, m: the compact spoon's
+#: handle then still reaches its neck (a compact lemon is 1.9 cm wide, over the Rethink fingers'
+#: 1.3 cm fully closed).
+MIN_ROOM = 0.016
 #: The largest compact bowl's rim radius, m: the open fingers (5.9 cm apart) still pass it.
 _COMPACT_BOWL_MAX_RADIUS = 0.026
 
