@@ -10,12 +10,14 @@ This module imports robosuite at import time; :mod:`sapomdp.robot.sawyer` import
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from sapomdp.errors import UserError
 from sapomdp.robot.robosuite_runtime import import_robosuite
 
 import_robosuite()
@@ -42,24 +44,89 @@ TABLE_TOP_Z = 0.8
 SAWYER_BASE_X_WORLD = -0.16 - TABLE_FULL_SIZE[0] / 2.0
 
 
-def make_scene_object(name: str) -> SceneObject:
+#: Clear table kept between the footprints of neighbouring objects, m.
+FOOTPRINT_GAP = 0.004
+#: The smallest room an object can be built for and still be grasped, m: the compact spoon's
+#: handle then still reaches its neck (a compact lemon is 1.9 cm wide, over the Rethink fingers'
+#: 1.3 cm fully closed).
+MIN_ROOM = 0.016
+#: The largest compact bowl's rim radius, m: the open fingers (5.9 cm apart) still pass it.
+_COMPACT_BOWL_MAX_RADIUS = 0.026
+
+
+def object_rooms(
+    positions_world: Mapping[str, tuple[float, float, float]], full_footprints: Mapping[str, float]
+) -> dict[str, float]:
+    """Each object's room on the table, m: the footprint radius it may have so that no two
+    footprints overlap or come closer than :data:`FOOTPRINT_GAP`. An object whose full model
+    (footprint radius ``full_footprints[name]``, m) keeps that gap to every neighbour's full model
+    gets infinite room (it stays as it is); another gets, from each neighbour, the distance less
+    the gap less that neighbour's footprint if the neighbour stays full size, else half the
+    distance less the gap, and the least of these.
+
+    Raises:
+        UserError: two objects are so close that an object's room is below :data:`MIN_ROOM`
+            (nothing left to grasp).
+    """
+
+    def apart(a: str, b: str) -> float:
+        (ax, ay, _), (bx, by, _) = positions_world[a], positions_world[b]
+        return math.hypot(ax - bx, ay - by) - FOOTPRINT_GAP
+
+    names = list(positions_world)
+    fits = {
+        a: all(full_footprints[a] + full_footprints[b] <= apart(a, b) for b in names if b != a)
+        for a in names
+    }
+    rooms: dict[str, float] = {}
+    for a in names:
+        room, nearest = math.inf, ""
+        if not fits[a]:
+            for b in names:
+                if b != a:
+                    share = apart(a, b) - full_footprints[b] if fits[b] else apart(a, b) / 2.0
+                    if share < room:
+                        room, nearest = share, b
+        if room < MIN_ROOM:
+            distance = apart(a, nearest) + FOOTPRINT_GAP
+            raise UserError(
+                f"scene objects {a!r} and {nearest!r} are {100 * distance:.1f} cm apart; the "
+                f"Sawyer scene needs at least {100 * (2 * MIN_ROOM + FOOTPRINT_GAP):.1f} cm "
+                "between object centres"
+            )
+        rooms[a] = room
+    return rooms
+
+
+def make_scene_object(name: str, room_m: float = math.inf) -> SceneObject:
     """The robosuite object for a scene object name: ``bowl``, ``spoon`` and ``lemon`` get their
-    models; any other name gets a small grey cube marker."""
+    models; any other name gets a small grey cube marker. An object whose model needs more
+    table than ``room_m`` (its footprint radius, m; see :func:`object_rooms`) is built compact
+    to fit it: a dip bowl, a salt spoon, a lime-sized lemon, a smaller cube (their
+    ``compact`` constructors), so that no two objects start inside each other."""
     key = name.lower()
+    full: SceneObject
     if "bowl" in key:
-        return BowlObject(name)
+        full = BowlObject(name)
+        if full.footprint_radius_m > room_m:
+            return BowlObject.compact(name, min(room_m, _COMPACT_BOWL_MAX_RADIUS))
+        return full
     if "spoon" in key:
-        return SpoonObject(name)
+        full = SpoonObject(name)
+        return SpoonObject.compact(name, room_m) if full.footprint_radius_m > room_m else full
     if "lemon" in key:
-        return LemonObject(name)
-    return MarkerObject(name)
+        full = LemonObject(name)
+        return LemonObject.compact(name, room_m) if full.footprint_radius_m > room_m else full
+    full = MarkerObject(name)
+    return MarkerObject.compact(name, room_m) if full.footprint_radius_m > room_m else full
 
 
 class SapomdpTableEnv(ManipulationEnv):
     """Sawyer + table + free objects; no reward, never done (the caller ends episodes).
 
     Each object starts at rest on the table top below its given position: at the given x and y,
-    its body origin ``rest_height_m`` above the table (the given z is not used). A reset
+    its body origin ``rest_height_m`` above the table (the given z is not used), built compact
+    where its neighbours leave it too little table (:func:`make_scene_object`). A reset
     (``sim.reset``) puts the objects back there.
 
     Args:
@@ -85,8 +152,12 @@ class SapomdpTableEnv(ManipulationEnv):
         )
         arena.set_origin([0, 0, 0])
         self.scene_objects = {}
+        full = {
+            name: make_scene_object(name).footprint_radius_m for name in self.object_positions_world
+        }
+        rooms = object_rooms(self.object_positions_world, full)
         for name, pos in self.object_positions_world.items():
-            obj = make_scene_object(name)
+            obj = make_scene_object(name, rooms[name])
             start = (pos[0], pos[1], TABLE_TOP_Z + obj.rest_height_m)
             obj.get_obj().set("pos", array_to_string(np.asarray(start, dtype=np.float64)))
             self.scene_objects[name] = obj
