@@ -28,22 +28,27 @@ def test_switching_operator_bowl_to_lemon_ends_at_lemon(
     assert max(early.belief, key=early.belief.__getitem__) == "bowl"
 
 
-def test_silent_operator_is_taken_to_the_default_goal_and_pomcp_grasps_it(
+def test_silent_operator_is_taken_to_the_default_goal_and_a_vetoable_pomcp_grasps_it(
     paper_config_path: Path,
 ) -> None:
-    config = load_config(paper_config_path, [KINEMATIC, 'operator.kind="silent"'])
+    """With ``model.robot_grasp = "vetoable"`` POMCP grasps on the prior (bowl 0.6): its model
+    counts on a key pressed with a wrong grasp to cancel it (docs/planning-diagnosis.md)."""
+    config = load_config(
+        paper_config_path, [KINEMATIC, 'operator.kind="silent"', 'model.robot_grasp="vetoable"']
+    )
     result = run_config(config)
     s = result.summary
     assert s.grasped == "bowl" and s.success and s.user_inputs == 0
     assert result.records[-1].robot_action == "grasp"
 
 
-@pytest.mark.parametrize("planner", ["hindsight", "blend"])
-def test_silent_operator_baselines_hover_at_the_default_goal_without_committing(
+@pytest.mark.parametrize("planner", ["hindsight", "blend", "pomcp"])
+def test_silent_operator_planners_hover_at_the_default_goal_without_committing(
     paper_config_path: Path, planner: str
 ) -> None:
     # With no input the belief stays at the prior (bowl 0.6): below hindsight's break-even
-    # (grasp beats waiting once b·R − (1 − b)·P > γ·b·R, b > 0.77) and blend's 0.9.
+    # (grasp beats waiting once b·R − (1 − b)·P > γ·b·R, b > 0.77), blend's 0.9 and POMCP's
+    # (robot_grasp = "final": no chance key will rescue a wrong grasp, ~0.8).
     config = load_config(
         paper_config_path,
         [KINEMATIC, 'operator.kind="silent"', f'planner.kind="{planner}"', "episode.max_steps=150"],

@@ -72,6 +72,25 @@ def test_grasp_pays_the_goal_reward_on_the_goal_and_the_penalty_on_another() -> 
     assert stay.reward == pytest.approx(-m.rewards.step_cost)
 
 
+@pytest.mark.parametrize("robot_grasp", ["vetoable", "final"])
+def test_a_key_cancels_the_models_robot_grasp_only_when_vetoable(robot_grasp: str) -> None:
+    """At the bowl with the operator wanting the lemon and always pressing: a key cancels the
+    robot's wrong grasp in the vetoable model (a move follows) and not in the final one
+    (the penalty); the loop's own rule (``grasp_outcome``) is the vetoable one either way."""
+    m = SharedAutonomyPOMDP.from_config(load_config(None, [f'model.robot_grasp="{robot_grasp}"']))
+    m.input_probability = 1.0
+    rng = np.random.default_rng(0)
+    at_bowl = m.environment.goals[0].copy()
+    step = m.step(SAState(at_bowl, 2), m.grasp, rng)
+    assert step.observation not in (0, m.grasp)  # a key toward the lemon
+    if robot_grasp == "final":
+        assert step.terminal and step.reward == -m.rewards.wrong_goal_penalty
+    else:
+        assert not step.terminal and not np.array_equal(step.next_state.ee, at_bowl)
+    assert m.grasp_outcome(at_bowl, m.grasp, step.observation) is None
+    assert m.planned_grasp_outcome(at_bowl, m.grasp, 0) == 0 == m.grasp_outcome(at_bowl, m.grasp, 0)
+
+
 def test_the_planners_operator_requests_the_grasp_at_its_goal() -> None:
     m = SharedAutonomyPOMDP.from_config(SAConfig())
     m.input_probability = 1.0

@@ -76,17 +76,21 @@ def test_backends_agree_on_the_shared_autonomy_pomdp(rollout: RolloutPolicy, see
         _assert_same_decision(python.action_info(b), numba.action_info(b))
 
 
+@pytest.mark.parametrize("silence", ["reactive", "adaptive"])
 @pytest.mark.parametrize("delay", ["0", "0.2"])
 @pytest.mark.parametrize("rollout", [RolloutPolicy.MODEL, RolloutPolicy.RANDOM])
 @pytest.mark.parametrize("seed", [0, 3])
 def test_backends_agree_under_reactive_silence(
-    rollout: RolloutPolicy, seed: int, delay: str
+    rollout: RolloutPolicy, seed: int, delay: str, silence: str
 ) -> None:
     """The history in the state (H = delay + 1 positions) and the press probability from the
-    motion seen: the compiled step must draw exactly as the Python one."""
+    motion seen: the compiled step must draw exactly as the Python one. Adaptive: the root
+    draws the operator's kind with the goal (``hidden_probs``, 2N entries) and each kind
+    presses its own way."""
     model, belief = _sa_model_and_belief(
-        'belief.silence="reactive"', f"belief.silence_delay={delay}"
+        f'belief.silence="{silence}"', f"belief.silence_delay={delay}"
     )
+    assert len(belief.hidden_probs) == (6 if silence == "adaptive" else 3)
     assert belief.history is not None
     assert model.compiled_model().state_size == 3 * (1 + len(belief.history))
     python, numba = _both(
@@ -120,10 +124,16 @@ def test_backends_agree_on_tiger(seed: int) -> None:
         _assert_same_decision(python.action_info(belief), numba.action_info(belief))
 
 
-def test_backends_agree_near_a_goal_where_rollouts_terminate() -> None:
-    model, belief = _sa_model_and_belief()
+@pytest.mark.parametrize("robot_grasp", ["vetoable", "final"])
+@pytest.mark.parametrize("offset", [0.03, 0.005])
+def test_backends_agree_near_a_goal_where_rollouts_terminate(
+    robot_grasp: str, offset: float
+) -> None:
+    """Near an object and within reach of it (offset 5 mm), where the robot's grasp is tried
+    at the root and a key pressed with it cancels it or not (``model.robot_grasp``)."""
+    model, belief = _sa_model_and_belief(f'model.robot_grasp="{robot_grasp}"')
     near = GoalBelief(
-        model.environment.goals[2] + np.array([0.03, 0.0, 0.0]),
+        model.environment.goals[2] + np.array([offset, 0.0, 0.0]),
         belief.log_joint,
         belief.names,
         belief.positions,
@@ -229,8 +239,11 @@ def test_make_policy_uses_the_compiled_backend_by_default() -> None:
     assert not isinstance(python_policy, FastPOMCPPlanner)
 
 
-def test_episodes_are_identical_on_both_backends() -> None:
-    common = ["planner.budget_simulations=150", "episode.max_steps=8"]
+@pytest.mark.parametrize(
+    "extra", [(), ('belief.silence="adaptive"', 'operator.kind="reactive"')], ids=["", "adaptive"]
+)
+def test_episodes_are_identical_on_both_backends(extra: tuple[str, ...]) -> None:
+    common = ["planner.budget_simulations=150", "episode.max_steps=8", *extra]
     numba = run_config(load_config(overrides=[*common, "planner.backend=numba"]))
     python = run_config(load_config(overrides=[*common, "planner.backend=python"]))
     assert [r.to_json() for r in numba.records] == [r.to_json() for r in python.records]

@@ -11,6 +11,10 @@ runs of keys sharpen it — the paper's "if the inputs are inconsistent, the bel
 
 Under reactive silence (:mod:`sapomdp.autonomy.silence`) the belief also keeps the positions the
 operator's reaction depends on (``history``) and every step, with or without input, is evidence.
+Under adaptive silence a third mode, ``REACTIVE``, is the consistent operator who presses when
+the robot does not go their way; ``CONSISTENT`` is then the open-loop presser (``OPEN_LOOP``)
+and ``INCONSISTENT`` presses random keys at the open-loop rate: the filter infers the
+operator's kind with the goal.
 """
 
 from __future__ import annotations
@@ -28,7 +32,8 @@ from sapomdp.autonomy.model import SAState
 from sapomdp.autonomy.silence import ReactiveSilence
 from sapomdp.core.belief import CategoricalBelief, log_normalize
 
-CONSISTENT, INCONSISTENT = 0, 1
+CONSISTENT, INCONSISTENT, REACTIVE = 0, 1, 2  #: operator modes, rows of ``log_joint``
+OPEN_LOOP = CONSISTENT  #: under adaptive silence the consistent mode is the open-loop presser
 _NO_MASS_PEAK = -1e300  #: stand-in maximum of an all −inf row in the prediction step
 _LOGADDEXP_MAX_GOALS = 256  #: prediction with np.logaddexp up to this many goals
 
@@ -45,8 +50,10 @@ class GoalEntry(NamedTuple):
 @dataclass(frozen=True)
 class GoalBelief:
     """Known end-effector position ``ee`` (m) and an exact joint belief over
-    (operator mode × goal), log-probabilities of shape (2, N). ``history``: under reactive
-    silence the positions before ``ee``, oldest first (H, 3), m; else ``None``."""
+    (operator mode × goal), log-probabilities of shape (2, N) — consistent, inconsistent — or
+    (3, N) under adaptive silence (open-loop, inconsistent, reactive). ``history``: under
+    reactive or adaptive silence the positions before ``ee``, oldest first (H, 3), m; else
+    ``None``."""
 
     ee: FloatArray
     log_joint: FloatArray
@@ -64,9 +71,15 @@ class GoalBelief:
         inconsistency_prior: float = 0.0,
         silence: ReactiveSilence | None = None,
     ) -> GoalBelief:
-        """The prior at ``ee``; with a reactive ``silence`` model the history starts at ``ee``."""
+        """The prior at ``ee``; with a ``silence`` model the history starts at ``ee``. Under
+        adaptive silence the modes' prior is ``(1 − ι)(1 − ρ)``, ``ι``, ``(1 − ι)ρ`` (``ι`` the
+        inconsistency prior, ``ρ = silence.reactive_prior``)."""
+        weights = [1.0 - inconsistency_prior, inconsistency_prior]
+        if silence is not None and silence.adaptive:
+            rho = silence.reactive_prior
+            weights = [weights[0] * (1.0 - rho), inconsistency_prior, weights[0] * rho]
         with np.errstate(divide="ignore"):
-            mode = np.log([1.0 - inconsistency_prior, inconsistency_prior])
+            mode = np.log(weights)
         ee = np.asarray(ee, np.float64)
         history = None if silence is None else silence.initial_history(ee)
         return cls(ee, mode[:, None] + goal_prior.log_probs, names, positions, history)
@@ -74,14 +87,52 @@ class GoalBelief:
     @functools.cached_property
     def goals(self) -> CategoricalBelief:
         """The marginal belief over goals."""
-        return CategoricalBelief(np.logaddexp(self.log_joint[0], self.log_joint[1]))
+        return CategoricalBelief(self._open_loop_goals)
+
+    @functools.cached_property
+    def _open_loop_goals(self) -> FloatArray:
+        """Log-marginal over goals of the consistent and inconsistent modes (N,): every mode
+        but the adaptive filter's reactive one."""
+        marginal = np.logaddexp(self.log_joint[CONSISTENT], self.log_joint[INCONSISTENT])
+        if self.adaptive:
+            return np.logaddexp(marginal, self.log_joint[REACTIVE])
+        return marginal
+
+    @property
+    def adaptive(self) -> bool:
+        """The joint has the adaptive filter's third (reactive) mode."""
+        return self.log_joint.shape[0] > REACTIVE
 
     @property
     def p_inconsistent(self) -> float:
         return float(np.exp(np.logaddexp.reduce(self.log_joint[INCONSISTENT])))
 
+    @property
+    def p_reactive(self) -> float:
+        """Probability that the operator is the reactive kind (adaptive silence; else 0)."""
+        if not self.adaptive:
+            return 0.0
+        return float(np.exp(np.logaddexp.reduce(self.log_joint[REACTIVE])))
+
+    @property
+    def hidden_probs(self) -> FloatArray:
+        """Probabilities over the planners' hidden index: the goal (N,), or under adaptive
+        silence the goal with an open-loop operator (the consistent and inconsistent modes,
+        whose presses are open-loop) then with a reactive one (2N,) — the compiled model's
+        layout (:mod:`sapomdp.autonomy.compiled_dynamics`)."""
+        if not self.adaptive:
+            return self.goals.probs
+        open_loop = np.logaddexp(self.log_joint[CONSISTENT], self.log_joint[INCONSISTENT])
+        return np.exp(np.concatenate([open_loop, self.log_joint[REACTIVE]]))
+
     def sample(self, rng: np.random.Generator) -> SAState:
-        return SAState(self.ee, self.goals.sample(rng), self.history)
+        """A planner state: the goal (and under adaptive silence whether the operator is
+        reactive) drawn from the belief, one draw from ``rng``."""
+        if not self.adaptive:
+            return SAState(self.ee, self.goals.sample(rng), self.history)
+        n = self.log_joint.shape[1]
+        index = int(rng.choice(2 * n, p=self.hidden_probs))
+        return SAState(self.ee, index % n, self.history, index >= n)
 
     @property
     def known_state(self) -> FloatArray:
@@ -143,10 +194,11 @@ class GoalBeliefUpdater:
         return self.update_with_evidence(belief, ee_after, loglik, random_key, silence)
 
     def silence_factors(self, belief: GoalBelief, operator_input: int) -> FloatArray | None:
-        """The reactive silence model's log-factor (N,) of a step with ``operator_input`` (0 =
-        none, anything else a press) at ``belief``, for both modes — an inconsistent operator
-        presses random keys, but when a reactive one would (:mod:`sapomdp.autonomy.silence`);
-        ``None`` under ``ignore``."""
+        """The silence model's log-factor of a step with ``operator_input`` (0 = none, anything
+        else a press) at ``belief``: under reactive silence (N,) for every mode — an
+        inconsistent operator presses random keys, but when a reactive one would; under
+        adaptive silence (3, N), per mode (:mod:`sapomdp.autonomy.silence`); ``None`` under
+        ``ignore``."""
         if self.silence is None or belief.history is None:
             return None
         return self.silence.log_factors(belief.history, belief.ee, operator_input, belief.positions)
@@ -196,12 +248,14 @@ class GoalBeliefUpdater:
         updater: ``consistent_log_likelihood`` (N,) under each goal for the consistent
         operator, ``random_log_likelihood`` for the inconsistent one (e.g. a continuous
         direction, :class:`~sapomdp.autonomy.direction_likelihood.DirectionLikelihood`).
-        Correct, normalise and predict as :meth:`update` does. ``silence_log_factors`` (N,):
-        the reactive silence model's factor of the step's input, added under both modes
-        (:meth:`ReactiveSilence.log_factors`); the history moves on under reactive silence
+        Correct, normalise and predict as :meth:`update` does. ``silence_log_factors`` (N,) or
+        (modes, N): the silence model's factor of the step's input, added to every mode or per
+        mode (:meth:`ReactiveSilence.log_factors`); the history moves on under reactive silence
         whether or not a factor is given."""
         loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
-        joint = belief.log_joint + np.stack([loglik, np.full_like(loglik, random_log_likelihood)])
+        evidence = np.tile(loglik, (belief.log_joint.shape[0], 1))
+        evidence[INCONSISTENT] = random_log_likelihood
+        joint = belief.log_joint + evidence
         if silence_log_factors is not None:
             joint = joint + silence_log_factors
         joint = log_normalize(joint.ravel()).reshape(joint.shape)

@@ -10,6 +10,10 @@ followed under reactive silence by the ``H`` positions before it, oldest first
 comes from the motion ``x[3:6] → x[6:9]`` (or ``→ x[0:3]`` when ``H = 1``), as in
 :meth:`ReactiveSilence.press_probability
 <sapomdp.autonomy.silence.ReactiveSilence.press_probability>`.
+
+The hidden index is the goal, or under adaptive silence (``params[ADAPTIVE] = 1``) the goal
+``h mod N`` with an open-loop operator for ``h < N`` (presses with ``input_probability``) and a
+reactive one for ``h ≥ N`` (``GoalBelief.hidden_probs``); a goal switch keeps the kind.
 """
 
 from __future__ import annotations
@@ -38,8 +42,10 @@ from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
     SILENCE_TOLERANCE,
     PRESS_WHEN_STALLED,
     PRESS_WHEN_PROGRESSING,
-) = range(13)
-N_PARAMS = 13
+    FINAL_GRASP,
+    ADAPTIVE,
+) = range(15)
+N_PARAMS = 15
 SCRATCH_SIZE = 8  # the key utilities of at most 6 operator keys in 3D
 
 
@@ -165,18 +171,20 @@ def _step(
     """
     params, goals, dirs, bounds = data
     grasp = dirs.shape[0]
-    goal = goals[hidden]
+    n = goals.shape[0]
+    goal_index = hidden % n  # the kind (adaptive silence) is hidden // n
+    goal = goals[goal_index]
     before = _dist(goal, ee)
     n_x = ee.shape[0]
     press = params[INPUT_PROBABILITY]
-    if n_x > 3:
+    if n_x > 3 and (params[ADAPTIVE] == 0.0 or hidden >= n):
         press = _press_probability(ee, goal, before, params)
     key = _sa_input(ee, goal, before, dirs, params, scratch, press)
-    if key == grasp or (action == grasp and key == 0):
+    if key == grasp or (action == grasp and (key == 0 or params[FINAL_GRASP] != 0.0)):
         target = _nearest_within(ee, goals, params[REACH_RADIUS])
         if target >= 0:
             ee_out[:] = ee
-            if target == hidden:
+            if target == goal_index:
                 return hidden, key, params[GOAL_REWARD], True
             return hidden, key, -params[WRONG_GOAL_PENALTY], True
     move_key = 0 if key == grasp else key
@@ -196,9 +204,8 @@ def _step(
     progress = before - _dist(goal, ee_out)
     reward = params[PROGRESS_REWARD] * progress - params[STEP_COST]
     nxt = hidden
-    n = goals.shape[0]
     if n > 1 and np.random.random() < params[SWITCH_PROBABILITY]:
-        nxt = (hidden + 1 + int(np.random.random() * (n - 1))) % n
+        nxt = (hidden - goal_index) + (goal_index + 1 + int(np.random.random() * (n - 1))) % n
     return nxt, key, reward, False
 
 
@@ -207,9 +214,10 @@ def _rollout_action(data: Any, ee: NDArray[np.float64], hidden: int) -> int:
     """``grasp`` at the state's goal, else greedy toward it
     (``SharedAutonomyPOMDP.rollout_action``)."""
     params, goals, dirs, _ = data
-    if _dist(goals[hidden], ee) <= params[REACH_RADIUS]:
+    goal = goals[hidden % goals.shape[0]]
+    if _dist(goal, ee) <= params[REACH_RADIUS]:
         return dirs.shape[0]
-    return _greedy(ee, goals[hidden], dirs, params[STEP_SIZE])
+    return _greedy(ee, goal, dirs, params[STEP_SIZE])
 
 
 @njit(cache=True, error_model="numpy")

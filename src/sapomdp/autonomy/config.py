@@ -45,6 +45,11 @@ class Silence(StrEnum):
     #: "the robot is going my way": the operator presses when the motion they saw made too
     #: little progress toward their goal (a ``reactive`` / ``corrective`` operator)
     REACTIVE = "reactive"
+    #: the robot infers which kind of operator it has, jointly with the goal: an open-loop
+    #: presser (presses at ``model.input_probability`` whatever the robot does, as ``ignore``
+    #: assumes), a reactive one (as ``reactive``), or an inconsistent one (random keys at the
+    #: open-loop rate); the planners' model uses the same mixture
+    ADAPTIVE = "adaptive"
 
 
 class AssistFrom(StrEnum):
@@ -65,6 +70,18 @@ class OperatorKind(StrEnum):
     REACTIVE = "reactive"
     #: as ``reactive``, but presses the key that best counters the robot's motion
     CORRECTIVE = "corrective"
+
+
+class RobotGrasp(StrEnum):
+    """How the planners' model treats the robot's own ``grasp`` (the loop always lets an input
+    pressed at the same step cancel it)."""
+
+    #: as the loop: a key pressed at the same step cancels the grasp, so the model counts on
+    #: the operator's chance presses to catch a wrong grasp
+    VETOABLE = "vetoable"
+    #: the model counts on no rescue: within reach the robot's grasp happens whatever the
+    #: operator presses (docs/planning-diagnosis.md)
+    FINAL = "final"
 
 
 class PlannerKind(StrEnum):
@@ -132,6 +149,8 @@ class ModelConfig:
     progress_reward: float = 50.0  #: shaping reward per m of progress toward the goal
     goal_switch_probability: float = 0.001  #: per step
     input_probability: float = 0.5  #: the planner's model: chance the operator presses a key
+    #: the planners' model of the robot's grasp: cancelled by a key at the same step or not
+    robot_grasp: RobotGrasp = RobotGrasp.FINAL
     prior: Prior = Prior.DEFAULT
     default_goal_prior: float = 0.6
 
@@ -153,6 +172,9 @@ class BeliefConfig:
     press_when_stalled: float = 0.9
     #: ``reactive`` silence: P(press) when the motion seen makes progress toward the goal
     press_when_progressing: float = 0.1
+    #: ``adaptive`` silence: prior probability that a consistent operator is reactive (the
+    #: rest: an open-loop presser); the inconsistent kind keeps ``inconsistency_prior``
+    reactive_prior: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -504,6 +526,22 @@ def validate(config: SAConfig) -> None:
         0 <= b.inconsistency_prior < 1,
         f"belief.inconsistency_prior = {b.inconsistency_prior} must be in [0, 1)",
     )
+    _require(
+        0 <= b.reactive_prior <= 1,
+        f"belief.reactive_prior = {b.reactive_prior} must be in [0, 1]",
+    )
+    if b.silence is Silence.ADAPTIVE:
+        _require(
+            0 < m.input_probability < 1,
+            f"model.input_probability = {m.input_probability} must be in (0, 1) with "
+            'belief.silence = "adaptive" (the open-loop kind presses at this rate)',
+        )
+        _require(
+            p.kind is not PlannerKind.PBVI,
+            'planner.kind = "pbvi" cannot plan with belief.silence = "adaptive": its grid '
+            "model has no operator kind; choose pomcp, hindsight, blend or teleop, or "
+            "silence ignore or reactive",
+        )
     reacting = (OperatorKind.REACTIVE, OperatorKind.CORRECTIVE)
     if o.kind in (OperatorKind.RATIONAL, OperatorKind.SWITCHING, *reacting):
         _require(o.goal in names, f"operator.goal = {o.goal!r} is not an object; one of {names}")

@@ -57,7 +57,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sapomdp.autonomy.arbitration import fixed_blend
-from sapomdp.autonomy.config import Space
+from sapomdp.autonomy.config import RobotGrasp, Space
 from sapomdp.autonomy.geometry import REACH_TOLERANCE, FloatArray
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.core.belief import CategoricalBelief
@@ -209,10 +209,11 @@ def commands(model: SharedAutonomyPOMDP) -> FloatArray:
 
 
 def grasp_happens(model: SharedAutonomyPOMDP) -> NDArray[np.bool_]:
-    """``(A, O)``: where (action, input) grasp an object within reach
-    (:meth:`SharedAutonomyPOMDP.grasp_outcome`)."""
+    """``(A, O)``: where (action, input) grasp an object within reach in the planners' model
+    (:meth:`SharedAutonomyPOMDP.planned_grasp_outcome`)."""
     a, o = np.meshgrid(np.arange(model.n_actions), np.arange(model.n_observations), indexing="ij")
-    return (o == model.grasp) | ((a == model.grasp) & (o == 0))
+    final = model.robot_grasp is RobotGrasp.FINAL
+    return (o == model.grasp) | ((a == model.grasp) & ((o == 0) | final))
 
 
 def within_reach(model: SharedAutonomyPOMDP, points: FloatArray) -> IntArray:

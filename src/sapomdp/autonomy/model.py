@@ -14,12 +14,17 @@ object), the number of goals, the discount and the time step.
   :class:`~sapomdp.autonomy.likelihood.ProgressLikelihood`). With ``belief.silence = "reactive"``
   the press probability depends instead on the motion the operator saw
   (:class:`~sapomdp.autonomy.silence.ReactiveSilence`), and the state carries the positions
-  before the current one (``SAState.history``).
+  before the current one (``SAState.history``). With ``"adaptive"`` the operator's kind is
+  hidden too (``SAState.reactive``): a reactive operator presses so, an open-loop one with
+  ``input_probability``.
 - Grasping (the commit decision): a grasp happens when the operator requests it, or when the
   robot's action is ``grasp`` and the operator presses nothing, provided the end effector is
   within ``goal_threshold`` of an object's goal point (the nearest such object is grasped);
   it is terminal and pays ``+goal_reward`` if that object is ``g``, ``−wrong_goal_penalty``
-  otherwise. Out of reach a grasp (request or action) does nothing: the robot stays.
+  otherwise. Out of reach a grasp (request or action) does nothing: the robot stays. With
+  ``model.robot_grasp = "final"`` the model's robot grasp within reach happens whatever the
+  operator presses (the loop still lets a press cancel it): the planner does not count on a
+  chance key to catch a wrong grasp (docs/planning-diagnosis.md).
 - Transition otherwise: the commanded displacement (robot action arbitrated with the input)
   applied and clipped to the workspace; passing near or hovering over an object ends nothing.
   ``g`` persists, switching to another goal with ``goal_switch_probability``.
@@ -35,7 +40,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sapomdp.autonomy.arbitration import fixed_blend
-from sapomdp.autonomy.config import SAConfig, SceneObject, Space
+from sapomdp.autonomy.config import RobotGrasp, SAConfig, SceneObject, Space
 from sapomdp.autonomy.geometry import (
     REACH_TOLERANCE,
     FloatArray,
@@ -58,12 +63,15 @@ GRASP = "grasp"
 
 class SAState(NamedTuple):
     """``ee``: end-effector position (3,), m, workspace frame; ``goal``: goal index;
-    ``history``: under reactive silence the positions before ``ee`` the operator's reaction
-    depends on, oldest first (H, 3), m (``None`` otherwise)."""
+    ``history``: under reactive or adaptive silence the positions before ``ee`` the operator's
+    reaction depends on, oldest first (H, 3), m (``None`` otherwise); ``reactive``: under
+    adaptive silence, whether the operator is the reactive kind (else an open-loop presser;
+    hidden, as the goal)."""
 
     ee: FloatArray
     goal: int
     history: FloatArray | None = None
+    reactive: bool = False
 
 
 @dataclass(frozen=True)
@@ -103,6 +111,7 @@ class SharedAutonomyPOMDP:
         input_temperature: float = 0.01,
         arbitration_weight: float = 0.3,
         silence: ReactiveSilence | None = None,
+        robot_grasp: RobotGrasp = RobotGrasp.FINAL,
     ) -> None:
         self.environment = environment
         self.goal_names = tuple(goal_names)
@@ -118,6 +127,8 @@ class SharedAutonomyPOMDP:
         self.arbitration_weight = float(arbitration_weight)
         #: the reactive silence model (``None``: the operator presses with ``input_probability``)
         self.silence = silence
+        #: the model's robot grasp: cancelled by a key pressed at the same step, or final
+        self.robot_grasp = robot_grasp
         self.directions = directions(space)
         self._action_names = action_names(space)
         self._input_names = input_names(space)
@@ -167,6 +178,7 @@ class SharedAutonomyPOMDP:
             input_temperature=config.belief.temperature,
             arbitration_weight=config.arbitration.weight,
             silence=ReactiveSilence.from_config(config),
+            robot_grasp=m.robot_grasp,
         )
 
     # -- GenerativePOMDP ---------------------------------------------------------------------
@@ -215,6 +227,13 @@ class SharedAutonomyPOMDP:
         wants = operator_input == self.grasp or (action == self.grasp and operator_input == 0)
         return self.reached(ee) if wants else None
 
+    def planned_grasp_outcome(self, ee: FloatArray, action: int, operator_input: int) -> int | None:
+        """The object grasped this step in the planners' model: :meth:`grasp_outcome`, except
+        that with ``robot_grasp = "final"`` the robot's ``grasp`` happens whatever the input."""
+        if action == self.grasp and self.robot_grasp is RobotGrasp.FINAL:
+            return self.reached(ee)
+        return self.grasp_outcome(ee, action, operator_input)
+
     def reached(self, ee: FloatArray) -> int | None:
         """Index of the goal whose point lies within the threshold of ``ee``, or ``None``."""
         return reached_index(ee, self.environment.goals, self.goal_threshold)
@@ -225,11 +244,14 @@ class SharedAutonomyPOMDP:
         goal: int,
         rng: np.random.Generator,
         history: FloatArray | None = None,
+        reactive: bool = True,
     ) -> int:
         """Draw the operator's input from the planner's operator model (``history``: the
-        positions before ``ee`` under reactive silence)."""
+        positions before ``ee`` under reactive or adaptive silence; ``reactive``: under
+        adaptive silence, the operator's kind)."""
         press = self.input_probability
-        if self.silence is not None and history is not None:
+        open_loop = self.silence is not None and self.silence.adaptive and not reactive
+        if self.silence is not None and history is not None and not open_loop:
             press = self.silence.press_probability(history, ee, self.environment.goals[goal])
         if rng.random() >= press:
             return 0
@@ -259,9 +281,9 @@ class SharedAutonomyPOMDP:
         return np.clip(ee + command, env.workspace_low, env.workspace_high)
 
     def step(self, state: SAState, action: int, rng: np.random.Generator) -> Step[SAState]:
-        ee, goal, history = state
-        operator_input = self.sample_input(ee, goal, rng, history)
-        grasped = self.grasp_outcome(ee, action, operator_input)
+        ee, goal, history, reactive = state
+        operator_input = self.sample_input(ee, goal, rng, history, reactive)
+        grasped = self.planned_grasp_outcome(ee, action, operator_input)
         if grasped is not None:
             return Step(state, operator_input, self.grasp_reward(grasped, goal), True)
         next_ee = self.move(ee, action, operator_input)
@@ -271,7 +293,8 @@ class SharedAutonomyPOMDP:
         if n > 1 and rng.random() < self.goal_switch_probability:
             next_goal = int((goal + 1 + rng.integers(n - 1)) % n)
         next_history = None if history is None else ReactiveSilence.shifted(history, ee)
-        return Step(SAState(next_ee, next_goal, next_history), operator_input, reward, False)
+        next_state = SAState(next_ee, next_goal, next_history, reactive)
+        return Step(next_state, operator_input, reward, False)
 
     def grasp_reward(self, grasped: int, goal: int) -> float:
         """Reward of grasping object ``grasped`` when the operator wants ``goal``."""
@@ -301,11 +324,13 @@ class SharedAutonomyPOMDP:
         params[cd.INPUT_PROBABILITY] = self.input_probability
         params[cd.INPUT_TEMPERATURE] = self.input_temperature
         params[cd.ARBITRATION_WEIGHT] = self.arbitration_weight
+        params[cd.FINAL_GRASP] = float(self.robot_grasp is RobotGrasp.FINAL)
         history = 0
         if self.silence is not None:
             params[cd.SILENCE_TOLERANCE] = self.silence.tolerance
             params[cd.PRESS_WHEN_STALLED] = self.silence.press_when_stalled
             params[cd.PRESS_WHEN_PROGRESSING] = self.silence.press_when_progressing
+            params[cd.ADAPTIVE] = float(self.silence.adaptive)
             history = self.silence.history_length
         env = self.environment
         bounds = np.stack([env.workspace_low, env.workspace_high])

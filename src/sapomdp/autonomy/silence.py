@@ -20,6 +20,17 @@ while the robot goes their way and presses when it does not; under
   would make every silent stall — the start, direct teleop — evidence for inconsistency and
   flatten the goal belief.)
 
+With ``belief.silence = "adaptive"`` the robot is not told which kind of operator it has: the
+filter tracks the kind jointly with the goal (:class:`~sapomdp.autonomy.belief.GoalBelief`,
+modes :data:`~sapomdp.autonomy.belief.OPEN_LOOP`, ``INCONSISTENT``, ``REACTIVE``), exactly and
+in log space. An *open-loop* presser presses at ``model.input_probability`` whatever the robot
+does (``ignore``'s operator, e.g. ``switching``): its factor ``log q`` / ``log(1 − q)`` is the
+same for every goal, so it says nothing about the goal but much about the kind; a *reactive*
+one presses as above; an *inconsistent* one presses random keys at the open-loop rate. With
+the kind prior one-hot on open-loop (``reactive_prior = 0``, ``inconsistency_prior = 0``) the
+filter is ``ignore``'s, on reactive (``reactive_prior = 1``, ``inconsistency_prior = 0``)
+``reactive``'s. The planners' state carries the kind's timing (``SAState.reactive``).
+
 The positions seen are the planner's state too: :class:`~sapomdp.autonomy.model.SAState` and the
 compiled state vector carry the ``d + 1`` positions before the current one (``history``, oldest
 first), so POMCP plans with the same observation model (moving toward an object to see whether
@@ -29,6 +40,7 @@ every log-likelihood is finite.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +61,12 @@ class ReactiveSilence:
         press_when_progressing: ``P(press | g)`` otherwise.
         reach_radius: within this distance of a goal point the operator asks for the grasp, m
             (the model's ``goal_threshold`` plus the reach tolerance, as ``reached_index``).
+        adaptive: the operator's kind is inferred (``belief.silence = "adaptive"``), not
+            assumed reactive.
+        open_loop_press: ``adaptive``: the open-loop kind's ``P(press)``, in (0, 1)
+            (``model.input_probability``).
+        reactive_prior: ``adaptive``: prior probability that a consistent operator is
+            reactive.
     """
 
     tolerance: float
@@ -56,10 +74,14 @@ class ReactiveSilence:
     press_when_stalled: float
     press_when_progressing: float
     reach_radius: float
+    adaptive: bool = False
+    open_loop_press: float = 0.5
+    reactive_prior: float = 1.0
 
     @classmethod
     def from_config(cls, config: SAConfig) -> ReactiveSilence | None:
-        """The model ``config.belief`` selects, or ``None`` for ``silence = "ignore"``."""
+        """The model ``config.belief`` selects (``reactive`` or ``adaptive``), or ``None`` for
+        ``silence = "ignore"``."""
         b, m = config.belief, config.model
         if b.silence is Silence.IGNORE:
             return None
@@ -69,6 +91,9 @@ class ReactiveSilence:
             press_when_stalled=b.press_when_stalled,
             press_when_progressing=b.press_when_progressing,
             reach_radius=m.goal_threshold + REACH_TOLERANCE,
+            adaptive=b.silence is Silence.ADAPTIVE,
+            open_loop_press=m.input_probability,
+            reactive_prior=b.reactive_prior if b.silence is Silence.ADAPTIVE else 1.0,
         )
 
     @property
@@ -113,8 +138,16 @@ class ReactiveSilence:
     def log_factors(
         self, history: FloatArray, ee: FloatArray, operator_input: int, goals: FloatArray
     ) -> FloatArray:
-        """The silence model's log-factor of this step's input for every goal (N,), finite:
+        """The silence model's log-factor of this step's input for every goal, finite:
         ``log(1 − P(press | g))`` for no input (``operator_input`` 0), else ``log P(press | g)``
-        (the intent likelihood adds the key's own term)."""
+        (the intent likelihood adds the key's own term). Shape (N,), the same for every
+        operator mode; ``adaptive``: (3, N), one row per mode of
+        :class:`~sapomdp.autonomy.belief.GoalBelief` (open-loop, inconsistent: the open-loop
+        rate; reactive: the reactive one)."""
         press = self.press_probabilities(history, ee, goals)
-        return np.log1p(-press) if operator_input == 0 else np.log(press)
+        reactive = np.log1p(-press) if operator_input == 0 else np.log(press)
+        if not self.adaptive:
+            return reactive
+        q = self.open_loop_press
+        open_loop = np.full_like(reactive, math.log1p(-q) if operator_input == 0 else math.log(q))
+        return np.stack([open_loop, open_loop, reactive])

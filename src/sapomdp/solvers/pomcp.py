@@ -266,6 +266,15 @@ class CategoricalRoot(Protocol):
 
 
 @runtime_checkable
+class HasHiddenProbs(Protocol):
+    """A belief whose hidden index is more than its ``probs`` describe (``GoalBelief`` under
+    adaptive silence: the goal and the operator's kind); read instead of ``probs``."""
+
+    @property
+    def hidden_probs(self) -> NDArray[np.float64]: ...
+
+
+@runtime_checkable
 class HasPosition(Protocol):
     """A belief with a known end-effector position ``ee`` (3,), m (``GoalBelief``)."""
 
@@ -286,7 +295,8 @@ class FastPOMCPPlanner:
     """The compiled POMCP policy returned by :meth:`POMCPSolver.solve` with
     ``backend = numba``. Plans afresh at every call in reused tree arrays.
 
-    The root belief is read as exact probabilities over the hidden index (``belief.probs``)
+    The root belief is read as exact probabilities over the hidden index
+    (``belief.hidden_probs`` if it has them, else ``belief.probs``)
     plus the known state part: ``belief.known_state`` (the compiled model's layout, e.g. the
     position and its history under reactive silence), else ``belief.ee``, else zeros.
     """
@@ -319,11 +329,12 @@ class FastPOMCPPlanner:
             ee = belief.ee
         else:
             ee = np.zeros(self.model.state_size)
+        probs = belief.hidden_probs if isinstance(belief, HasHiddenProbs) else belief.probs
         result = self._kernel.search(
             self.model,
             self._tree,
             decision_seed(self.rng),
-            inverse_cdf(belief.probs),
+            inverse_cdf(probs),
             ee,
             max_simulations=self.solver.max_simulations,
             max_time_s=self.solver.max_time_s,

@@ -1,0 +1,197 @@
+"""Adaptive silence: the filter infers the operator's kind (open-loop, reactive, inconsistent)
+with the goal, and the planners' model plans with the same mixture."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sapomdp.assembly import run_config
+from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
+from sapomdp.autonomy.config import Space, load_config
+from sapomdp.autonomy.geometry import directions
+from sapomdp.autonomy.likelihood import ProgressLikelihood
+from sapomdp.autonomy.loop import SharedControlLoop
+from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
+from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.autonomy.silence import ReactiveSilence
+from sapomdp.core.belief import CategoricalBelief
+from sapomdp.errors import UserError
+
+DIRS = directions(Space.THREE_D)
+STEP = 0.01
+GOALS = np.array([[0.6, 0.0, 0.9], [0.5, 0.3, 0.9], [0.4, -0.2, 0.85]])
+REACTIVE = ReactiveSilence(
+    tolerance=0.5 * STEP,
+    delay_steps=2,
+    press_when_stalled=0.9,
+    press_when_progressing=0.1,
+    reach_radius=0.02,
+)
+CENTRE = np.array([0.5, 0.0, 0.9])  # m, around the paper scene
+coordinate = st.floats(-0.3, 0.3, allow_nan=False)
+point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) + CENTRE)
+#: a step: the operator's input (0 none, 1..6 keys, 7 the grasp request) and where the arm went
+steps = st.lists(st.tuples(st.integers(0, 7), point), min_size=1, max_size=10)
+
+
+def _adaptive(reactive_prior: float, open_loop_press: float = 0.5) -> ReactiveSilence:
+    return dataclasses.replace(
+        REACTIVE, adaptive=True, open_loop_press=open_loop_press, reactive_prior=reactive_prior
+    )
+
+
+def _updater(silence: ReactiveSilence | None) -> GoalBeliefUpdater:
+    likelihood = ProgressLikelihood(0.01, STEP, DIRS)
+    return GoalBeliefUpdater(
+        likelihood, 0.001, n_keys=6, grasp_input=7, grasp_threshold=0.02, silence=silence
+    )
+
+
+def _belief(
+    silence: ReactiveSilence | None, inconsistency: float, prior: CategoricalBelief
+) -> GoalBelief:
+    return GoalBelief.from_prior(CENTRE, prior, ("a", "b", "c"), GOALS, inconsistency, silence)
+
+
+def _run(silence: ReactiveSilence | None, inconsistency: float, moves: list) -> GoalBelief:
+    updater = _updater(silence)
+    belief = _belief(silence, inconsistency, CategoricalBelief.from_probs([0.6, 0.3, 0.1]))
+    for operator_input, ee_after in moves:
+        belief = updater.update(belief, ee_after, operator_input)
+    return belief
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    moves=steps,
+    reactive_prior=st.floats(0.0, 1.0),
+    inconsistency=st.floats(0.0, 0.9),
+    open_loop_press=st.floats(0.01, 0.99),
+)
+def test_the_joint_stays_a_finite_distribution(
+    moves: list, reactive_prior: float, inconsistency: float, open_loop_press: float
+) -> None:
+    silence = _adaptive(reactive_prior, open_loop_press)
+    belief = _run(silence, inconsistency, moves)
+    assert belief.log_joint.shape == (3, 3)
+    assert not np.any(np.isnan(belief.log_joint))
+    total = np.logaddexp.reduce(belief.log_joint.ravel())
+    assert total == pytest.approx(0.0, abs=1e-9)
+    assert np.all(np.isfinite(belief.goals.log_probs))
+    np.testing.assert_allclose(belief.goals.probs.sum(), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(belief.hidden_probs.sum(), 1.0, rtol=1e-9)
+    assert 0.0 <= belief.p_reactive <= 1.0 + 1e-12
+    if reactive_prior in (0.0, 1.0):  # a kind the prior rules out stays ruled out
+        assert belief.p_reactive == reactive_prior
+
+
+@settings(max_examples=60, deadline=None)
+@given(moves=steps)
+def test_a_one_hot_kind_prior_is_the_ignore_or_the_reactive_filter(moves: list) -> None:
+    """No inconsistent mode and the kind prior one-hot: open-loop is ``ignore`` (its factor is
+    the same for every goal), reactive is ``reactive``."""
+    open_loop = _run(_adaptive(0.0), 0.0, moves)
+    ignore = _run(None, 0.0, moves)
+    np.testing.assert_allclose(open_loop.goals.probs, ignore.goals.probs, rtol=1e-9, atol=1e-15)
+    reactive = _run(_adaptive(1.0), 0.0, moves)
+    matched = _run(REACTIVE, 0.0, moves)
+    np.testing.assert_allclose(reactive.goals.probs, matched.goals.probs, rtol=1e-9, atol=1e-15)
+    assert reactive.history is not None and matched.history is not None
+    np.testing.assert_array_equal(reactive.history, matched.history)
+
+
+def test_presses_while_the_robot_goes_the_operators_way_say_open_loop() -> None:
+    """The robot heads to goal b; an operator who keeps pressing keys toward b (an open-loop
+    presser) is not reactive, one who stays silent is (after the first steps, where the
+    reactive operator would have pressed at an arm seen standing still)."""
+    updater = _updater(_adaptive(0.5))
+    ee = CENTRE.copy()
+    pressing = silent = _belief(_adaptive(0.5), 0.1, CategoricalBelief.uniform(3))
+    for _ in range(20):
+        step = STEP * (GOALS[1] - ee) / np.linalg.norm(GOALS[1] - ee)
+        toward_b = 1 + int(np.argmax(DIRS[1:] @ step))
+        ee = ee + step
+        pressing = updater.update(pressing, ee, toward_b)
+        silent = updater.update(silent, ee, 0)
+    assert pressing.p_reactive < 0.05 < 0.95 < silent.p_reactive
+    assert pressing.goals.probs[1] > 0.9 and silent.goals.probs[1] > 0.9
+
+
+def test_the_planners_state_carries_the_kind() -> None:
+    """``sample`` draws (kind, goal) from the joint; the model's open-loop operator presses at
+    ``input_probability`` whatever the motion, the reactive one from the motion seen."""
+    config = load_config(None, ['belief.silence="adaptive"'])
+    model = SharedAutonomyPOMDP.from_config(config)
+    assert model.silence is not None and model.silence.adaptive
+    belief = GoalBelief.from_prior(
+        np.asarray(config.scene.ee_start),
+        CategoricalBelief.uniform(3),
+        config.object_names,
+        model.environment.goals,
+        0.1,
+        model.silence,
+    )
+    assert belief.hidden_probs.shape == (6,)
+    np.testing.assert_allclose(belief.hidden_probs[3:].sum(), 0.45)  # (1 − 0.1)·0.5
+    rng = np.random.default_rng(0)
+    kinds = [belief.sample(rng).reactive for _ in range(400)]
+    assert 0.35 < np.mean(kinds) < 0.55
+    # a still arm seen: the reactive operator presses with press_when_stalled (0.9)
+    ee, history = belief.ee, belief.history
+    assert history is not None
+    rates = []
+    for reactive in (False, True):
+        state = SAState(ee, 0, history, reactive)
+        presses = [model.step(state, 0, rng).observation != 0 for _ in range(2000)]
+        assert all(model.step(state, 0, rng).next_state.reactive == reactive for _ in range(5))
+        rates.append(np.mean(presses))
+    assert rates[0] == pytest.approx(0.5, abs=0.05) and rates[1] == pytest.approx(0.9, abs=0.03)
+
+
+class _KindWatcher:
+    """Keeps the loop's ``p_reactive`` after every step."""
+
+    def __init__(self) -> None:
+        self.p_reactive: list[float] = []
+
+    def on_step(self, record: StepRecord, loop: SharedControlLoop) -> None:
+        self.p_reactive.append(loop.belief.p_reactive)
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize(("kind", "reactive"), [("reactive", True), ("switching", False)])
+def test_the_loop_infers_a_reactive_operator_and_an_open_loop_one(
+    kind: str, reactive: bool
+) -> None:
+    """The whole loop on the kinematic arm (paper scene, hindsight): a reactive operator is
+    recognised as reactive, a switching (open-loop) one as not, within the episode."""
+    config = load_config(
+        None,
+        [
+            'episode.backend="kinematic"',
+            'belief.silence="adaptive"',
+            'planner.kind="hindsight"',
+            f'operator.kind="{kind}"',
+            "episode.seed=3",
+        ],
+    )
+    watcher = _KindWatcher()
+    result = run_config(config, observers=[watcher])
+    assert result.summary.success
+    assert watcher.p_reactive[0] == pytest.approx(0.5, abs=0.2)
+    final = watcher.p_reactive[-1]
+    assert final > 0.9 if reactive else final < 0.1
+
+
+def test_pbvi_refuses_adaptive_silence_in_one_line() -> None:
+    with pytest.raises(UserError, match=r"pbvi.*adaptive"):
+        load_config(None, ['belief.silence="adaptive"', 'planner.kind="pbvi"'])
+    with pytest.raises(UserError, match="reactive_prior"):
+        load_config(None, ["belief.reactive_prior=1.5"])
