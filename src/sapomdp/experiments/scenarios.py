@@ -8,13 +8,17 @@ extras on top:
   any other value (numbers, strings, lists such as ``[[scene.objects]]``) replaces the base's.
   Bases may chain; a cycle is an error.
 - ``description = "..."`` (top level): one line saying what the scenario is for.
+- ``[family]``: a family of random layouts instead of one: ``episode.seed`` draws the objects,
+  the default goal and the operator's goals (:mod:`sapomdp.experiments.families`), so every
+  seed is a new table.
 - ``[generate]``: replace ``scene.objects`` by ``n_objects`` objects at seeded random positions
   (see :class:`GenerateSpec`). Generated objects are named ``o1 .. oN`` unless ``names`` is
   given, so the scenario can name ``scene.default_goal`` and the operator's goals. The same
   ``seed`` always gives the same positions (an explicit ``numpy.random.Generator``).
 
 Overrides (``"section.key" = value``, as in sweeps) are applied after the merge and before
-generation, so ``generate.n_objects`` and ``generate.seed`` can be swept like any config key.
+generation, so ``generate.n_objects`` and ``generate.seed`` (or ``family.*``) can be swept like
+any config key.
 """
 
 from __future__ import annotations
@@ -32,10 +36,11 @@ import numpy as np
 from sapomdp.autonomy import overrides as overrides_module
 from sapomdp.autonomy.config import SAConfig, config_from_mapping, config_keys
 from sapomdp.errors import UserError
+from sapomdp.experiments.families import FamilySpec, expand_family
 from sapomdp.resources import ConfigKind, available, resolve_config
 
 #: Top-level keys a scenario file may have besides the SAConfig sections.
-SCENARIO_EXTRA_KEYS = ("base", "description", "generate")
+SCENARIO_EXTRA_KEYS = ("base", "description", "generate", "family")
 
 
 def available_scenarios() -> tuple[str, ...]:
@@ -209,11 +214,12 @@ def read_scenario_mapping(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str
 CONFIG_KEYS: dict[str, tuple[str, ...]] = {
     **config_keys(),
     "generate": tuple(f.name for f in dataclasses.fields(GenerateSpec)),
+    "family": tuple(f.name for f in dataclasses.fields(FamilySpec)),
 }
 
 
 def check_key(key: str, where: str) -> tuple[str, str]:
-    """Split ``"section.key"`` and check it names a config (or ``generate``) key."""
+    """Split ``"section.key"`` and check it names a config (or ``generate``/``family``) key."""
     return overrides_module.check_key(key, CONFIG_KEYS, where)
 
 
@@ -224,8 +230,13 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dic
 
 def expand_scenario_mapping(raw: Mapping[str, Any]) -> dict[str, Any]:
     """The plain SAConfig tables of a merged scenario: ``[generate]`` expanded into
-    ``scene.objects``, ``description`` dropped."""
-    out = {k: v for k, v in raw.items() if k not in ("description", "generate")}
+    ``scene.objects`` (or ``[family]`` drawn for ``episode.seed``), ``description`` dropped."""
+    out = {k: v for k, v in raw.items() if k not in ("description", "generate", "family")}
+    family = raw.get("family")
+    if family is not None:
+        if "generate" in raw:
+            raise UserError("a scenario has either [family] or [generate], not both")
+        return expand_family(out, family)
     gen = raw.get("generate")
     if gen is not None:
         if not isinstance(gen, Mapping):

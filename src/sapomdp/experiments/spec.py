@@ -24,12 +24,14 @@ A spec is a TOML file::
     "arbitration.weight" = [0.2, 0.3, 0.5]                              # uniform choice
 
 Keys are ``"section.key"`` of :class:`~sapomdp.autonomy.config.SAConfig` (quoted), or
-``generate.*`` of a scenario's object generator, or ``scenario``; a table per section
+``generate.*`` of a scenario's object generator, ``family.*`` of a family of layouts, or
+``scenario``; a table per section
 (``[grid.planner]``, ``kind = [...]``) means the same. With both ``[grid]`` and ``[random]`` the
 configurations are every grid point × every random sample. Random draws that repeat an earlier
 configuration are dropped (the count is reported). Float draws are rounded to 6 significant
 digits. ``episode.seed`` is not sweepable: it comes from ``seed`` and ``repetitions``, the same
-seeds for every configuration (common random numbers, so configurations compare pairwise).
+seeds for every configuration (common random numbers, so configurations compare pairwise);
+in a family scenario the seed also draws the layout, the same for every configuration.
 
 Every configuration is built and validated before anything runs; problems raise
 :class:`~sapomdp.errors.UserError` with one line.
@@ -62,6 +64,8 @@ from sapomdp.experiments.scenarios import (
 from sapomdp.resources import ConfigKind, resolve_config
 
 SCENARIO_KEY = "scenario"
+#: The scenario table of a family of layouts (:mod:`sapomdp.experiments.families`).
+FAMILY_KEY = "family"
 _TOP_KEYS = ("description", "scenario", "repetitions", "seed", "set", "grid", "random")
 _RANGE_KEYS = ("low", "high", "log", "integer")
 
@@ -129,6 +133,9 @@ class Configuration:
     scenario: str
     config: SAConfig
     tables: dict[str, Any]  #: the expanded TOML tables the config was built from
+    #: a family scenario's tables before the layout is drawn (``[family]`` kept), else ``None``:
+    #: each seed then draws its own layout (:func:`tasks`)
+    family_tables: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -335,7 +342,8 @@ def expand(spec: SweepSpec) -> list[Configuration]:
             scenario_tables[scenario] = read_scenario_mapping(path)
         overrides = {**spec.fixed, **{k: v for k, v in values.items() if k != SCENARIO_KEY}}
         try:
-            tables = expand_scenario_mapping(apply_overrides(scenario_tables[scenario], overrides))
+            merged = apply_overrides(scenario_tables[scenario], overrides)
+            tables = expand_scenario_mapping(merged)
             config = config_from_mapping(tables)
         except UserError as exc:
             raise UserError(f"configuration {_label(values)}: {exc}") from None
@@ -343,7 +351,8 @@ def expand(spec: SweepSpec) -> list[Configuration]:
         if cid in seen:
             continue
         seen.add(cid)
-        out.append(Configuration(cid, len(out), dict(values), scenario, config, tables))
+        family = merged if FAMILY_KEY in merged else None
+        out.append(Configuration(cid, len(out), dict(values), scenario, config, tables, family))
     return out
 
 
@@ -355,17 +364,33 @@ def spec_id(spec: SweepSpec, configurations: list[Configuration]) -> str:
     """
     payload = {
         "seeds": list(spec.seeds),
-        "configurations": [[c.config_id, c.tables] for c in configurations],
+        "configurations": [
+            [c.config_id, c.tables]
+            if c.family_tables is None
+            else [c.config_id, c.tables, c.family_tables[FAMILY_KEY]]
+            for c in configurations
+        ],
     }
     text = json.dumps(payload, sort_keys=True, separators=(",", ":"), default=str)
     return "s" + hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+def seeded_config(c: Configuration, seed: int) -> SAConfig:
+    """Configuration ``c`` at ``episode.seed = seed``; a family draws the seed's layout."""
+    if c.family_tables is None:
+        return c.config.replace(episode=dataclasses.replace(c.config.episode, seed=seed))
+    try:
+        tables = expand_scenario_mapping(apply_overrides(c.family_tables, {"episode.seed": seed}))
+        return config_from_mapping(tables)
+    except UserError as exc:
+        raise UserError(f"configuration {_label(c.values)}, seed {seed}: {exc}") from None
+
+
 def tasks(spec: SweepSpec, configurations: list[Configuration]) -> list[SweepTask]:
-    """Every episode of the sweep: configurations × seeds, configuration-major."""
-    out = []
-    for c in configurations:
-        for seed in spec.seeds:
-            episode = dataclasses.replace(c.config.episode, seed=seed)
-            out.append(SweepTask(c.config_id, c.index, seed, c.config.replace(episode=episode)))
-    return out
+    """Every episode of the sweep: configurations × seeds, configuration-major. Every
+    family layout is drawn (and checked) here, before anything runs."""
+    return [
+        SweepTask(c.config_id, c.index, seed, seeded_config(c, seed))
+        for c in configurations
+        for seed in spec.seeds
+    ]

@@ -57,6 +57,19 @@ _FINGERTIP_BELOW_GRIP_SITE, _FINGERTIP_TABLE_GAP = 0.014, 0.002
 _FINGERS_STOPPED_SPEED = 0.005
 
 
+def _table_top_ws(x: float, y: float) -> tuple[float, float, float]:
+    p = SAWYER_TABLE_FRAME.to_workspace((x, y, _TABLE_TOP_Z))
+    return (round(float(p[0]), 6), round(float(p[1]), 6), round(float(p[2]), 6))
+
+
+#: The table top in the workspace frame, ``(low, high)`` m: where objects can stand (x, y in
+#: the box, z at or above ``low[2]``, the top itself).
+TABLE_TOP_REGION_WS = (
+    _table_top_ws(-_TABLE_HALF_X, -_TABLE_HALF_Y),
+    _table_top_ws(_TABLE_HALF_X, _TABLE_HALF_Y),
+)
+
+
 class MotionSpace(StrEnum):
     """``2d``: the gripper stays at the reset height; ``3d``: it moves in x, y and z."""
 
