@@ -26,6 +26,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "sapomdp.commands.sweep",
     "sapomdp.commands.report",
     "sapomdp.commands.study",
+    "sapomdp.commands.benchmark",
     "sapomdp.commands.bench",
 )
 

@@ -22,11 +22,17 @@ class ConfigKind(StrEnum):
     SCENARIOS = "scenarios"
     SWEEPS = "sweeps"
     STUDIES = "studies"
+    BENCHMARKS = "benchmarks"
 
     @property
     def singular(self) -> str:
-        """``scenario``, ``sweep``, ``study``: for messages."""
-        return {"scenarios": "scenario", "sweeps": "sweep", "studies": "study"}[self.value]
+        """``scenario``, ``sweep``, ``study``, ``benchmark suite``: for messages."""
+        return {
+            "scenarios": "scenario",
+            "sweeps": "sweep",
+            "studies": "study",
+            "benchmarks": "benchmark suite",
+        }[self.value]
 
 
 def shipped_configs() -> Path:

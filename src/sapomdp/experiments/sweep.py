@@ -136,7 +136,7 @@ def plan_sweep(spec: SweepSpec) -> tuple[str, list[Configuration], list[SweepTas
 
 
 def run_sweep(
-    spec_file: str | Path,
+    spec_file: str | Path | SweepSpec,
     out: str | Path | None = None,
     *,
     backend: BackendKind = BackendKind.POOL,
@@ -145,11 +145,12 @@ def run_sweep(
     progress: bool = True,
     on_row: Callable[[dict[str, Any]], None] | None = None,
 ) -> SweepOutcome:
-    """Run (or resume) the sweep in ``spec_file``, appending to ``out`` (a CSV path).
+    """Run (or resume) the sweep in ``spec_file`` (a path, a shipped name or a parsed spec),
+    appending to ``out`` (a CSV path).
 
     ``workers``: processes (local; default all cores) or CPUs of a local Ray instance.
     """
-    spec = load_spec(spec_file)
+    spec = spec_file if isinstance(spec_file, SweepSpec) else load_spec(spec_file)
     sid, configurations, all_tasks = plan_sweep(spec)
     results = Path(out) if out is not None else default_results_path(spec.path)
     if workers is not None and workers < 1:
