@@ -4,10 +4,13 @@
 A suite (``configs/benchmarks/NAME.toml``) is a sweep spec (:mod:`sapomdp.experiments.spec`:
 ``scenario``, ``repetitions``, ``seed``, ``[set]``, ``[grid]``) with two more tables::
 
+    [methods]                                     # what is compared: named override sets
+    "pomcp/ignore" = { "planner.kind" = "pomcp", "belief.silence" = "ignore" }
+    "hindsight/ignore" = { "planner.kind" = "hindsight", "belief.silence" = "ignore" }
+    "teleop" = { "planner.kind" = "teleop" }
+
     [compare]
-    methods = ["planner.kind", "belief.silence"]  # swept keys naming a method ("pomcp/ignore");
-                                                  # the other swept keys make the cells
-    pairs = [["pomcp/ignore", "hindsight/ignore"], ["pomcp/ignore", "teleop/ignore"]]
+    pairs = [["pomcp/ignore", "hindsight/ignore"], ["pomcp/ignore", "teleop"]]
 
     [targets]                                     # optional
     never_worse = [["pomcp/ignore", "hindsight/ignore"]]  # A's success >= B's in every cell
@@ -21,15 +24,17 @@ A suite (``configs/benchmarks/NAME.toml``) is a sweep spec (:mod:`sapomdp.experi
     teleop = "teleop/ignore"
     when = { "operator.kind" = "switching" }      # the cells it applies to
 
-Every episode is a sweep episode (resumable, ``--backend ray``; the same seed gives the same
-layout for every method, so the methods meet the same tables). Budgets must be simulation
+The ``[grid]`` keys (``scenario``, ``operator.kind``, ...) make the cells; every method runs in
+every cell (the sweep's grid gets a ``method`` key whose values are the methods' names). Every
+episode is a sweep episode (resumable, ``--backend ray``; the same seed gives the same layout
+for every method, so the methods meet the same tables). Budgets must be simulation
 counts (``planner.budget_seconds = 0``), so the results do not depend on the machine.
 Statistics: :mod:`sapomdp.experiments.paired`.
 """
 
 from __future__ import annotations
 
-import itertools
+import dataclasses
 import math
 import platform
 import tomllib
@@ -47,6 +52,7 @@ from sapomdp.experiments.paired import (
     holm,
 )
 from sapomdp.experiments.results import Results, Row
+from sapomdp.experiments.scenarios import check_key
 from sapomdp.experiments.spec import SCENARIO_KEY, SweepSpec, format_value, spec_from_mapping
 from sapomdp.experiments.stats import Interval, mean_interval, wilson_interval
 from sapomdp.resources import ConfigKind, resolve_config
@@ -71,12 +77,16 @@ class MatchedTarget:
     when: dict[str, str]
 
 
+#: The grid key (and results column) holding the method's name.
+METHOD_KEY = "method"
+
+
 @dataclass(frozen=True)
 class Suite:
     """A parsed, checked benchmark suite."""
 
-    spec: SweepSpec
-    methods: tuple[str, ...]  #: the swept keys naming a method
+    spec: SweepSpec  #: its grid ends with :data:`METHOD_KEY` (the methods' names)
+    methods: dict[str, dict[str, Any]]  #: name → ``{"section.key": value}``
     pairs: tuple[Pair, ...]
     never_worse: tuple[Pair, ...] = ()
     better: tuple[Pair, ...] = ()
@@ -84,13 +94,12 @@ class Suite:
 
     @property
     def cell_keys(self) -> tuple[str, ...]:
-        """The swept keys that are not a method's: ``scenario``, ``operator.kind``, ..."""
-        return tuple(k for k in self.spec.swept_keys if k not in self.methods)
+        """The swept keys that make a cell: ``scenario``, ``operator.kind``, ..."""
+        return tuple(k for k in self.spec.swept_keys if k != METHOD_KEY)
 
     def method_labels(self) -> tuple[str, ...]:
-        """Every method of the grid, as ``value/value``."""
-        values = [[format_value(v) for v in self.spec.grid[k]] for k in self.methods]
-        return tuple("/".join(combo) for combo in itertools.product(*values))
+        """The methods' names, in file order."""
+        return tuple(self.methods)
 
 
 def _pairs(value: Any, where: str, labels: Sequence[str]) -> tuple[Pair, ...]:
@@ -128,29 +137,44 @@ def _matched(value: Any, labels: Sequence[str], cell_keys: Sequence[str]) -> Mat
     return MatchedTarget(names[0], names[1], names[2], dict(when))
 
 
+def _methods(value: Any, spec: SweepSpec) -> dict[str, dict[str, Any]]:
+    if not isinstance(value, Mapping) or not value:
+        raise UserError('the suite needs a [methods] table: "name" = { "section.key" = value }')
+    out: dict[str, dict[str, Any]] = {}
+    for name, overrides in value.items():
+        if not isinstance(overrides, Mapping):
+            raise UserError(f'[methods] {name!r} must be a table of "section.key" = value')
+        for key in overrides:
+            check_key(key, f"[methods] {name!r}")
+            if key in spec.grid:
+                raise UserError(f"[methods] {name!r}: key {key!r} is also in [grid]")
+        out[str(name)] = dict(overrides)
+    return out
+
+
 def suite_from_mapping(raw: Mapping[str, Any], path: Path) -> Suite:
     """Check a parsed suite (see the module docstring)."""
     table = dict(raw)
+    methods_raw = table.pop("methods", None)
     compare = table.pop("compare", None)
     targets = table.pop("targets", {})
     spec = spec_from_mapping(table, path)
-    if not isinstance(compare, Mapping):
-        raise UserError("the suite needs a [compare] table with methods and pairs")
-    unknown = sorted(set(compare) - {"methods", "pairs"})
-    if unknown:
-        raise UserError(f"[compare]: unknown key {unknown[0]!r}; valid: methods, pairs")
-    methods = compare.get("methods")
-    if not isinstance(methods, list) or not methods or not all(isinstance(m, str) for m in methods):
-        raise UserError('[compare] methods must be a list of swept keys, e.g. ["planner.kind"]')
-    for m in methods:
-        if m not in spec.grid:
-            raise UserError(
-                f"[compare] methods: {m!r} is not a [grid] key; one of {', '.join(spec.grid)}"
-            )
     if spec.random:
         raise UserError("a suite is a [grid] only ([random] configurations cannot be paired)")
-    partial = Suite(spec, tuple(methods), ())
-    labels = partial.method_labels()
+    if METHOD_KEY in spec.grid:
+        raise UserError(f"[grid] must not have a {METHOD_KEY!r} key: name methods in [methods]")
+    methods = _methods(methods_raw, spec)
+    spec = dataclasses.replace(
+        spec,
+        grid={**spec.grid, METHOD_KEY: tuple(methods)},
+        bundles={METHOD_KEY: methods},
+    )
+    labels = tuple(methods)
+    if not isinstance(compare, Mapping):
+        raise UserError("the suite needs a [compare] table with pairs")
+    unknown = sorted(set(compare) - {"pairs"})
+    if unknown:
+        raise UserError(f"[compare]: unknown key {unknown[0]!r}; valid: pairs")
     pairs = _pairs(compare.get("pairs"), "[compare] pairs", labels)
     if not isinstance(targets, Mapping):
         raise UserError("targets must be a table ([targets])")
@@ -164,9 +188,10 @@ def suite_from_mapping(raw: Mapping[str, Any], path: Path) -> Suite:
     matched_raw = targets.get("matched", [])
     if not isinstance(matched_raw, list):
         raise UserError("[[targets.matched]] must be an array of tables")
-    matched = tuple(_matched(m, labels, partial.cell_keys) for m in matched_raw)
+    cell_keys = tuple(k for k in spec.swept_keys if k != METHOD_KEY)
+    matched = tuple(_matched(m, labels, cell_keys) for m in matched_raw)
     all_pairs = tuple(dict.fromkeys((*pairs, *never_worse, *better)))
-    return Suite(spec, tuple(methods), all_pairs, never_worse, better, matched)
+    return Suite(spec, methods, all_pairs, never_worse, better, matched)
 
 
 def load_suite(path: str | Path) -> Suite:
@@ -191,7 +216,7 @@ def _cells(results: Results, suite: Suite) -> dict[tuple[str, ...], dict[str, di
     out: dict[tuple[str, ...], dict[str, dict[int, Row]]] = {}
     for row in results.rows:
         cell = tuple(_cell_value(row, k) for k in suite.cell_keys)
-        method = "/".join(row[k] for k in suite.methods)
+        method = row[METHOD_KEY]
         out.setdefault(cell, {}).setdefault(method, {})[int(row["seed"])] = row
     return out
 

@@ -23,6 +23,7 @@ from sapomdp.experiments.benchmark import (
 )
 from sapomdp.experiments.paired import BinaryComparison, NumericComparison
 from sapomdp.experiments.results import Results, read_results
+from sapomdp.experiments.spec import format_value
 from sapomdp.experiments.stats import Interval
 from sapomdp.experiments.sweep import SweepOutcome, run_sweep
 
@@ -80,7 +81,11 @@ def markdown(
         f"{len(results.rows)} episodes; seeds {spec.seeds[0]}–{spec.seeds[-1]} "
         f"({len(spec.seeds)} layouts per cell: each seed draws the family's table, the same for "
         "every method)",
-        f"- methods ({' / '.join(suite.methods)}): {', '.join(suite.method_labels())}",
+        "- methods: "
+        + "; ".join(
+            f"**{name}** ({', '.join(f'{k}={format_value(v)}' for k, v in o.items())})"
+            for name, o in suite.methods.items()
+        ),
         f"- cells: {' × '.join(suite.cell_keys)}",
         "- paired tests on the seeds both methods finished: success and wrong grasps by the exact "
         "McNemar test (Δ = difference of proportions, 95 % interval conditional on the discordant "
@@ -158,8 +163,13 @@ def plot_methods(cells: Sequence[CellReport], out: Path, metric: str) -> None:
         names = [s.method for s in cell.methods]
         ivs = [s.success if metric == "success" else s.operator_inputs for s in cell.methods]
         est = [iv.estimate or 0.0 for iv in ivs]
-        low = [e - (iv.low if iv.low is not None else e) for e, iv in zip(est, ivs, strict=True)]
-        high = [(iv.high if iv.high is not None else e) - e for e, iv in zip(est, ivs, strict=True)]
+        low = [
+            max(0.0, e - (e if iv.low is None else iv.low)) for e, iv in zip(est, ivs, strict=True)
+        ]
+        high = [
+            max(0.0, (e if iv.high is None else iv.high) - e)
+            for e, iv in zip(est, ivs, strict=True)
+        ]
         colors = [f"C{i % 10}" for i in range(len(names))]
         ax.barh(range(len(names)), est, xerr=[low, high], color=colors, capsize=2)
         ax.set_yticks(range(len(names)), names, fontsize=7)
@@ -256,7 +266,9 @@ def write_benchmark_report(suite: Suite, out_dir: Path) -> Path:
         plot_paired(cells, suite.pairs, out_dir / "paired.png")
         figures.append("paired.png")
     report = out_dir / "benchmark.md"
-    report.write_text(markdown(results, suite, cells, targets, figures) + "\n", encoding="utf-8")
+    report.write_text(
+        markdown(results, suite, cells, targets, figures).rstrip() + "\n", encoding="utf-8"
+    )
     payload = report_payload(results, suite, cells, targets)
     (out_dir / "benchmark.json").write_text(json.dumps(payload, indent=1) + "\n", encoding="utf-8")
     return report

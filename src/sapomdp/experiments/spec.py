@@ -111,6 +111,9 @@ class SweepSpec:
     random_samples: int = 0
     random_seed: int = 0
     random: dict[str, Choice | Range] = field(default_factory=dict)
+    #: named bundles of overrides swept as one grid key: ``{key: {name: {"section.key": v}}}``;
+    #: the grid lists the names (benchmark suites' ``[methods]``)
+    bundles: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
 
     @property
     def swept_keys(self) -> tuple[str, ...]:
@@ -340,7 +343,12 @@ def expand(spec: SweepSpec) -> list[Configuration]:
         if scenario not in scenario_tables:
             path = resolve_scenario_path(scenario, base_dir)
             scenario_tables[scenario] = read_scenario_mapping(path)
-        overrides = {**spec.fixed, **{k: v for k, v in values.items() if k != SCENARIO_KEY}}
+        overrides = dict(spec.fixed)
+        for k, v in values.items():
+            if k in spec.bundles:
+                overrides.update(spec.bundles[k][v])
+            elif k != SCENARIO_KEY:
+                overrides[k] = v
         try:
             merged = apply_overrides(scenario_tables[scenario], overrides)
             tables = expand_scenario_mapping(merged)
