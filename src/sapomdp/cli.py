@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "sapomdp.commands.report",
     "sapomdp.commands.study",
     "sapomdp.commands.benchmark",
+    "sapomdp.commands.scaling",
     "sapomdp.commands.bench",
 )
 
