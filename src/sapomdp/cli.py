@@ -26,6 +26,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "sapomdp.commands.sweep",
     "sapomdp.commands.report",
     "sapomdp.commands.study",
+    "sapomdp.commands.benchmark",
+    "sapomdp.commands.scaling",
     "sapomdp.commands.bench",
 )
 
