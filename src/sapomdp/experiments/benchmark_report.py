@@ -105,6 +105,7 @@ def markdown(
     if not targets:
         lines.append("(none in this suite)")
     lines.append("")
+    lines += overview(cells, suite)
     for name in figures:
         lines.append(f"![{name}]({name})")
     lines.append("")
@@ -138,6 +139,33 @@ def markdown(
                 )
         lines.append("")
     return "\n".join(lines)
+
+
+def overview(cells: Sequence[CellReport], suite: Suite) -> list[str]:
+    """One row per cell, one column per method: successes, wrong grasps, mean inputs."""
+    names = suite.method_labels()
+    lines = [
+        "## Overview",
+        "",
+        "successes/episodes · wrong grasps · mean operator inputs (details and intervals per "
+        "cell below)",
+        "",
+        "| cell | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
+    ]
+    for cell in cells:
+        by = {m.method: m for m in cell.methods}
+        row = []
+        for name in names:
+            m = by.get(name)
+            row.append(
+                "–"
+                if m is None
+                else f"{m.successes}/{m.episodes} · {m.wrong_grasps} · "
+                f"{_f(m.operator_inputs.estimate, 1)}"
+            )
+        lines.append(f"| {', '.join(cell.labels.values())} | " + " | ".join(row) + " |")
+    return [*lines, ""]
 
 
 # ----------------------------------------------------------------------------------- figures
