@@ -12,9 +12,9 @@ runs of keys sharpen it — the paper's "if the inputs are inconsistent, the bel
 Under reactive silence (:mod:`sapomdp.autonomy.silence`) the belief also keeps the positions the
 operator's reaction depends on (``history``) and every step, with or without input, is evidence.
 Under adaptive silence a third mode, ``REACTIVE``, is the consistent operator who presses when
-the robot does not go their way; ``CONSISTENT`` is then the open-loop presser (``OPEN_LOOP``)
-and ``INCONSISTENT`` presses random keys at the open-loop rate: the filter infers the
-operator's kind with the goal.
+the robot does not go their way; ``CONSISTENT`` is then the open-loop presser and
+``INCONSISTENT`` presses random keys at the open-loop rate: the filter infers the operator's
+kind with the goal.
 """
 
 from __future__ import annotations
@@ -32,8 +32,9 @@ from sapomdp.autonomy.model import SAState
 from sapomdp.autonomy.silence import ReactiveSilence
 from sapomdp.core.belief import CategoricalBelief, log_normalize
 
-CONSISTENT, INCONSISTENT, REACTIVE = 0, 1, 2  #: operator modes, rows of ``log_joint``
-OPEN_LOOP = CONSISTENT  #: under adaptive silence the consistent mode is the open-loop presser
+#: operator modes, the rows of ``log_joint``; under adaptive silence ``CONSISTENT`` is the
+#: open-loop presser and ``REACTIVE`` the reactive one
+CONSISTENT, INCONSISTENT, REACTIVE = 0, 1, 2
 _NO_MASS_PEAK = -1e300  #: stand-in maximum of an all −inf row in the prediction step
 _LOGADDEXP_MAX_GOALS = 256  #: prediction with np.logaddexp up to this many goals
 
@@ -87,12 +88,11 @@ class GoalBelief:
     @functools.cached_property
     def goals(self) -> CategoricalBelief:
         """The marginal belief over goals."""
-        return CategoricalBelief(self._open_loop_goals)
+        return CategoricalBelief(self._goal_log_marginal)
 
     @functools.cached_property
-    def _open_loop_goals(self) -> FloatArray:
-        """Log-marginal over goals of the consistent and inconsistent modes (N,): every mode
-        but the adaptive filter's reactive one."""
+    def _goal_log_marginal(self) -> FloatArray:
+        """Log-marginal over goals (N,): the modes summed out."""
         marginal = np.logaddexp(self.log_joint[CONSISTENT], self.log_joint[INCONSISTENT])
         if self.adaptive:
             return np.logaddexp(marginal, self.log_joint[REACTIVE])

@@ -22,7 +22,7 @@ while the robot goes their way and presses when it does not; under
 
 With ``belief.silence = "adaptive"`` the robot is not told which kind of operator it has: the
 filter tracks the kind jointly with the goal (:class:`~sapomdp.autonomy.belief.GoalBelief`,
-modes :data:`~sapomdp.autonomy.belief.OPEN_LOOP`, ``INCONSISTENT``, ``REACTIVE``), exactly and
+modes ``CONSISTENT`` — open-loop —, ``INCONSISTENT``, ``REACTIVE``), exactly and
 in log space. An *open-loop* presser presses at ``model.input_probability`` whatever the robot
 does (``ignore``'s operator, e.g. ``switching``): its factor ``log q`` / ``log(1 − q)`` is the
 same for every goal, so it says nothing about the goal but much about the kind; a *reactive*
