@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sapomdp.assembly import run_config
@@ -66,7 +66,7 @@ def _run(silence: ReactiveSilence | None, inconsistency: float, moves: list) -> 
     return belief
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     moves=steps,
     reactive_prior=st.floats(0.0, 1.0),
@@ -90,7 +90,7 @@ def test_the_joint_stays_a_finite_distribution(
         assert belief.p_reactive == reactive_prior
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(moves=steps)
 def test_a_one_hot_kind_prior_is_the_ignore_or_the_reactive_filter(moves: list) -> None:
     """No inconsistent mode and the kind prior one-hot: open-loop is ``ignore`` (its factor is
