@@ -187,6 +187,10 @@ def plot_methods(cells: Sequence[CellReport], out: Path, metric: str) -> None:
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     for ax in axes.flat[len(cells) :]:
         ax.set_visible(False)
+    lowest = min(
+        (m.success.low for c in cells for m in c.methods if m.success.low is not None),
+        default=0.0,
+    )
     for ax, cell in zip(axes.flat, cells, strict=False):
         names = [s.method for s in cell.methods]
         ivs = [s.success if metric == "success" else s.operator_inputs for s in cell.methods]
@@ -203,8 +207,7 @@ def plot_methods(cells: Sequence[CellReport], out: Path, metric: str) -> None:
         ax.set_yticks(range(len(names)), names, fontsize=7)
         ax.invert_yaxis()
         ax.set_title(", ".join(cell.labels.values()), fontsize=9)
-        if metric == "success":  # zoomed: the lowest interval's end, at most 0 .. 1
-            lowest = min((iv.low for iv in ivs if iv.low is not None), default=0.0)
+        if metric == "success":  # zoomed, the same for every panel: the lowest interval's end
             ax.set_xlim(max(0.0, lowest - 0.05), 1.01)
             for i, s in enumerate(cell.methods):
                 if s.wrong_grasps:
