@@ -26,6 +26,16 @@ R lines are replayed over the non-zero ``(s', o)`` of each ``(a, s)`` only
 (:mod:`sapomdp.problems.cassandra_sparse`), so no ``(a, s, s', o)`` array is ever built. The writer
 writes dense models as full matrices and sparse ones as one line per non-zero entry, both with the
 reduced ``R[a, s]``, so read → write → read gives the same model.
+
+Large files are almost all one-entry statements (``T: a : s : s' p``, ``O: a : s' : o p``,
+``R: a : s : s' : o v``, one per line: RockSample(7,8) has 265 000). Tokens are made lazily, so
+the parser reads only the preamble and ``start`` token by token; when the model is read sparsely
+and every later line is such a statement, :mod:`sapomdp.problems.cassandra_bulk` reads them all
+at once with one regular expression and array operations (the same model: tested on every
+shipped file against the statement-by-statement parser, ``bulk=False``). Anything else —
+another statement form, a statement over several lines, an index or number the bulk reader does
+not take as is — and the whole body goes through the parser, which reports errors with their
+line and column.
 """
 
 from __future__ import annotations
@@ -42,6 +52,7 @@ from sapomdp.core.belief import FloatArray
 from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularModelError, TabularPOMDP
 from sapomdp.errors import UserError
+from sapomdp.problems.cassandra_bulk import bulk_statements
 from sapomdp.problems.cassandra_sparse import (
     MAX_SPARSE_ENTRIES,
     RewardStatements,
@@ -92,6 +103,7 @@ class Token:
     text: str
     line: int
     column: int
+    offset: int  #: character offset of the token in the text
 
     @property
     def is_int(self) -> bool:
@@ -122,16 +134,24 @@ def tokenize(text: str, source: str = "<string>") -> Iterator[Token]:
         elif group == "number" and end < len(text) and _NAME_RE.match(text[end]):
             raise PomdpParseError(source, line, column, f"malformed number {text[pos : end + 1]!r}")
         elif group in ("number", "name", "colon", "star"):
-            yield Token(Kind[str(group).upper()], match.group(), line, column)
+            yield Token(_KINDS[group], match.group(), line, column, pos)
         pos = end
-    yield Token(Kind.END, "", line, len(text) - line_start + 1)
+    yield Token(Kind.END, "", line, len(text) - line_start + 1, len(text))
+
+
+_KINDS = {"number": Kind.NUMBER, "name": Kind.NAME, "colon": Kind.COLON, "star": Kind.STAR}
 
 
 class _Parser:
-    def __init__(self, text: str, source: str, sparse: bool | None = None) -> None:
+    def __init__(
+        self, text: str, source: str, sparse: bool | None = None, bulk: bool = True
+    ) -> None:
         self.source = source
         self.sparse = sparse
-        self.tokens = list(tokenize(text, source))
+        self.text = text
+        self.bulk = bulk
+        self._stream = tokenize(text, source)
+        self.tokens: list[Token] = []  # made on demand (peek)
         self.pos = 0
         self.discount: float | None = None
         self.cost = False
@@ -140,11 +160,15 @@ class _Parser:
 
     # --- token helpers -----------------------------------------------------------------------
     def peek(self, ahead: int = 0) -> Token:
-        return self.tokens[min(self.pos + ahead, len(self.tokens) - 1)]
+        want = self.pos + ahead
+        while want >= len(self.tokens) and not (self.tokens and self.tokens[-1].kind is Kind.END):
+            self.tokens.append(next(self._stream))
+        return self.tokens[min(want, len(self.tokens) - 1)]
 
     def next(self) -> Token:
         tok = self.peek()
-        self.pos = min(self.pos + 1, len(self.tokens) - 1)
+        if tok.kind is not Kind.END:
+            self.pos += 1
         return tok
 
     def error(self, tok: Token, message: str) -> PomdpParseError:
@@ -216,9 +240,36 @@ class _Parser:
             self.R = np.zeros((n_a, n_s, n_s, n_o))
         self.t_line = np.zeros((n_a, n_s), dtype=int)
         self.o_line = np.zeros((n_a, n_s), dtype=int)
+        if self.sparse and self.bulk:
+            model = self.bulk_body()
+            if model is not None:
+                return model
         while self.peek().kind is not Kind.END:
             self.param_spec()
         return self.build()
+
+    def bulk_body(self) -> TabularModel | None:
+        """The model from the body read at once (:mod:`sapomdp.problems.cassandra_bulk`), or
+        ``None`` when the body is not all one-line, one-entry statements or the model it gives
+        is invalid (then the parser reads it and reports where)."""
+        body = bulk_statements(
+            self.text[self.peek().offset :],
+            {what: self.counts[what] for what in ("actions", "states", "observations")},
+            {what: self.names[what] for what in ("actions", "states", "observations")},
+        )
+        if body is None:
+            return None
+        t, o, statements = body
+        assert self.discount is not None
+        try:
+            reward = expected_rewards(statements, t, o, self.counts["states"])
+            return SparseTabularPOMDP.from_matrices(
+                t, o, -reward if self.cost else reward, self.discount, self.start,
+                state_labels=self.names["states"], action_labels=self.names["actions"],
+                observation_labels=self.names["observations"],
+            )  # fmt: skip
+        except (TabularModelError, TooLargeError):
+            return None
 
     def preamble_item(self) -> None:
         key = self.next()
@@ -461,11 +512,14 @@ class _Parser:
             ) from exc
 
 
-def parse_pomdp(text: str, source: str = "<string>", sparse: bool | None = None) -> TabularModel:
+def parse_pomdp(
+    text: str, source: str = "<string>", sparse: bool | None = None, bulk: bool = True
+) -> TabularModel:
     """Parse the text of a ``.pomdp`` file; ``source`` names it in error messages. ``sparse``:
     ``None`` reads densely up to :data:`MAX_DENSE_ENTRIES` and sparsely above; ``True`` or
-    ``False`` forces the form (a dense read of a too-large model is refused)."""
-    return _Parser(text, source, sparse).parse()
+    ``False`` forces the form (a dense read of a too-large model is refused). ``bulk=False``
+    reads every statement with the parser (the reference the bulk reader is tested against)."""
+    return _Parser(text, source, sparse, bulk).parse()
 
 
 def read_pomdp(path: str | Path, sparse: bool | None = None) -> TabularModel:
