@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import time
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -9,8 +12,12 @@ from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.policy import NoDecision
 from sapomdp.core.sparse import SparseTabularPOMDP
 from sapomdp.problems.rocksample import rocksample
+from sapomdp.problems.tag import tag
 from sapomdp.problems.tiger import LISTEN, OPEN_RIGHT, Tiger
-from sapomdp.solvers.despot import DESPOTSolver
+from sapomdp.solvers import despot, despot_numba
+from sapomdp.solvers.bounds import mdp_q_values
+from sapomdp.solvers.despot import DefaultPolicy, DESPOTSolver, PlanningClock
+from sapomdp.solvers.tabular_compiled import determinized_step, tabular_data
 
 
 def test_tiger_listens_when_unsure_and_opens_when_sure() -> None:
@@ -99,3 +106,64 @@ def test_an_absorbing_state_not_marked_terminal_is_decided_without_search() -> N
     _, info = planner.action_info(CategoricalBelief.from_probs(np.eye(rs.n_states)[-1]))
     assert info["trials"] == 0
     assert abs(info["upper"] - info["lower"]) < 1e-4
+
+
+def _mode_policy_return(model: Any, states: list[int], streams: Any, policy: Any) -> float:
+    """The MODE-MDP default policy's summed return on ``states`` (scenario k = position k),
+    written out in Python with the compiled model's determinized step."""
+    data = tabular_data(model)
+    states, total, disc = list(states), 0.0, 1.0
+    for d in range(streams.shape[1]):
+        live = [s for s in states if not model.terminal[s]]
+        if not live:
+            break
+        counts: dict[int, int] = {}
+        mode, best = -1, 0
+        for s in live:  # the first state to reach the top count, in particle order
+            counts[s] = counts.get(s, 0) + 1
+            if counts[s] > best:
+                mode, best = s, counts[s]
+        a = int(policy[mode])
+        steps = [
+            determinized_step(data.ints, data.floats, s, a, streams[k, d, 0], streams[k, d, 1])
+            for k, s in enumerate(states)
+        ]
+        states = [int(s2) for s2, _, _ in steps]
+        total += disc * sum(r for _, _, r in steps)
+        disc *= model.discount
+    return total
+
+
+def test_mode_mdp_default_policy_is_the_python_loop_and_raises_the_root_lower_bound() -> None:
+    model = tag()
+    rng = np.random.default_rng(4)
+    k, depth = 40, 30
+    states = rng.choice(np.flatnonzero(model.initial), size=k)
+    streams = rng.random((k, depth, 2))
+    policy = np.argmax(mdp_q_values(model, 1e-6, 10_000), axis=0)
+    data = tabular_data(model)
+    particles = np.asarray(states, np.int32)
+    value = despot_numba._policy_value(
+        data.ints, data.floats, model.discount, streams, policy, 0, k, 0,
+        np.arange(k, dtype=np.int32), particles, np.zeros(k, np.int64),
+        np.zeros(model.n_states, np.int64),
+    )  # fmt: skip
+    assert value == pytest.approx(_mode_policy_return(model, list(states), streams, policy))
+    roots = {}
+    for default in DefaultPolicy:
+        planner = DESPOTSolver(
+            scenarios=k, max_depth=depth, max_time_s=None, max_trials=1, default_policy=default
+        ).solve(model)
+        _, info = planner.action_info(CategoricalBelief.from_probs(model.initial))
+        assert info["lower"] <= info["upper"] + 1e-9
+        roots[default] = info
+    # Tag's blind policies never tag a moving opponent reliably: the mode policy's bound is higher
+    assert roots[DefaultPolicy.MODE_MDP]["lower"] > roots[DefaultPolicy.BLIND]["lower"]
+
+
+def test_a_cpu_clock_budget_counts_process_time() -> None:
+    assert despot._CLOCKS[PlanningClock.CPU] is time.process_time
+    assert despot._CLOCKS[PlanningClock.WALL] is time.perf_counter
+    planner = DESPOTSolver(scenarios=100, max_time_s=0.05, clock=PlanningClock.CPU).solve(tag())
+    _, info = planner.action_info(CategoricalBelief.from_probs(tag().initial))
+    assert info["trials"] > 0 and info["lower"] <= info["upper"] + 1e-9

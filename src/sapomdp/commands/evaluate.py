@@ -35,7 +35,7 @@ from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import AlphaVectorPolicy, read_policy
 from sapomdp.solvers.baseline import RandomPolicy
 from sapomdp.solvers.bounds import mdp_q_values
-from sapomdp.solvers.despot import DESPOTSolver
+from sapomdp.solvers.despot import DefaultPolicy, DESPOTSolver, PlanningClock
 from sapomdp.solvers.lookahead import LookaheadPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
@@ -87,6 +87,8 @@ def _despot(model: TabularModel, args: argparse.Namespace) -> Policy[Any]:
         scenarios=args.scenarios,
         max_depth=DESPOT_DEPTH if args.depth is None else args.depth,
         max_time_s=_despot_time_s(args),
+        default_policy=DefaultPolicy(args.default_policy),
+        clock=PlanningClock(args.planning_clock),
         seed=args.seed,
     )
     return solver.solve(model)
@@ -149,6 +151,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=500,
         metavar="K",
         help="despot: scenarios sampled from the belief per decision",
+    )
+    parser.add_argument(
+        "--default-policy",
+        choices=[p.value for p in DefaultPolicy],
+        default=DefaultPolicy.BLIND.value,
+        help="despot: a new node's lower bound: the best blind policy, or also the MDP-greedy "
+        "action of its scenarios' most frequent state, step by step (the DESPOT library's "
+        "MODE-MDP, its Tag default)",
+    )
+    parser.add_argument(
+        "--planning-clock",
+        choices=[c.value for c in PlanningClock],
+        default=PlanningClock.WALL.value,
+        help="despot: what --planning-time counts: wall-clock or this process's CPU seconds "
+        "(the DESPOT library's -t; the same work on a shared machine)",
     )
     parser.add_argument(
         "--exploration",

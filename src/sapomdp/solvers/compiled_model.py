@@ -22,8 +22,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
-#: A model parameter array: float64, or int64 for indices and row pointers.
-ParamArray = NDArray[np.float64] | NDArray[np.int64]
+#: A model parameter array: float64, or int64 for indices and row pointers (int32 for compact
+#: index records, e.g. the tabular models' state-major rows).
+ParamArray = NDArray[np.float64] | NDArray[np.int64] | NDArray[np.int32]
 
 
 def frozen_array(a: Any, shape: tuple[int, ...] | None = None) -> ParamArray:

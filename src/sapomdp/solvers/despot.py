@@ -5,7 +5,9 @@ At every decision the planner draws ``scenarios`` start states from the exact be
 each, the uniforms that fix its successors and observations to ``max_depth``, then runs DESPOT
 trials for ``max_time_s`` seconds (or ``max_trials``) and takes the root action with the best
 lower bound. Bounds: the MDP value (upper) and the best blind policy (lower) of the scenarios'
-states. No regularisation (λ = 0); ``xi`` is the target gap fraction ξ of the weighted excess
+states, with ``default_policy = mode_mdp`` also the return of the MDP-greedy action of the
+scenarios' most frequent state, step by step (the DESPOT library's default for Tag). No
+regularisation (λ = 0); ``xi`` is the target gap fraction ξ of the weighted excess
 uncertainty. Every random choice comes from the planner's generator, seeded by ``seed``.
 
 The tree lives in flat arrays (:class:`DESPOTTree`) kept across decisions; its pools double
@@ -16,7 +18,9 @@ with 500 scenarios holds ≈ 4 million scenario-states, 90 MB; 1 s ≈ 10× that
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -29,7 +33,7 @@ from sapomdp.core.tabular import TabularPOMDP
 from sapomdp.solvers.bounds import blind_lower_bound, mdp_q_values
 from sapomdp.solvers.mdp_rollout import HasSparseForm
 from sapomdp.solvers.random_stream import inverse_cdf
-from sapomdp.solvers.tabular_compiled import tabular_compiled_model
+from sapomdp.solvers.tabular_compiled import tabular_data
 
 #: (node, action) entries the planner starts with (the node pool is this over the actions).
 Q_CAPACITY = 2**20
@@ -39,6 +43,30 @@ PARTICLE_CAPACITY = 2**22
 TRIALS_PER_CALL = 8
 #: Value iteration's stopping tolerance for the MDP upper bound, reward units.
 MDP_TOLERANCE = 1e-6
+
+
+class DefaultPolicy(StrEnum):
+    """The policy whose value on a new node's scenarios is its lower bound."""
+
+    #: the best "always do ``a``" over the node's scenarios (exact per-state values)
+    BLIND = "blind"
+    #: that, or if larger the return of acting, step by step, on the MDP-greedy action of the
+    #: scenarios' most frequent non-terminal state (the DESPOT library's ``MODE-MDP``, its
+    #: default lower bound for Tag); costs a simulation of every new node's scenarios to the
+    #: depth limit
+    MODE_MDP = "mode_mdp"
+
+
+class PlanningClock(StrEnum):
+    """What ``max_time_s`` counts."""
+
+    WALL = "wall"  #: wall-clock seconds (``time.perf_counter``)
+    #: CPU seconds of this process (``time.process_time``), as the DESPOT library counts its
+    #: search time: on a shared machine the same work as its ``-t`` budget
+    CPU = "cpu"
+
+
+_CLOCKS = {PlanningClock.WALL: time.perf_counter, PlanningClock.CPU: time.process_time}
 
 
 @dataclass(frozen=True)
@@ -51,6 +79,8 @@ class DESPOTSolver:
         max_time_s: wall-clock budget per decision, s; ``None`` = trials only.
         max_trials: trials per decision.
         xi: ξ in (0, 1], the fraction of the root gap a node's gap must exceed to be explored.
+        default_policy: what a new node's lower bound comes from (:class:`DefaultPolicy`).
+        clock: what ``max_time_s`` counts (:class:`PlanningClock`).
         max_tree_mb: memory the tree may grow to, MB (its pools double when full; a search
             that would need more stops there and reports ``tree_full``).
         seed: seeds the planner's generator.
@@ -61,6 +91,8 @@ class DESPOTSolver:
     max_time_s: float | None = 1.0
     max_trials: int = 10**9
     xi: float = 0.95
+    default_policy: DefaultPolicy = DefaultPolicy.BLIND
+    clock: PlanningClock = PlanningClock.WALL
     max_tree_mb: float = 2000.0
     seed: int = 0
 
@@ -102,11 +134,15 @@ class DESPOTPlanner:
         self.model = model
         self.rng = rng
         self._kernel = despot_numba
-        ints, floats = tabular_compiled_model(model).data
-        self._ints = np.asarray(ints, np.int64)
-        self._floats = np.asarray(floats, np.float64)
+        data = tabular_data(model)
+        self._ints = np.asarray(data.ints, np.int64)
+        self._floats = np.asarray(data.floats, np.float64)
         self._blind = np.ascontiguousarray(blind_lower_bound(model).T)  # (S, A)
-        self._v_upper = np.ascontiguousarray(mdp_q_values(model, MDP_TOLERANCE, 10_000).max(axis=0))
+        q_mdp = mdp_q_values(model, MDP_TOLERANCE, 10_000)
+        self._v_upper = np.ascontiguousarray(q_mdp.max(axis=0))
+        mode_mdp = solver.default_policy is DefaultPolicy.MODE_MDP
+        self._policy = np.argmax(q_mdp, axis=0) if mode_mdp else np.zeros(0, np.int64)
+        self._tally = np.zeros(model.n_states, np.int64)
         # The upper bound is exact only to VI's error ε·γ/(1−γ): a root gap below that (e.g. in
         # an absorbing state, which a .pomdp file cannot mark terminal) is closed.
         gamma = float(model.discount)
@@ -159,7 +195,8 @@ class DESPOTPlanner:
         """Plant the root and run trials; returns (trials, tree nodes, whether the tree hit
         ``max_tree_mb``)."""
         s, k = self.solver, self.solver.scenarios
-        start = time.perf_counter()
+        clock = _CLOCKS[s.clock]
+        start = clock()
         probs = belief.probs
         if probs.shape != (self.model.n_states,):
             raise ValueError(
@@ -178,6 +215,8 @@ class DESPOTPlanner:
         self._kernel._init_bounds(
             0, 1.0, 1.0 / k, tree.p_state, node["first"], node["count"], self._blind,
             self._v_upper, node["lower"], node["upper"], np.zeros(self.model.n_actions),
+            self._ints, self._floats, float(self.model.discount), streams, self._policy, 0,
+            tree.p_scenario, tree.next_state, self._tally,
         )  # fmt: skip
         sizes = np.array([1, k, 0], np.int64)
         deadline = None if max_time_s is None else start + max_time_s
@@ -187,19 +226,19 @@ class DESPOTPlanner:
             node, q = tree.node, tree.q  # grow() replaces the arrays
             ran, status = self._kernel.despot_trials(
                 self._ints, self._floats, float(self.model.discount), streams, self._blind,
-                self._v_upper, float(s.xi), self._gap_tolerance, int(s.max_depth), int(batch),
-                sizes, tree.p_scenario, tree.p_state, node["first"], node["count"],
+                self._v_upper, self._policy, float(s.xi), self._gap_tolerance, int(s.max_depth),
+                int(batch), sizes, tree.p_scenario, tree.p_state, node["first"], node["count"],
                 node["depth"], node["parent"], node["expanded"], node["lower"], node["upper"],
                 q["reward"], q["lower"], q["upper"], q["first"], q["count"], q["children"],
-                tree.next_state, tree.next_obs,
+                tree.next_state, tree.next_obs, self._tally,
             )  # fmt: skip
             done += ran
             gap_closed = status == self._kernel.RAN and ran < batch
-            if gap_closed or _past(deadline):
+            if gap_closed or _past(deadline, clock):
                 break
             if status != self._kernel.RAN:
                 full = not tree.grow(status == self._kernel.PARTICLES_FULL, s.max_tree_mb)
-                if full or _past(deadline):
+                if full or _past(deadline, clock):
                     break
         return done, int(sizes[0]), full
 
@@ -252,9 +291,9 @@ class DESPOTTree:
         return True
 
 
-def _past(deadline: float | None) -> bool:
-    """Whether ``deadline`` (``time.perf_counter()`` seconds; ``None`` = none) has passed."""
-    return deadline is not None and time.perf_counter() >= deadline
+def _past(deadline: float | None, clock: Callable[[], float]) -> bool:
+    """Whether ``deadline`` (``clock()`` seconds; ``None`` = none) has passed."""
+    return deadline is not None and clock() >= deadline
 
 
 def _doubled(a: NDArray[Any]) -> NDArray[Any]:

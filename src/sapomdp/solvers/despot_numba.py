@@ -6,7 +6,12 @@ the observation, so every action sequence has one deterministic outcome per scen
 tree (a DESPOT) holds at each belief node the scenarios consistent with its history. Bounds are
 weighted sums over a node's scenarios (weight ``1/K``), discounted to the root
 (``γ^depth``): the upper bound from the MDP values of the scenarios' states, the lower bound from
-the best blind policy ("always do ``a``", exact per-state values) for the node's scenarios.
+the best blind policy ("always do ``a``", exact per-state values) for the node's scenarios and,
+with a default policy (``policy[s]``, e.g. the MDP-greedy action), also from running it on the
+node's scenarios as one set to the depth limit: at every step the action is ``policy`` of the
+set's most frequent non-terminal state (the DESPOT library's ``MODE-MDP`` default policy, its
+lower bound for Tag); one action sequence for the node's scenarios, so a valid lower bound.
+The node's lower bound is the larger of the two.
 
 A trial descends from the root along the action with the best upper bound and the child with
 the largest weighted excess uncertainty ``WEU(b) = (U(b) − L(b)) − ξ·|Φ_b|/K·(U(b₀) − L(b₀))``,
@@ -21,7 +26,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sapomdp.solvers.tabular_compiled import N_OBSERVATIONS_SLOT, determinized_step
+from sapomdp.solvers.tabular_compiled import (
+    N_OBSERVATIONS_SLOT,
+    TERMINAL_SLOT,
+    determinized_step,
+)
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
@@ -30,6 +39,55 @@ ParticleArray = NDArray[np.int32]
 
 #: :func:`despot_trials` statuses: the trials ran; the particle pool is full; the node pool is.
 RAN, PARTICLES_FULL, NODES_FULL = 0, 1, 2
+
+
+@njit(cache=True, error_model="numpy")
+def _policy_value(
+    ints: IntArray,
+    floats: FloatArray,
+    discount: float,
+    streams: FloatArray,
+    policy: IntArray,
+    first: int,
+    count: int,
+    depth: int,
+    p_scenario: ParticleArray,
+    p_state: ParticleArray,
+    states: IntArray,
+    tally: IntArray,
+) -> float:
+    """The undiscounted-at-``depth`` return summed over the scenarios ``first .. first +
+    count − 1`` of running the default policy on them as one set from ``depth`` to the streams'
+    end: each step takes ``policy`` of the set's most frequent non-terminal state (ties: the
+    first in particle order) and steps every scenario with its own uniforms. ``states`` (≥
+    ``count``) and ``tally`` (``S`` zeros, left zero) are scratch."""
+    terminal = ints[TERMINAL_SLOT]
+    for i in range(count):
+        states[i] = p_state[first + i]
+    total, disc = 0.0, 1.0
+    for d in range(depth, streams.shape[1]):
+        mode, best = -1, 0
+        for i in range(count):
+            s = states[i]
+            if ints[terminal + s] == 0:
+                tally[s] += 1
+                if tally[s] > best:
+                    mode, best = s, tally[s]
+        for i in range(count):
+            tally[states[i]] = 0
+        if mode < 0:
+            break  # every scenario has ended
+        a = policy[mode]
+        reward = 0.0
+        for i in range(count):
+            k = p_scenario[first + i]
+            s2, _, r = determinized_step(ints, floats, states[i], a, streams[k, d, 0],
+                                         streams[k, d, 1])  # fmt: skip
+            states[i] = s2
+            reward += r
+        total += disc * reward
+        disc *= discount
+    return total
 
 
 @njit(cache=True, error_model="numpy")
@@ -45,10 +103,20 @@ def _init_bounds(
     lower: FloatArray,
     upper: FloatArray,
     totals: FloatArray,
+    ints: IntArray,
+    floats: FloatArray,
+    discount: float,
+    streams: FloatArray,
+    policy: IntArray,
+    depth: int,
+    p_scenario: ParticleArray,
+    states: IntArray,
+    tally: IntArray,
 ) -> None:
-    """Set ``lower[node]`` (the best blind policy over the node's scenarios) and
-    ``upper[node]`` (their MDP values), discounted by ``depth_discount``; ``totals`` is
-    scratch of ``A`` floats."""
+    """Set ``lower[node]`` (the best blind policy over the node's scenarios, or the default
+    ``policy``'s return on them (:func:`_policy_value`) if larger; ``policy`` empty: none)
+    and ``upper[node]`` (their MDP values), discounted by ``depth_discount``; ``totals`` is
+    scratch of ``A`` floats, ``states`` and ``tally`` :func:`_policy_value`'s."""
     n_a = blind.shape[1]
     totals[:] = 0.0
     for p in range(node_first[node], node_first[node] + node_count[node]):
@@ -56,6 +124,12 @@ def _init_bounds(
         for a in range(n_a):
             totals[a] += row[a]
     best = totals.max()
+    if policy.shape[0] > 0:
+        value = _policy_value(
+            ints, floats, discount, streams, policy, node_first[node], node_count[node],
+            depth, p_scenario, p_state, states, tally,
+        )  # fmt: skip
+        best = max(best, value)
     up = 0.0
     for p in range(node_first[node], node_first[node] + node_count[node]):
         up += v_upper[p_state[p]]
@@ -71,6 +145,7 @@ def despot_trials(
     streams: FloatArray,
     blind: FloatArray,
     v_upper: FloatArray,
+    policy: IntArray,
     xi: float,
     gap_tolerance: float,
     max_depth: int,
@@ -93,6 +168,7 @@ def despot_trials(
     q_children: IntArray,
     next_state: IntArray,
     next_obs: IntArray,
+    tally: IntArray,
 ) -> tuple[int, int]:
     """Run up to ``n_trials`` trials on the tree held by the arrays; returns ``(trials run,
     status)``: :data:`RAN` (the trials ran, or the root's gap closed to ``gap_tolerance``),
@@ -105,9 +181,10 @@ def despot_trials(
     q_n_children[q]]``;
     whose particles (scenario ``p_scenario``, state ``p_state``) and bounds the caller set.
     ``streams[k, d]`` holds
-    scenario ``k``'s two uniforms at depth ``d``; ``blind[s, a]`` the blind policies' values
-    and ``v_upper[s]`` the MDP values (an upper bound). ``next_state`` and ``next_obs`` are
-    scratch of at least ``K`` entries (one expansion's successors).
+    scenario ``k``'s two uniforms at depth ``d``; ``blind[s, a]`` the blind policies' values,
+    ``v_upper[s]`` the MDP values (an upper bound) and ``policy[s]`` the default policy (empty:
+    none; :func:`_init_bounds`). ``next_state`` and ``next_obs`` are scratch of at least ``K``
+    entries (one expansion's successors), ``tally`` ``S`` zeros.
     """
     n_a = blind.shape[1]
     n_obs = ints[N_OBSERVATIONS_SLOT]
@@ -176,7 +253,8 @@ def despot_trials(
                         child = q_children[j]
                         _init_bounds(
                             child, gamma_d * discount, weight, p_state, node_first, node_count,
-                            blind, v_upper, lower, upper, totals,
+                            blind, v_upper, lower, upper, totals, ints, floats, discount,
+                            streams, policy, d + 1, p_scenario, next_state, tally,
                         )  # fmt: skip
                         lo += lower[child]
                         up += upper[child]

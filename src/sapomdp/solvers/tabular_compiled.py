@@ -35,28 +35,37 @@ FloatArray = NDArray[np.float64]
 
 #: Header of ``TabularData.ints``: sizes, sampling flags and where each table starts.
 (
-    _N_STATES, _N_OBSERVATIONS,
+    _N_STATES, _N_OBSERVATIONS, _N_ACTIONS,
     _SCALE_BY_TOTAL, _DRAW_ON_SINGLE_ENTRY, _CLIP_TO_LAST_COLUMN,
     _T_PTR, _T_IDX, _O_PTR, _O_IDX, _TERMINAL, _ROLLOUT,
     _T_CUM, _O_CUM, _REWARD,
     _HEADER,
-) = range(15)  # fmt: skip
+) = range(16)  # fmt: skip
 
 
-#: Where ``TabularData.ints`` holds the number of observations (for other compiled solvers).
+#: Where ``TabularData.ints`` holds the number of observations and the offset of
+#: ``terminal[s]`` (for other compiled solvers).
 N_OBSERVATIONS_SLOT = _N_OBSERVATIONS
+TERMINAL_SLOT = _TERMINAL
 
 
 class TabularData(NamedTuple):
-    """A tabular model in two flat arrays (numba pays per array it takes out of a named tuple,
-    so the step reads two): ``ints`` = a header (sizes; the sampling flags "scale u by the row
-    total", "draw on one-entry rows", "clip to the last column, not the last entry"; offsets)
-    followed by the CSR row pointers and column indices of ``T`` and ``O`` over rows ``a·S + s``,
-    ``terminal[s]`` (0/1) and ``rollout[s]``; ``floats`` = the CSR rows' cumulative
-    probabilities of ``T`` and ``O`` and ``R[a, s]`` (row-major)."""
+    """A tabular model in four flat arrays (numba pays per array it takes out of a named
+    tuple, so the step reads few): ``ints`` = a header (sizes; the sampling flags "scale u by
+    the row total", "draw on one-entry rows", "clip to the last column, not the last entry";
+    offsets) followed by the CSR row pointers and column indices of ``T`` and ``O`` over rows
+    ``a·S + s``, ``terminal[s]`` (0/1) and ``rollout[s]``; ``floats`` = the CSR rows' cumulative
+    probabilities of ``T`` and ``O`` and ``R[a, s]`` (row-major); and the rows of one or two
+    entries again as records in state-major order ``s·A + a`` (:func:`_pair_records`), so that
+    a step reads two records near its state instead of CSR entries spread over ``A`` blocks of
+    ``S`` rows: ``pair_cols`` (int32, ``(S·A, 4)``) = the columns ``c0, c1`` of ``T[a, s]`` then
+    of ``O[a, s]`` (``c1 = −1``: the row's only entry, no draw; ``c0 = −1``: a longer row, drawn
+    from the CSR), ``pair_cums`` (``(S·A, 5)``) = their cumulative sums, then ``R[a, s]``."""
 
     ints: IntArray
     floats: FloatArray
+    pair_cols: NDArray[np.int32]
+    pair_cums: FloatArray
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -105,6 +114,37 @@ def determinized_step(
     return nxt, obs, floats[ints[_REWARD] + action * n_states + state]
 
 
+@njit(cache=True, error_model="numpy")
+def _draw_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
+    """A row of three or more entries: one uniform, then :func:`_pick` on the CSR (its own
+    compiled function, so that the step stays loop-free)."""
+    return _pick(ints, floats, table, row, n_cols, np.random.random())
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _record_column(
+    ints: IntArray, floats: FloatArray, cols: NDArray[np.int32], cums: FloatArray,
+    record: int, first: int, table: int, row: int, n_cols: int,
+) -> int:  # fmt: skip
+    """The column of one table's row from its record (columns ``first``, ``first + 1``):
+    the sure column, or :func:`_column`'s bisection over two entries written out (the first
+    entry whose sum exceeds ``u``), or the CSR for a longer row."""
+    c0, c1 = int(cols[record, first]), int(cols[record, first + 1])
+    if c0 < 0:
+        return _draw_row(ints, floats, table, row, n_cols)
+    if c1 < 0:
+        return c0
+    u = np.random.random()
+    cum1 = cums[record, first + 1]
+    if ints[_SCALE_BY_TOTAL] != 0:
+        u *= cum1
+    if cums[record, first] > u:
+        return c0
+    if cum1 > u:
+        return c1
+    return n_cols - 1 if ints[_CLIP_TO_LAST_COLUMN] != 0 else c1
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _step(
     data: Any,
@@ -115,29 +155,23 @@ def _step(
     scratch: NDArray[np.float64],
 ) -> tuple[int, int, float, bool]:
     """One drawn step: the rows ``T[a, s]`` then ``O[a, s']`` each take one uniform (none for a
-    one-entry row of a sparse model) and pick by :func:`_column`, as :func:`_pick` does. One
-    loop over the two tables, inlined into its dispatch stub (``inline_step=False``): that
-    measured 2.5× the simulations/s of two calls of a row sampler on Tag (BENCHMARKS.md)."""
+    one-entry row of a sparse model) and pick as :func:`_pick` does, from the state-major
+    records for rows of one or two entries (:func:`_record_column`). Loop-free; the reward is
+    in ``T``'s record. Reads two records near ``s`` and ``s'``: on RockSample(7,8), whose
+    12 545 × 13 rows do not stay in cache, that is 4–5× the action-major CSR's rate (#26)."""
     ints, floats = data.ints, data.floats
-    n_states = ints[_N_STATES]
-    scale, clip = ints[_SCALE_BY_TOTAL] != 0, ints[_CLIP_TO_LAST_COLUMN] != 0
-    draw_on_single = ints[_DRAW_ON_SINGLE_ENTRY] != 0
-    nxt, col = 0, hidden
-    for table in range(2):
-        if table == 0:
-            ptr, idx, cum, n_cols = ints[_T_PTR], ints[_T_IDX], ints[_T_CUM], n_states
-        else:
-            ptr, idx, cum, n_cols = ints[_O_PTR], ints[_O_IDX], ints[_O_CUM], ints[_N_OBSERVATIONS]
-        row = action * n_states + col
-        lo, hi = ints[ptr + row], ints[ptr + row + 1]
-        if hi - lo == 1 and not draw_on_single:
-            col = ints[idx + lo]
-        else:
-            col = _column(ints, floats, idx, cum, lo, hi, n_cols, np.random.random(), scale, clip)
-        if table == 0:
-            nxt = col
-    reward = floats[ints[_REWARD] + action * n_states + hidden]
-    return nxt, col, reward, ints[ints[_TERMINAL] + nxt] != 0
+    cols, cums = data.pair_cols, data.pair_cums
+    n_states, n_actions = ints[_N_STATES], ints[_N_ACTIONS]
+    record = hidden * n_actions + action
+    nxt = _record_column(
+        ints, floats, cols, cums, record, 0, _T_PTR, action * n_states + hidden, n_states
+    )
+    record_next = nxt * n_actions + action
+    obs = _record_column(
+        ints, floats, cols, cums, record_next, 2, _O_PTR, action * n_states + nxt,
+        ints[_N_OBSERVATIONS],
+    )  # fmt: skip
+    return nxt, obs, cums[record, 4], ints[ints[_TERMINAL] + nxt] != 0
 
 
 @njit(cache=True, error_model="numpy")
@@ -219,11 +253,58 @@ def _dense_csr(table: FloatArray) -> tuple[IntArray, IntArray, FloatArray]:
     return np.cumsum(ptr), cols.astype(np.int64), cum[rows, cols]
 
 
+def _pair_records(
+    csr: tuple[IntArray, IntArray, FloatArray],
+    n_states: int,
+    n_actions: int,
+    n_cols: int,
+    dense: bool,
+) -> tuple[NDArray[np.int32], FloatArray]:
+    """The rows of one or two entries of an action-major CSR (rows ``a·S + s``) as state-major
+    records ``s·A + a``: columns ``(c0, c1)`` and cumulative sums ``(cum0, cum1)``. A sparse
+    model's one-entry row is sure (``c1 = −1``, no draw). A dense model draws on every row and
+    clips past its last entry to the last column, so its one-entry row becomes a pair whose
+    second entry is that clip (``cum1 = ∞``). Rows with more entries get ``c0 = −1``."""
+    ptr, idx, cum = csr
+    length = np.diff(ptr)
+    first = np.minimum(ptr[:-1], max(len(idx) - 1, 0))
+    second = np.minimum(first + 1, max(len(idx) - 1, 0))
+    cols = np.full((len(length), 2), -1, np.int32)
+    cums = np.zeros((len(length), 2))
+    short = length <= 2
+    cols[short, 0] = idx[first[short]]
+    cums[short, 0] = cum[first[short]]
+    two = length == 2
+    cols[two, 1] = idx[second[two]]
+    cums[two, 1] = cum[second[two]]
+    if dense:
+        one = length == 1
+        cols[one, 1] = n_cols - 1
+        cums[one, 1] = np.inf
+    order = np.arange(n_states * n_actions).reshape(n_actions, n_states).T.ravel()
+    return cols[order], cums[order]
+
+
 def tabular_compiled_model(
     model: TabularModel, rollout_actions: ArrayLike | None = None
 ) -> CompiledModel:
     """``model`` for the compiled POMCP kernel; ``rollout_actions[s]`` (ints in
     ``0 .. A−1``), when given, is the rollout policy."""
+    return CompiledModel(
+        f"tabular ({model.n_states} states)",
+        float(model.discount),
+        model.n_actions,
+        model.n_observations,
+        tabular_data(model, rollout_actions),
+        _search,
+        state_size=0,
+        has_rollout_policy=rollout_actions is not None,
+    )
+
+
+def tabular_data(model: TabularModel, rollout_actions: ArrayLike | None = None) -> TabularData:
+    """``model``'s tables in the compiled layout (:class:`TabularData`); ``rollout[s]`` is
+    ``rollout_actions[s]`` (zeros when not given)."""
     n_a, n_s, n_o = model.n_actions, model.n_states, model.n_observations
     if isinstance(model, SparseTabularPOMDP):
         t, o = _stack_csr(model.T), _stack_csr(model.O)
@@ -241,7 +322,7 @@ def tabular_compiled_model(
     int_parts = (t[0], t[1], o[0], o[1], np.asarray(model.terminal, np.int64), rollout)
     float_parts = (t[2], o[2], np.asarray(model.R, np.float64).ravel())
     header = np.zeros(_HEADER, np.int64)
-    header[[_N_STATES, _N_OBSERVATIONS]] = n_s, n_o
+    header[[_N_STATES, _N_OBSERVATIONS, _N_ACTIONS]] = n_s, n_o, n_a
     header[[_SCALE_BY_TOTAL, _DRAW_ON_SINGLE_ENTRY, _CLIP_TO_LAST_COLUMN]] = flags
     header[[_T_PTR, _T_IDX, _O_PTR, _O_IDX, _TERMINAL, _ROLLOUT]] = _HEADER + np.concatenate(
         [[0], np.cumsum([len(p) for p in int_parts])[:-1]]
@@ -249,14 +330,13 @@ def tabular_compiled_model(
     header[[_T_CUM, _O_CUM, _REWARD]] = np.concatenate(
         [[0], np.cumsum([len(p) for p in float_parts])[:-1]]
     )
-    data = TabularData(np.concatenate([header, *int_parts]), np.concatenate(float_parts))
-    return CompiledModel(
-        f"tabular ({n_s} states)",
-        float(model.discount),
-        n_a,
-        n_o,
-        data,
-        _search,
-        state_size=0,
-        has_rollout_policy=rollout_actions is not None,
+    dense = flags[1] == 1
+    t_cols, t_cums = _pair_records(t, n_s, n_a, n_s, dense)
+    o_cols, o_cums = _pair_records(o, n_s, n_a, n_o, dense)
+    rewards = np.asarray(model.R, np.float64).T.reshape(-1, 1)  # state-major
+    return TabularData(
+        np.concatenate([header, *int_parts]),
+        np.concatenate(float_parts),
+        np.ascontiguousarray(np.hstack([t_cols, o_cols])),
+        np.ascontiguousarray(np.hstack([t_cums, o_cums, rewards])),
     )
