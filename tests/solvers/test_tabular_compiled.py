@@ -74,6 +74,20 @@ def test_same_tree_on_tag(rollout: RolloutPolicy) -> None:
     )  # fmt: skip
 
 
+@pytest.mark.parametrize("seed", [0, 5])
+def test_same_tree_on_rocksamples_own_compiled_step(seed: int) -> None:
+    """RockSample's compiled step (computed from the state's bits, not its tables) against its
+    own Python step, random rollouts, from the start and after moves and checks."""
+    model = rocksample(7, 8)
+    assert compile_model(model).name.startswith("rocksample")
+    beliefs = _rocksample_beliefs(model)
+    beliefs.append(model.updater().update(beliefs[-1], 5 + 3, 1))  # rock 3 read "good"
+    _assert_same_trees(
+        model, beliefs, max_simulations=400, max_depth=90, horizon_epsilon=0.0,
+        exploration_constant=20.0, rollout=RolloutPolicy.RANDOM, seed=seed,
+    )  # fmt: skip
+
+
 @pytest.mark.parametrize("rollout", [RolloutPolicy.RANDOM, RolloutPolicy.MODEL])
 def test_same_tree_on_the_rocksample_generator(rollout: RolloutPolicy) -> None:
     model = rocksample(7, 8)
@@ -83,11 +97,7 @@ def test_same_tree_on_the_rocksample_generator(rollout: RolloutPolicy) -> None:
     )  # fmt: skip
 
 
-#: reading the 8.7 MB RockSample(7, 8) file takes ~15 s
-SLOW_ROCKSAMPLE_FILE = pytest.param("rocksample_7_8.pomdp", marks=pytest.mark.slow)
-
-
-@pytest.mark.parametrize("name", ["tag.pomdp", SLOW_ROCKSAMPLE_FILE])
+@pytest.mark.parametrize("name", ["tag.pomdp", "rocksample_7_8.pomdp"])
 def test_same_tree_on_the_shipped_files(name: str) -> None:
     model = read_pomdp(PROBLEMS / name)
     assert isinstance(model, SparseTabularPOMDP)

@@ -17,7 +17,7 @@ from sapomdp.solvers.pbvi import PBVISolver
 from sapomdp.solvers.qmdp import QMDPSolver
 
 NAME = "solve"
-HELP = "Solve a Cassandra .pomdp file offline (PBVI, HSVI or QMDP) and report value bounds."
+HELP = "Solve a Cassandra .pomdp file offline (HSVI, PBVI or QMDP) and report value bounds."
 
 
 class SolverName(StrEnum):
@@ -30,7 +30,11 @@ class SolverName(StrEnum):
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", type=Path, metavar="FILE.pomdp", help="model in Cassandra format")
     parser.add_argument(
-        "--solver", choices=[s.value for s in SolverName], default=SolverName.PBVI.value
+        "--solver",
+        choices=[s.value for s in SolverName],
+        default=SolverName.HSVI.value,
+        help="point-based solver (default hsvi: PBVI's breadth-first belief expansion does not "
+        "reach RockSample(7,8)'s rocks in 20 s, HSVI's bound-guided trials do; BENCHMARKS.md)",
     )
     parser.add_argument("--time", type=float, default=10.0, metavar="S", help="budget, seconds")
     parser.add_argument(

@@ -204,12 +204,13 @@ class RockSample:
         )
 
     def compiled_model(self) -> CompiledModel:
-        """This model for the compiled POMCP backend (its sparse form: same steps, same draws;
-        random rollouts; wrap it in :class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel` for
-        MDP-greedy ones)."""
-        from sapomdp.solvers.tabular_compiled import tabular_compiled_model  # lazy: numba
+        """This model for the compiled POMCP backend: its step computed from the state's bits
+        (:mod:`~sapomdp.problems.rocksample_compiled`; same steps, same draws); random
+        rollouts — wrap it in :class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel` for
+        MDP-greedy ones (its sparse tables, compiled)."""
+        from sapomdp.problems.rocksample_compiled import rocksample_compiled_model  # lazy
 
-        return tabular_compiled_model(self.to_sparse())
+        return rocksample_compiled_model(self)
 
     def to_sparse(self) -> SparseTabularPOMDP:
         """The model as a :class:`SparseTabularPOMDP` (one non-zero per T row), any size."""

@@ -14,9 +14,15 @@ Each backup sweep keeps, of the new and the previous vectors, those best at some
 and the vectors they were built from (:mod:`sapomdp.solvers.vector_set`), so the lower bound at
 ``b0`` never decreases and the set stays uniformly improvable. The upper bound starts as the fast
 informed bound and is improved by sawtooth backups at the points of ``B`` (and the corners they can
-reach), given at most as much time as the lower bound. The solver is anytime: it stops at the time
-or iteration limit or when ``upper − lower ≤ target_gap`` at the initial belief, and reports both
-bounds.
+reach), given at most as much time as the lower bound has had so far (each sweep is cut at that
+budget: on RockSample(7, 8) one sweep over its 12 545 corners had taken the whole 20 s). The
+solver is anytime: it stops at the time or iteration limit or when ``upper − lower ≤ target_gap``
+at the initial belief, and reports both bounds.
+
+Its limit: the belief set grows breadth-first, one step from every point per expansion, so in
+20 s on RockSample(7, 8) it holds beliefs a few moves from the start and none where a rock is
+sampled — the lower bound stays at the best blind policy's 7.35, where HSVI's bound-guided
+trials reach ≈ 18 (BENCHMARKS.md, #26). ``sapomdp solve`` therefore defaults to HSVI.
 """
 
 from __future__ import annotations
@@ -89,8 +95,9 @@ class PBVISolver:
                 vectors = self._backup(model, vectors, beliefs)
                 tock = time.perf_counter()
                 lower_time += tock - tick
-                if upper_time <= lower_time:
-                    self._improve_upper(model, upper, beliefs, deadline)
+                if upper_time <= lower_time:  # no more time than the lower bound had, so far
+                    budget = min(deadline, tock + lower_time - upper_time)
+                    self._improve_upper(model, upper, beliefs, budget)
                     upper_time += time.perf_counter() - tock
                 iterations += 1
                 if iterations >= self.max_iterations or time.perf_counter() >= deadline:
