@@ -20,6 +20,12 @@ and built (``make core``, then ``make`` in ``examples/cpp_models/<problem>``)::
         --despot-examples /path/to/despot/examples/cpp_models --rounds 5
 
 The C++ command of a round is printed with its numbers (the peer's exact command).
+
+``--rollouts default`` pairs each library's own default rollout instead — the C++ POMCP's
+``--prior DEFAULT`` (RockSample: Silver & Veness's preferred actions from the history; Tag: tag
+when the last observation says co-located, else a uniform move) with sapomdp's ``rollout =
+model`` (the MDP-greedy action of the state, :class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel`):
+not the same work per simulation, so those ratios are not equal-work comparisons.
 """
 
 from __future__ import annotations
@@ -41,6 +47,7 @@ from sapomdp.core.belief import CategoricalBelief
 from sapomdp.problems.rocksample import rocksample
 from sapomdp.problems.tag import N_CELLS, N_STATES, tag
 from sapomdp.problems.tiger import Tiger
+from sapomdp.solvers.mdp_rollout import MDPRolloutModel
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
 
 DEPTH = 90  #: the C++ POMCP's default search depth
@@ -78,22 +85,37 @@ def cpp_rate(command: list[str]) -> tuple[float, int]:
     return int(sims.group(1)) / float(cpu.group(1)), int(sims.group(1))
 
 
-def _start(problem: str) -> tuple[Any, CategoricalBelief]:
+#: --rollouts → (the C++ POMCP's --prior, sapomdp's rollout policy)
+ROLLOUTS = {
+    "uniform": ("UNIFORM", RolloutPolicy.RANDOM),
+    "default": ("DEFAULT", RolloutPolicy.MODEL),
+}
+
+
+def _start(problem: str, rollout: RolloutPolicy) -> tuple[Any, CategoricalBelief]:
+    """The model (with its MDP-greedy rollout policy for ``model`` rollouts) and the start
+    belief."""
+    model: Any
     if problem == "rocksample_7_8":
         model = rocksample(7, 8)
-        return model, model.initial_belief()
-    if problem == "tag":
+        belief = model.initial_belief()
+    elif problem == "tag":
+        model = tag()
         probs = np.zeros(N_STATES)  # robot at cell 0, the opponent anywhere (not tagged)
         probs[:N_CELLS] = 1.0 / N_CELLS
-        return tag(), CategoricalBelief.from_probs(probs)
-    model = Tiger()
-    return model, CategoricalBelief.from_probs(np.full(2, 0.5))
+        belief = CategoricalBelief.from_probs(probs)
+    else:
+        model = Tiger()
+        belief = CategoricalBelief.from_probs(np.full(2, 0.5))
+    if rollout is RolloutPolicy.MODEL:
+        model = MDPRolloutModel.from_model(model if problem != "tiger" else model.to_tabular())
+    return model, belief
 
 
 def sapomdp_rate(problem: str, rollout: RolloutPolicy) -> Callable[[int], float]:
     """A function returning simulations per CPU second of one decision of ``n`` simulations
     (the C++ search's count in the same round: the same tree size)."""
-    model, belief = _start(problem)
+    model, belief = _start(problem, rollout)
 
     def measure(n: int) -> float:
         planner = POMCPSolver(
@@ -113,6 +135,7 @@ def main() -> None:
     parser.add_argument("--despot-examples", type=Path, required=True)
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--problems", nargs="+", default=list(CPP), choices=list(CPP))
+    parser.add_argument("--rollouts", choices=list(ROLLOUTS), default="uniform")
     args = parser.parse_args()
     for problem in args.problems:
         binary = args.despot_examples / CPP[problem][0]
@@ -120,10 +143,11 @@ def main() -> None:
             sys.exit(f"no DESPOT binary at {binary}; build examples/cpp_models first")
     print(f"load before: {os.getloadavg()}")
     for problem in args.problems:
-        ours = sapomdp_rate(problem, RolloutPolicy.RANDOM)
+        prior, rollout = ROLLOUTS[args.rollouts]
+        ours = sapomdp_rate(problem, rollout)
         cpp, mine, ratios = [], [], []
         for seed in range(1, args.rounds + 1):
-            command = cpp_command(args.despot_examples, problem, seed, "UNIFORM")
+            command = cpp_command(args.despot_examples, problem, seed, prior)
             c, n = cpp_rate(command)
             m = ours(n)
             cpp.append(c)

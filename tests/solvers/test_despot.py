@@ -14,9 +14,10 @@ from sapomdp.core.sparse import SparseTabularPOMDP
 from sapomdp.problems.rocksample import rocksample
 from sapomdp.problems.tag import tag
 from sapomdp.problems.tiger import LISTEN, OPEN_RIGHT, Tiger
-from sapomdp.solvers import despot, despot_numba
+from sapomdp.solvers import despot_numba
 from sapomdp.solvers.bounds import mdp_q_values
-from sapomdp.solvers.despot import DefaultPolicy, DESPOTSolver, PlanningClock
+from sapomdp.solvers.despot import DefaultPolicy, DESPOTSolver
+from sapomdp.solvers.planning_clock import PlanningClock
 from sapomdp.solvers.tabular_compiled import determinized_step, tabular_data
 
 
@@ -162,8 +163,8 @@ def test_mode_mdp_default_policy_is_the_python_loop_and_raises_the_root_lower_bo
 
 
 def test_a_cpu_clock_budget_counts_process_time() -> None:
-    assert despot._CLOCKS[PlanningClock.CPU] is time.process_time
-    assert despot._CLOCKS[PlanningClock.WALL] is time.perf_counter
+    assert PlanningClock.CPU.reader() is time.process_time
+    assert PlanningClock.WALL.reader() is time.perf_counter
     planner = DESPOTSolver(scenarios=100, max_time_s=0.05, clock=PlanningClock.CPU).solve(tag())
     _, info = planner.action_info(CategoricalBelief.from_probs(tag().initial))
     assert info["trials"] > 0 and info["lower"] <= info["upper"] + 1e-9

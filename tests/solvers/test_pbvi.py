@@ -15,6 +15,7 @@ from sapomdp.solvers.alpha import AlphaVectorPolicy
 from sapomdp.solvers.bounds import UnsupportedModelError
 from sapomdp.solvers.hsvi import HSVISolver
 from sapomdp.solvers.pbvi import PBVISolver
+from sapomdp.solvers.planning_clock import PlanningClock
 
 TIGER_VALUE = 19.37  # SARSOP: 19.3711 ≤ V* ≤ 19.3721
 
@@ -94,3 +95,16 @@ def test_undiscounted_models_are_refused() -> None:
         PBVISolver().solve(model)
     with pytest.raises(UnsupportedModelError):
         HSVISolver().solve(model)
+
+
+def test_hsvi_on_a_cpu_clock_is_the_same_search() -> None:
+    """The clock only decides when to stop: with a trial limit and time to spare, the same
+    bounds on either clock."""
+    model = Tiger().to_tabular()
+    runs = [
+        HSVISolver(max_time_s=600, max_trials=15, clock=clock).solve(model).stats
+        for clock in PlanningClock
+    ]
+    assert runs[0] is not None and runs[1] is not None
+    assert (runs[0].lower, runs[0].upper) == (runs[1].lower, runs[1].upper)
+    assert runs[0].iterations == runs[1].iterations == 15

@@ -35,9 +35,10 @@ from sapomdp.problems.cassandra import read_pomdp
 from sapomdp.solvers.alpha import AlphaVectorPolicy, read_policy
 from sapomdp.solvers.baseline import RandomPolicy
 from sapomdp.solvers.bounds import mdp_q_values
-from sapomdp.solvers.despot import DefaultPolicy, DESPOTSolver, PlanningClock
+from sapomdp.solvers.despot import DefaultPolicy, DESPOTSolver
 from sapomdp.solvers.lookahead import LookaheadPolicy
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
+from sapomdp.solvers.planning_clock import PlanningClock
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
 from sapomdp.solvers.qmdp import QMDPSolver
 

@@ -32,6 +32,7 @@ from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularPOMDP
 from sapomdp.solvers.bounds import blind_lower_bound, mdp_q_values
 from sapomdp.solvers.mdp_rollout import HasSparseForm
+from sapomdp.solvers.planning_clock import PlanningClock
 from sapomdp.solvers.random_stream import inverse_cdf
 from sapomdp.solvers.tabular_compiled import tabular_data
 
@@ -55,18 +56,6 @@ class DefaultPolicy(StrEnum):
     #: default lower bound for Tag); costs a simulation of every new node's scenarios to the
     #: depth limit
     MODE_MDP = "mode_mdp"
-
-
-class PlanningClock(StrEnum):
-    """What ``max_time_s`` counts."""
-
-    WALL = "wall"  #: wall-clock seconds (``time.perf_counter``)
-    #: CPU seconds of this process (``time.process_time``), as the DESPOT library counts its
-    #: search time: on a shared machine the same work as its ``-t`` budget
-    CPU = "cpu"
-
-
-_CLOCKS = {PlanningClock.WALL: time.perf_counter, PlanningClock.CPU: time.process_time}
 
 
 @dataclass(frozen=True)
@@ -195,7 +184,7 @@ class DESPOTPlanner:
         """Plant the root and run trials; returns (trials, tree nodes, whether the tree hit
         ``max_tree_mb``)."""
         s, k = self.solver, self.solver.scenarios
-        clock = _CLOCKS[s.clock]
+        clock = s.clock.reader()
         start = clock()
         probs = belief.probs
         if probs.shape != (self.model.n_states,):

@@ -30,6 +30,7 @@ from sapomdp.solvers.bounds import (
     require_discounted,
     successors,
 )
+from sapomdp.solvers.planning_clock import PlanningClock
 from sapomdp.solvers.vector_set import VectorSet
 
 
@@ -38,12 +39,14 @@ class HSVISolver:
     """HSVI configuration.
 
     Attributes:
-        max_time_s: wall-clock budget in seconds (checked between trials).
+        max_time_s: budget in seconds (checked between trials), counted by ``clock``.
         max_trials: maximum number of trials from the initial belief.
         target_gap: ε, the gap at the initial belief to reach (reward units).
         max_depth: deepest belief a trial visits.
         gap_fraction: each trial aims at ``ε = max(target_gap, gap_fraction · current gap)`` at
             ``b0`` (adaptive precision: shallow trials first, deeper as the gap closes).
+        clock: wall-clock or this process's CPU seconds (:class:`PlanningClock`; the fast
+            informed bound at the start is always given ``max_time_s`` of wall-clock time).
     """
 
     max_time_s: float = 10.0
@@ -51,15 +54,18 @@ class HSVISolver:
     target_gap: float = 1e-3
     max_depth: int = 200
     gap_fraction: float = 0.5
+    clock: PlanningClock = PlanningClock.WALL
 
     def solve(self, model: TabularModel) -> AlphaVectorPolicy:
         require_discounted(model.discount, "HSVI")
-        start = time.perf_counter()
+        clock = self.clock.reader()
+        start = clock()
         deadline = start + self.max_time_s
         gamma, b0 = model.discount, model.initial
         vectors = VectorSet.blind(model, blind_lower_bound(model))
         q_upper = mdp_q_values(model, 1e-6, 10_000)
-        upper = SawtoothUpperBound(fast_informed_bound(model, q_upper, deadline).max(axis=0))
+        wall_deadline = time.perf_counter() + self.max_time_s
+        upper = SawtoothUpperBound(fast_informed_bound(model, q_upper, wall_deadline).max(axis=0))
         sparse = isinstance(model, SparseTabularPOMDP)  # keep visited beliefs as CSR rows
         visited: list[Any] = [sp.csr_matrix(b0) if sparse else b0]
         pruned_at = vectors.size
@@ -67,7 +73,7 @@ class HSVISolver:
         trials = 0
         lower, up = float((vectors.alphas @ b0).max()), float(upper.value(b0[None])[0])
         while up - lower > self.target_gap and trials < self.max_trials:
-            if time.perf_counter() >= deadline:
+            if clock() >= deadline:
                 break
             path = [b0]
             threshold = max(self.target_gap, self.gap_fraction * (up - lower))
@@ -100,8 +106,6 @@ class HSVISolver:
                 pruned_at = vectors.size
             trials += 1
             lower, up = float((vectors.alphas @ b0).max()), float(upper.value(b0[None])[0])
-            trace.append(BoundPoint(time.perf_counter() - start, trials, lower, up))
-        stats = SolveStats(
-            "hsvi", lower, up, time.perf_counter() - start, trials, len(visited), tuple(trace)
-        )
+            trace.append(BoundPoint(clock() - start, trials, lower, up))
+        stats = SolveStats("hsvi", lower, up, clock() - start, trials, len(visited), tuple(trace))
         return AlphaVectorPolicy(vectors.alphas, vectors.actions, stats)
