@@ -215,8 +215,8 @@ def despot_tree_json(
     """The DESPOT tree as a JSON-ready dict (module docstring); ``model`` is the tabular model
     the planner searched (its names and its determinised step give each child's observation).
     """
-    ints, floats = tabular_compiled_model(model).data
-    ints, floats = np.asarray(ints, np.int64), np.asarray(floats, np.float64)
+    data = tabular_compiled_model(model).data
+    ints, floats = np.asarray(data.ints, np.int64), np.asarray(data.floats, np.float64)
     n_a, gamma = view.n_actions, float(model.discount)
     k_total = int(view.streams.shape[0])
     node, q = view.node, view.q
