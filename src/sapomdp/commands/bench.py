@@ -9,6 +9,7 @@ import json
 import sys
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 
 NAME = "bench"
@@ -21,15 +22,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.json is not None:
+        require_writable("--json", args.json, OutputKind.FILE)
     if importlib.util.find_spec("pomdp_py") is None:
         raise UserError("the bench compares against pomdp-py: pip install 'sapomdp[bench]'")
-    if args.json is not None and not args.json.parent.exists():
-        raise UserError(f"--json {args.json}: directory {args.json.parent} does not exist")
     from sapomdp.experiments.bench.markdown import markdown
     from sapomdp.experiments.bench.run import run_bench
 
     result = run_bench(args.quick, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(markdown(result))
     if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result, indent=2) + "\n")
     return 0

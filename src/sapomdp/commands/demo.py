@@ -15,7 +15,7 @@ from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
-from sapomdp.errors import UserError
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.experiments.episode_figures import write_episode_figures
 
 if TYPE_CHECKING:
@@ -76,10 +76,9 @@ def _open_video(config: SAConfig, out_dir: Path) -> EpisodeVideoWriter | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    config = config_from_args(args, _overrides(args))
     out_dir = args.out or Path("runs") / dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    if out_dir.exists() and not out_dir.is_dir():
-        raise UserError(f"--out {out_dir} exists and is not a directory")
+    require_writable("--out", out_dir, OutputKind.DIRECTORY)
+    config = config_from_args(args, _overrides(args))
     print(
         f"sapomdp demo: {config.operator.kind.value} operator, {config.planner.kind.value} "
         f"planner, {config.episode.backend.value} arm, {config.belief.likelihood.value} "

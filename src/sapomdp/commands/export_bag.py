@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
+
 NAME = "export-bag"
 HELP = (
     "Write RUN_DIR's episode as a ROS 1 .bag and/or rosbag2 MCAP with the ROS node's topics "
@@ -37,9 +39,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sapomdp.ros.bag import BagFormat, export_bag
+    from sapomdp.ros.bag import BagFormat, export_bag, output_paths
 
-    paths = export_bag(args.run_dir, BagFormat(args.format), args.out, start_time_s=args.start_time)
-    for fmt, path in paths.items():
-        print(f"{fmt.value}: {path}")
+    fmt = BagFormat(args.format)
+    kinds = {BagFormat.ROS1: OutputKind.FILE, BagFormat.MCAP: OutputKind.DIRECTORY}
+    option = "--out" if args.out is not None else "RUN_DIR"
+    for bag_format, path in output_paths(args.run_dir, fmt, args.out).items():
+        require_writable(option, path, kinds[bag_format])
+    paths = export_bag(args.run_dir, fmt, args.out, start_time_s=args.start_time)
+    for written, path in paths.items():
+        print(f"{written.value}: {path}")
     return 0

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
+
 NAME = "export-dataset"
 HELP = (
     "Write the episodes of demo or teleop run directories as a learning dataset: Minari, "
@@ -35,6 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from sapomdp.experiments.datasets import DatasetFormat, export_dataset
 
+    require_writable("--out", args.out, OutputKind.DIRECTORY)
     fmt = DatasetFormat(args.format)
     result = export_dataset(args.run_dirs, fmt, args.out)
     videos = ""

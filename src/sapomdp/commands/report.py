@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.experiments.report.write import write_report
 
 NAME = "report"
@@ -19,6 +20,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    report = write_report(args.results, args.out)
+    out = args.out if args.out is not None else args.results.parent
+    require_writable("--out" if args.out is not None else "RESULTS", out, OutputKind.DIRECTORY)
+    report = write_report(args.results, out)
     print(f"report: {report}")
     return 0

@@ -8,6 +8,7 @@ import json
 from enum import StrEnum
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.core.sparse import TabularModel
 from sapomdp.errors import UserError
 from sapomdp.problems.cassandra import read_pomdp
@@ -58,12 +59,15 @@ def _solve(model: TabularModel, args: argparse.Namespace) -> AlphaVectorPolicy:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.out is not None:
+        require_writable("--out", args.out, OutputKind.FILE)
     model = read_pomdp(args.model)
     policy = _solve(model, args)
     stats = policy.stats
     assert stats is not None  # every offline solver here reports its bounds
     if args.out is not None:
         try:
+            args.out.parent.mkdir(parents=True, exist_ok=True)
             write_policy(policy, args.out, model_name=args.model.name)
         except OSError as exc:
             raise UserError(f"cannot write {args.out}: {exc}") from exc

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TextIO
 
 from sapomdp.autonomy.config import OperatorKind
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.drivers import Driver, PersonDriver, SimulatedDriver, StudyIO
 from sapomdp.experiments.userstudy.person import ParticipantInput
@@ -101,6 +102,7 @@ def _answers(args: argparse.Namespace, stack: contextlib.ExitStack) -> TextIO | 
 
 
 def _run(args: argparse.Namespace) -> int:
+    require_writable("--out", args.out, OutputKind.DIRECTORY)
     with contextlib.ExitStack() as stack:
         outcome = run_study(
             args.protocol,
@@ -120,6 +122,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
+    require_writable("STUDY_DIR", args.study_dir, OutputKind.DIRECTORY)
     report = write_report(args.study_dir)
     print(f"report: {report}")
     return 0

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.experiments.backends import BackendKind
 from sapomdp.experiments.sweep import default_results_path, run_sweep
 
@@ -42,7 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = args.out if args.out is not None else default_results_path(args.spec)
+    out = args.out if args.out is not None else default_results_path(Path(args.spec))
+    require_writable("--out", out, OutputKind.FILE)
     outcome = run_sweep(
         args.spec,
         out,

@@ -18,6 +18,7 @@ from pathlib import Path
 from sapomdp.autonomy.config import ArmKind, SAConfig, config_from_mapping
 from sapomdp.autonomy.run_directory import CONFIG_FILE
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputSource
 
@@ -93,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.trace is not None) != (source is InputSource.REPLAY):
         raise UserError("a FILE goes with --input replay, and --input replay needs one")
     out_dir = _session_dir(args, source)
+    require_writable("--out", out_dir, OutputKind.DIRECTORY)
     if source is InputSource.REPLAY:
         from sapomdp.teleop.input_trace import read_trace
         from sapomdp.teleop.runner import run_replay

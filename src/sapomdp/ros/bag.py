@@ -480,8 +480,7 @@ def export_bag(
     for path in paths.values():
         if path.exists():
             raise UserError(f"{path} exists; remove it or choose another --out")
-        if not path.parent.is_dir():
-            raise UserError(f"{path.parent} is not a directory")
+        path.parent.mkdir(parents=True, exist_ok=True)
     if BagFormat.ROS1 in paths:
         _write_ros1(episode, paths[BagFormat.ROS1], start, node_name, frame_id)
     if BagFormat.MCAP in paths:
