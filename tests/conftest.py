@@ -1,4 +1,4 @@
-"""Shared strategies: small random valid tabular POMDPs."""
+"""The suite's Hypothesis profile, and shared strategies: small random valid tabular POMDPs."""
 
 from __future__ import annotations
 
@@ -6,12 +6,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from sapomdp.assembly import build
 from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.core.tabular import TabularPOMDP
+
+#: No wall-clock limits: on a loaded machine (2 cores shared with other work) an example or its
+#: generation may take seconds, which says nothing about the property under test. The examples
+#: themselves are unchanged (derandomisation stays Hypothesis's default).
+settings.register_profile(
+    "sapomdp",
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile("sapomdp")
 
 
 def random_model(seed: int, n_s: int, n_a: int, n_o: int, sparse: bool = True) -> TabularPOMDP:

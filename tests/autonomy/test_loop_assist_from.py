@@ -4,6 +4,7 @@ until the operator first acts in an episode; ``start`` (the default) assists fro
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from tests.conftest import kinematic_loop
 
 
@@ -43,3 +44,38 @@ def test_first_input_gates_an_outside_agents_action_and_a_grasp_request_counts()
     np.testing.assert_array_equal(loop.ee_position, start)
     record = loop.step(loop.model.grasp)  # the operator asks to grasp: that is acting
     assert record.grasp == "lemon" and loop.finished
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        (),
+        ('belief.silence="reactive"',),
+        ('belief.likelihood="seed"',),
+        ('model.prior="uniform"',),
+    ],
+    ids=["progress", "reactive silence", "seed", "uniform prior"],
+)
+def test_nothing_in_the_belief_moves_before_the_first_input(overrides: tuple[str, ...]) -> None:
+    """Before the operator acts, 300 silent steps leave the belief exactly the prior (the
+    goal-switch prediction alone used to pull the default goal from 0.60 to 0.53 by step 192);
+    the first key press is the first evidence."""
+    loop = kinematic_loop('arbitration.assist_from="first_input"', *overrides)
+    prior = loop.belief
+    records = [loop.step(0) for _ in range(300)]
+    assert loop.robot_waiting
+    assert all(r.belief == prior.as_dict() for r in records)
+    np.testing.assert_array_equal(loop.belief.log_joint, prior.log_joint)
+    pressed = loop.step(3)  # +y
+    assert not loop.robot_waiting
+    assert pressed.belief != prior.as_dict()
+
+
+def test_with_first_input_the_first_pressed_step_matches_a_fresh_start() -> None:
+    """Waiting changes nothing that follows: after N silent steps, the first press updates the
+    belief exactly as it does on the very first step of an episode."""
+    waited = kinematic_loop('arbitration.assist_from="first_input"')
+    for _ in range(50):
+        waited.step(0)
+    fresh = kinematic_loop('arbitration.assist_from="first_input"')
+    assert waited.step(3).belief == fresh.step(3).belief

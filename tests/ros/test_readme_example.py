@@ -2,11 +2,16 @@
 ``rostopic echo /sapomdp/belief`` and a two-second ``rostopic pub`` of the README's diagonal
 Twist. The belief must concentrate on the lemon while the Twist is published, and the robot
 must then finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift it,
-and start a new episode from the prior."""
+and start a new episode from the prior. Before the Twist, a newcomer reads the README for a
+while: the node waits for the person (``arbitration.assist_from = "first_input"``, the
+default of ``sapomdp ros``), so all that time the belief is exactly the README's prior."""
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import signal
 import subprocess
 import time
 from pathlib import Path
@@ -19,6 +24,9 @@ from tests.ros.conftest import NodeProcess, RosMaster
 pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[2]
+
+#: How long the newcomer reads before publishing, s (the node runs ~100 control steps).
+READING_PACE_S = 10.0
 
 #: The commands of the README's ROS section, verbatim.
 ECHO = "rostopic echo /sapomdp/belief"
@@ -46,7 +54,11 @@ def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped
     node = NodeProcess(ros_master, tmp_path / "node.log", "--true-goal", "lemon")
     echo_log = (tmp_path / "echo.log").open("wb")
     echo = subprocess.Popen(
-        ["bash", "-c", ECHO], env=ros_master.env, stdout=echo_log, stderr=subprocess.STDOUT
+        ["bash", "-c", ECHO],
+        env=ros_master.env,
+        stdout=echo_log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
     )
     try:
         deadline = time.monotonic() + 60
@@ -54,8 +66,12 @@ def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped
             assert node.alive() and echo.poll() is None, node.text()
             assert time.monotonic() < deadline, "no belief on /sapomdp/belief"
             time.sleep(0.2)
-        prior = _beliefs((tmp_path / "echo.log").read_text())[-1]
-        assert prior == pytest.approx([0.6, 0.2, 0.2], abs=0.01)  # silent: the prior
+        time.sleep(READING_PACE_S)  # the newcomer reads on; nothing is published
+        waiting = _beliefs((tmp_path / "echo.log").read_text())
+        assert len(waiting) > 1 and all(
+            b == pytest.approx([0.6, 0.2, 0.2], abs=1e-12) for b in waiting
+        ), waiting  # silent: exactly the prior, every step
+        assert "grasped" not in node.text(), node.text()  # the robot waited for the person
         published = subprocess.run(
             ["bash", "-c", PUBLISH], env=ros_master.env, capture_output=True, timeout=30
         )
@@ -77,7 +93,8 @@ def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped
         assert "new episode" in node.text()
         assert node.interrupt() == 0, node.text()
     finally:
-        echo.terminate()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(echo.pid, signal.SIGTERM)
         echo.wait(timeout=10)
         echo_log.close()
         node.kill()

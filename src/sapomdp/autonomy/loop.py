@@ -13,6 +13,7 @@ only the request). The grasp motion then runs as further control steps
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Iterator
 from typing import Any
@@ -294,7 +295,12 @@ class SharedControlLoop:
             achieved = self.arm.apply(command)
         else:
             command, achieved = np.zeros(3), ee.copy()
-        if evidence is None:
+        if self.robot_waiting:
+            # Nothing has happened yet that the belief could learn from: no input, no motion
+            # of the robot's, and the operator's intent is not yet on the clock of the
+            # goal-switch model. The prior stays exact, at the position the arm holds.
+            self._belief = self._waiting_belief(achieved)
+        elif evidence is None:
             self._belief = self.updater.update(self._belief, achieved, operator_input)
         else:
             silence = self.updater.silence_factors(self._belief, operator_input)
@@ -319,6 +325,14 @@ class SharedControlLoop:
             grasp_ignored=ignored,
             operator_velocity=operator_velocity,
         )
+
+    def _waiting_belief(self, ee: FloatArray) -> GoalBelief:
+        """The belief of a step before the operator's first input: the same probabilities at
+        the arm's position ``ee`` (m; a held Sawyer settles by fractions of a millimetre), with a
+        reactive silence history of a robot at rest there."""
+        silence = self.model.silence
+        history = None if silence is None else silence.initial_history(ee)
+        return dataclasses.replace(self._belief, ee=np.asarray(ee, np.float64), history=history)
 
     def grasp_records(self, true_goal: int | None = None) -> Iterator[StepRecord]:
         """Run the decided grasp on the arm, one record per control step of its motion (none

@@ -164,6 +164,9 @@ class EpisodeSummary:
         planner, likelihood, operator, backend, space, seed: the configuration's choices.
         planning_ms_mean, planning_ms_max: wall-clock planning time per decision, ms.
         objects: name and position (workspace frame, m) of every object.
+        interrupted: the run was stopped (Ctrl-C, SIGTERM) before the episode ended; the
+            summary covers the ``steps`` done. Absent from summaries written before it existed
+            (read as ``False``).
     """
 
     success: bool
@@ -192,18 +195,21 @@ class EpisodeSummary:
     planning_ms_mean: float
     planning_ms_max: float
     objects: list[dict[str, Any]]
+    interrupted: bool = False
 
     def to_json(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
     @classmethod
     def from_json(cls, raw: Mapping[str, Any], where: str = SUMMARY_FILE) -> EpisodeSummary:
-        """Raises :class:`UserError` naming the first missing field."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        missing = [n for n in names if n not in raw]
+        """Raises :class:`UserError` naming the first missing field (a field with a default
+        may be absent)."""
+        fields = dataclasses.fields(cls)
+        required = [f.name for f in fields if f.default is dataclasses.MISSING]
+        missing = [n for n in required if n not in raw]
         if missing:
             raise UserError(f"{where}: summary has no {missing[0]!r}")
-        return cls(**{n: raw[n] for n in names})
+        return cls(**{f.name: raw[f.name] for f in fields if f.name in raw})
 
 
 #: The least lift, m, for a grasp on an arm with physics to count as a success.
@@ -218,8 +224,9 @@ def summarize(
     wall_s: float,
     setup_s: float = 0.0,
     lift_height_m: float | None = None,
+    interrupted: bool = False,
 ) -> EpisodeSummary:
-    """The summary of a finished (or interrupted) episode.
+    """The summary of a finished (or ``interrupted``) episode.
 
     ``wall_s`` is the wall-clock time of the control steps (operator, planning, arm, belief,
     recording); ``setup_s`` that of resetting the arm and planning the first action;
@@ -231,7 +238,7 @@ def summarize(
     planning = [initial_planning_ms] + [r.planning_ms for r in records[:-1]]
     ce = [r.cross_entropy_bits for r in records if r.cross_entropy_bits is not None]
     return EpisodeSummary(
-        success=grasped == true_goal and lifted,
+        success=grasped == true_goal and lifted and not interrupted,
         grasped=grasped,
         lift_height_m=None if lift_height_m is None else round(lift_height_m, 6),
         wrong_grasp=grasped is not None and grasped != true_goal,
@@ -257,6 +264,7 @@ def summarize(
         planning_ms_mean=float(np.mean(planning)),
         planning_ms_max=float(np.max(planning)),
         objects=[{"name": o.name, "position": list(o.position)} for o in config.scene.objects],
+        interrupted=interrupted,
     )
 
 
@@ -307,6 +315,11 @@ class RunWriter:
     def close(self) -> None:
         self._episode.close()
         self._timings.close()
+
+
+def summary_says_interrupted(summary: Mapping[str, Any]) -> bool:
+    """``summary.json`` marks a run stopped before its episode ended (Ctrl-C, SIGTERM)."""
+    return summary.get("interrupted") is True
 
 
 def read_summary(run_dir: Path) -> dict[str, Any]:

@@ -32,7 +32,22 @@ def config_path(args: argparse.Namespace) -> Path | str:
     return paper_config() if args.config is None else args.config
 
 
-def config_from_args(args: argparse.Namespace, extra: Sequence[str] = ()) -> SAConfig:
+#: The defaults of the commands a person drives (``teleop``, ``ros``), applied before ``--set``
+#: so that ``--set arbitration.assist_from='"start"'`` still wins: the robot waits for the
+#: person's first input. Simulated runs (demo, sweeps, studies with simulated operators, the
+#: Gymnasium environments, the bench) keep the config's ``start``.
+PERSON_FACING_DEFAULTS: tuple[str, ...] = ('arbitration.assist_from="first_input"',)
+
+
+def config_from_args(
+    args: argparse.Namespace, extra: Sequence[str] = (), defaults: Sequence[str] = ()
+) -> SAConfig:
     """The validated config: the file or scenario (its ``base`` and ``[generate]`` applied),
-    then ``--set`` overrides, then ``extra`` ones."""
-    return load_scenario(config_path(args), [*args.overrides, *extra])
+    then the command's ``defaults``, then ``--set`` overrides, then ``extra`` ones."""
+    return load_scenario(config_path(args), [*defaults, *args.overrides, *extra])
+
+
+def load_config_or_scenario(path_or_name: str | None, overrides: Sequence[str]) -> SAConfig:
+    """A TOML path or a shipped scenario name (``None``: the paper's config), with
+    ``overrides``: the loader every command uses, handed to the ROS node for ``~config``."""
+    return load_scenario(paper_config() if path_or_name is None else path_or_name, overrides)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
@@ -12,7 +13,7 @@ from typing import TYPE_CHECKING, cast
 from sapomdp.assembly import make_arm, run_config
 from sapomdp.autonomy.arm import RenderableArm
 from sapomdp.autonomy.config import ArmKind, SAConfig
-from sapomdp.autonomy.episode import StepObserver
+from sapomdp.autonomy.episode import EpisodeInterrupted, EpisodeResult, StepObserver
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
 from sapomdp.commands._output_paths import OutputKind, require_writable
@@ -49,15 +50,28 @@ def _overrides(args: argparse.Namespace) -> list[str]:
     return extra
 
 
-def _progress(record: StepRecord) -> None:
-    belief = "  ".join(f"{k} {v:.2f}" for k, v in record.belief.items())
-    print(
-        f"\rstep {record.t:4d}  input {record.operator_input:>4}  robot {record.robot_action:>4}"
-        f"  {belief}  H {record.entropy_bits:.2f} bits",
-        end="",
-        file=sys.stderr,
-        flush=True,
-    )
+class _ProgressLine:
+    """The per-step progress line on stderr, redrawn in place with ``\\r``."""
+
+    def __init__(self) -> None:
+        self.drawn = False
+
+    def __call__(self, record: StepRecord) -> None:
+        belief = "  ".join(f"{k} {v:.2f}" for k, v in record.belief.items())
+        print(
+            f"\rstep {record.t:4d}  input {record.operator_input:>4}  robot "
+            f"{record.robot_action:>4}  {belief}  H {record.entropy_bits:.2f} bits",
+            end="",
+            file=sys.stderr,
+            flush=True,
+        )
+        self.drawn = True
+
+    def end(self) -> None:
+        """End the line, so that what follows starts on its own."""
+        if self.drawn:
+            print(file=sys.stderr, flush=True)
+            self.drawn = False
 
 
 def _open_video(config: SAConfig, out_dir: Path) -> EpisodeVideoWriter | None:
@@ -86,27 +100,19 @@ def run(args: argparse.Namespace) -> int:
         file=sys.stderr,
     )
     out_dir.mkdir(parents=True, exist_ok=True)
-    writer = None if args.no_video else _open_video(config, out_dir)
-    arm = make_arm(config)
+    progress = _ProgressLine()
+    # SIGTERM stops the run as Ctrl-C does: between two steps, with summary.json written.
+    previous_sigterm = signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
-        observers: list[StepObserver] = []
-        if writer is not None:
-            from sapomdp.robot.video import VideoObserver
-
-            observers.append(VideoObserver(cast(RenderableArm, arm), writer))
-        result = run_config(
-            config,
-            out_dir,
-            arm=arm,
-            observers=observers,
-            on_progress=None if args.quiet else _progress,
-        )
-    finally:
-        arm.close()
-    if not args.quiet:
-        print(file=sys.stderr)
+        result, interrupted = _run_episode(args, config, out_dir, progress)
+    finally:  # a KeyboardInterrupt before the first step propagates: nothing recorded
+        signal.signal(signal.SIGTERM, previous_sigterm)
+        progress.end()
     s = result.summary
-    write_episode_figures(result.records, out_dir, s.true_goal)
+    if result.records:
+        write_episode_figures(result.records, out_dir, s.true_goal)
+    if interrupted:
+        print(f"interrupted: true  (after {s.steps} steps; summary.json says so)")
     belief = ", ".join(f"{k} {v:.3f}" for k, v in s.final_belief.items())
     print(f"success: {str(s.success).lower()}")
     lift = "" if s.lift_height_m is None else f", lifted {100 * s.lift_height_m:.1f} cm"
@@ -117,5 +123,37 @@ def run(args: argparse.Namespace) -> int:
     print(f"mean entropy: {s.mean_entropy_bits:.3f} bits, mean cross-entropy: {ce} bits")
     print(f"planning: {s.planning_ms_mean:.1f} ms mean, {s.planning_ms_max:.1f} ms max")
     video = " and episode.mp4" if (out_dir / "episode.mp4").exists() else ""
-    print(f"wrote {out_dir}/episode.jsonl, summary.json, figures{video}")
+    figures = ", figures" if result.records else ""
+    print(f"wrote {out_dir}/episode.jsonl, summary.json{figures}{video}")
+    if interrupted:
+        raise KeyboardInterrupt  # the CLI says "sapomdp demo: interrupted", exit 130
     return 0
+
+
+def _run_episode(
+    args: argparse.Namespace, config: SAConfig, out_dir: Path, progress: _ProgressLine
+) -> tuple[EpisodeResult, bool]:
+    """Run and record the episode; the result and whether Ctrl-C / SIGTERM stopped it (its
+    run directory complete for the steps done)."""
+    writer = None if args.no_video else _open_video(config, out_dir)
+    arm = make_arm(config)
+    try:
+        observers: list[StepObserver] = []
+        if writer is not None:
+            from sapomdp.robot.video import VideoObserver
+
+            observers.append(VideoObserver(cast(RenderableArm, arm), writer))
+        return (
+            run_config(
+                config,
+                out_dir,
+                arm=arm,
+                observers=observers,
+                on_progress=None if args.quiet else progress,
+            ),
+            False,
+        )
+    except EpisodeInterrupted as stop:
+        return stop.result, True
+    finally:
+        arm.close()

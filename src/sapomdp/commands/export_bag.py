@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sapomdp.autonomy.run_directory import read_summary, summary_says_interrupted
 from sapomdp.commands._output_paths import OutputKind, require_writable
 
 NAME = "export-bag"
@@ -47,6 +48,10 @@ def run(args: argparse.Namespace) -> int:
     for bag_format, path in output_paths(args.run_dir, fmt, args.out).items():
         require_writable(option, path, kinds[bag_format])
     paths = export_bag(args.run_dir, fmt, args.out, start_time_s=args.start_time)
+    summary = read_summary(args.run_dir)
+    stopped = ""
+    if summary_says_interrupted(summary):
+        stopped = f"  (an interrupted run: its {summary.get('steps')} steps done)"
     for written, path in paths.items():
-        print(f"{written.value}: {path}")
+        print(f"{written.value}: {path}{stopped}")
     return 0

@@ -45,5 +45,11 @@ def run(args: argparse.Namespace) -> int:
         videos = f", {result.written_videos} of {result.recorded_videos} recorded videos"
         if result.written_videos < result.recorded_videos:
             videos += " (LeRobot keeps videos when every episode has one; robomimic, Minari none)"
-    print(f"{fmt.value}: {result.episodes} episodes, {result.steps} steps{videos} -> {result.path}")
+    stopped = ""
+    if result.interrupted:
+        stopped = f", {result.interrupted} interrupted (exported as truncated)"
+    print(
+        f"{fmt.value}: {result.episodes} episodes, {result.steps} steps{videos}{stopped} "
+        f"-> {result.path}"
+    )
     return 0

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from sapomdp.commands._config_args import add_config_arguments
+from sapomdp.commands._config_args import (
+    PERSON_FACING_DEFAULTS,
+    add_config_arguments,
+    load_config_or_scenario,
+)
 from sapomdp.errors import UserError
 
 NAME = "ros"
@@ -70,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--master-wait must be ≥ 0 s, got {args.master_wait}")
     settings = NodeSettings(
         config_path=None if args.config is None else str(args.config),
-        overrides=tuple(args.overrides),
+        overrides=(*PERSON_FACING_DEFAULTS, *args.overrides),
         mode=Mode(args.mode),
         backend=args.backend,
         input_topic=args.input_topic,
@@ -80,4 +84,4 @@ def run(args: argparse.Namespace) -> int:
         master_wait_s=args.master_wait,
         ros_argv=("sapomdp-ros", *args.ros_args),
     )
-    return run_node(settings)
+    return run_node(settings, load_config_or_scenario)

@@ -17,7 +17,11 @@ from pathlib import Path
 
 from sapomdp.autonomy.config import ArmKind, SAConfig, config_from_mapping
 from sapomdp.autonomy.run_directory import CONFIG_FILE
-from sapomdp.commands._config_args import add_config_arguments, config_from_args
+from sapomdp.commands._config_args import (
+    PERSON_FACING_DEFAULTS,
+    add_config_arguments,
+    config_from_args,
+)
 from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputSource
@@ -105,7 +109,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     hold = [] if args.hold_steps is None else [f"teleop.hold_steps={args.hold_steps}"]
     backend = args.backend or ArmKind.ROBOSUITE.value
-    config = config_from_args(args, [f"episode.backend={backend}", *hold])
+    config = config_from_args(
+        args, [f"episode.backend={backend}", *hold], defaults=PERSON_FACING_DEFAULTS
+    )
     analog = source in (InputSource.GAMEPAD, InputSource.SPACEMOUSE)
     if args.view and not analog:
         raise UserError("--view goes with --input gamepad or spacemouse")

@@ -29,6 +29,7 @@ from sapomdp.autonomy.run_directory import (
     SUMMARY_FILE,
     read_step_lines,
     read_summary,
+    summary_says_interrupted,
 )
 from sapomdp.errors import UserError
 from sapomdp.ros.bridge import (
@@ -67,6 +68,8 @@ class Episode:
     true_goal: str | None
     dt: float
     steps: tuple[StepState, ...]
+    #: the run was stopped (Ctrl-C, SIGTERM) before its episode ended
+    interrupted: bool = False
 
 
 def _vec3(value: Any, where: str) -> Vec3:
@@ -124,7 +127,8 @@ def load_episode(run_dir: str | Path) -> Episode:
     summary_dt = summary.get("dt")
     dt = _episode_dt(raw, summary_dt, run)
     steps = tuple(_step(where, rec, names, positions, dt) for where, rec in raw)
-    return Episode(run, tuple(names), tuple(positions), true_goal, dt, steps)
+    interrupted = summary_says_interrupted(summary)
+    return Episode(run, tuple(names), tuple(positions), true_goal, dt, steps, interrupted)
 
 
 def _episode_dt(raw: Sequence[tuple[str, dict[str, Any]]], summary_dt: Any, run: Path) -> float:

@@ -39,7 +39,7 @@ import math
 import signal
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
@@ -69,6 +69,9 @@ if TYPE_CHECKING:
     from sapomdp.autonomy.loop import SharedControlLoop
     from sapomdp.autonomy.run_directory import StepRecord
 
+#: Reads the node's config: ``~config`` (``None``: the paper's) and the overrides, in order.
+ConfigLoader = Callable[[str | None, Sequence[str]], "SAConfig"]
+
 
 def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
     """The shared-control loop the node runs, built by :func:`sapomdp.assembly.build` (the
@@ -85,7 +88,12 @@ def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
 class SapomdpNode:
     """Owns the loop, the ROS publishers/subscribers and the watchdog. Call :meth:`spin`."""
 
-    def __init__(self, settings: NodeSettings, ros: RosModules | None = None) -> None:
+    def __init__(
+        self,
+        settings: NodeSettings,
+        ros: RosModules | None = None,
+        load: ConfigLoader | None = None,
+    ) -> None:
         from sapomdp.autonomy.config import Space, load_config
 
         self.ros = ros if ros is not None else load_ros()
@@ -99,7 +107,7 @@ class SapomdpNode:
         overrides = list(settings.overrides)
         if settings.backend is not None:
             overrides.append(f"episode.backend={settings.backend}")
-        self.config = config = load_config(settings.config_path, overrides)
+        self.config = config = (load or load_config)(settings.config_path, overrides)
         self.names = tuple(config.object_names)
         self.positions = tuple(
             (float(o.position[0]), float(o.position[1]), float(o.position[2]))
@@ -357,11 +365,13 @@ class SapomdpNode:
         )
 
 
-def run_node(settings: NodeSettings) -> int:
-    """Start the node and spin until shutdown. Raises UserError for bad configuration."""
+def run_node(settings: NodeSettings, load: ConfigLoader | None = None) -> int:
+    """Start the node and spin until shutdown; ``load`` reads ``~config`` (default
+    :func:`~sapomdp.autonomy.config.load_config`: a TOML path). Raises UserError for bad
+    configuration."""
     ros = load_ros()
     try:
-        node = SapomdpNode(settings, ros)
+        node = SapomdpNode(settings, ros, load)
     except BaseException:
         ros.rospy.signal_shutdown("sapomdp node failed to start")
         raise

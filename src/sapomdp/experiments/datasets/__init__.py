@@ -22,13 +22,14 @@ class DatasetFormat(StrEnum):
 class ExportResult:
     """Where the dataset is (its directory, or the HDF5 file) and how much went in: episodes,
     steps, the runs' videos and those the dataset holds (LeRobot's only, when every episode
-    has one)."""
+    has one), and how many episodes an interrupted run stopped (exported as truncated)."""
 
     path: Path
     episodes: int
     steps: int
     recorded_videos: int
     written_videos: int
+    interrupted: int = 0
 
 
 def export_dataset(run_dirs: Sequence[Path], fmt: DatasetFormat, out: Path) -> ExportResult:
@@ -52,6 +53,7 @@ def export_dataset(run_dirs: Sequence[Path], fmt: DatasetFormat, out: Path) -> E
         sum(e.steps for e in episodes),
         recorded_videos=sum(e.video is not None for e in episodes),
         written_videos=written,
+        interrupted=sum(e.interrupted for e in episodes),
     )
 
 

@@ -40,6 +40,7 @@ from sapomdp.autonomy.run_directory import (
     StepRecord,
     read_step_lines,
     read_summary,
+    summary_says_interrupted,
 )
 from sapomdp.errors import UserError
 from sapomdp.robot.video import VIDEO_NAME
@@ -82,6 +83,8 @@ class DatasetEpisode:
     truncated: bool
     grasped: str | None
     video: Path | None
+    #: the run was stopped (Ctrl-C, SIGTERM) during this, its last episode: ``truncated``
+    interrupted: bool = False
 
     @property
     def steps(self) -> int:
@@ -134,7 +137,7 @@ def read_run_episodes(run_dir: Path) -> list[DatasetEpisode]:
     """
     _check_exportable(run_dir)
     config = _read_config(run_dir)
-    read_summary(run_dir)  # a finished (or interrupted and summarised) run
+    interrupted = summary_says_interrupted(read_summary(run_dir))  # finished or interrupted
     grouped: dict[int, list[StepRecord]] = {}
     for where, line in read_step_lines(run_dir):
         grouped.setdefault(int(line.get("episode", 1)), []).append(
@@ -144,8 +147,16 @@ def read_run_episodes(run_dir: Path) -> list[DatasetEpisode]:
         raise UserError(f"{run_dir / EPISODE_FILE}: no steps")
     video = run_dir / VIDEO_NAME
     single = len(grouped) == 1
+    last = max(grouped)
     return [
-        _episode(run_dir, number, records, config, video if single and video.exists() else None)
+        _episode(
+            run_dir,
+            number,
+            records,
+            config,
+            video if single and video.exists() else None,
+            interrupted=interrupted and number == last,
+        )
         for number, records in sorted(grouped.items())
     ]
 
@@ -156,6 +167,7 @@ def _episode(
     records: list[StepRecord],
     config: SAConfig,
     video: Path | None,
+    interrupted: bool = False,
 ) -> DatasetEpisode:
     model = SharedAutonomyPOMDP.from_config(config)
     names = config.object_names
@@ -214,9 +226,10 @@ def _episode(
         grasp_phase=phases.astype(np.int64),
         reward=reward,
         terminated=terminated,
-        truncated=not terminated and n >= config.episode.max_steps,
+        truncated=not terminated and (n >= config.episode.max_steps or interrupted),
         grasped=grasped,
         video=video,
+        interrupted=interrupted,
     )
 
 
