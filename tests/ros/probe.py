@@ -67,7 +67,14 @@ def main() -> int:
         with lock:
             state["marker_msgs"] += 1
             state["markers"] = [
-                {"ns": m.ns, "id": m.id, "type": m.type, "scale": m.scale.x, "text": m.text}
+                {
+                    "ns": m.ns,
+                    "id": m.id,
+                    "type": m.type,
+                    "scale": m.scale.x,
+                    "text": m.text,
+                    "position": [m.pose.position.x, m.pose.position.y, m.pose.position.z],
+                }
                 for m in msg.markers
             ]
 

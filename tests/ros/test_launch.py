@@ -1,5 +1,6 @@
-"""``launch/sapomdp.launch`` really starts the node under roslaunch (teleop and RViz off: neither
-is installable here), and the RViz config is valid YAML (read with ruamel.yaml, which rosbags
+"""``launch/sapomdp.launch`` really starts the node under roslaunch with its defaults (teleop and
+RViz are optional and off by default: neither is installable here, and roslaunch must print no
+red "cannot launch node" line for them), and the RViz config is valid YAML (read with ruamel.yaml, which rosbags
 brings) pointing at the node's topics."""
 
 from __future__ import annotations
@@ -33,8 +34,6 @@ def test_roslaunch_starts_the_node(ros_master: RosMaster, tmp_path: Path) -> Non
         [
             "roslaunch",
             str(LAUNCH_DIR / "sapomdp.launch"),
-            "teleop:=false",
-            "rviz:=false",
             "true_goal:=lemon",
             "set:=planner.kind=hindsight; episode.seed=3",
         ],
@@ -50,6 +49,8 @@ def test_roslaunch_starts_the_node(ros_master: RosMaster, tmp_path: Path) -> Non
         assert result["ce"] is not None  # ~true_goal reached the node as a param
         launch.send_signal(signal.SIGINT)
         assert launch.wait(timeout=30) == 0
+        text = (tmp_path / "roslaunch.log").read_text(errors="replace")
+        assert "ERROR" not in text and "cannot launch node" not in text, text
     finally:
         if launch.poll() is None:
             os.killpg(launch.pid, signal.SIGKILL)
