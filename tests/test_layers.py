@@ -2,8 +2,8 @@
 
 core (protocols, beliefs, metrics, simulate; pure NumPy) < solvers < problems < autonomy <
 robot < assembly (the composition root) < teleop, ros, experiments, envs < commands < cli.
-``errors`` and ``resources`` sit below everything. Imports inside functions and under
-``TYPE_CHECKING`` count too: a lazy import is still a dependency.
+``errors``, ``resources`` and ``registration`` (the Gymnasium ids) sit below everything.
+Imports inside functions and under ``TYPE_CHECKING`` count too: a lazy import is still a dependency.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "sapomdp"
 LAYERS: dict[str, int] = {
     "errors": 0,
     "resources": 0,
+    "registration": 0,
     "core": 1,
     "solvers": 2,
     "problems": 3,

@@ -1,7 +1,7 @@
 """``launch/sapomdp.launch`` really starts the node under roslaunch with its defaults (teleop and
 RViz are optional and off by default: neither is installable here, and roslaunch must print no
-red "cannot launch node" line for them), and the RViz config is valid YAML (read with ruamel.yaml, which rosbags
-brings) pointing at the node's topics."""
+red "cannot launch node" line for them), and the RViz config is valid YAML (read with
+ruamel.yaml, which rosbags brings) pointing at the node's topics."""
 
 from __future__ import annotations
 

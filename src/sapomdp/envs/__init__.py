@@ -1,4 +1,5 @@
-"""Gymnasium environments of sapomdp, registered on import:
+"""Gymnasium environments of sapomdp, registered by ``import sapomdp``
+(:mod:`sapomdp.registration`):
 
 - ``sapomdp/SharedAutonomy-v0``: discrete actions (the SAPOMDP's motions and ``grasp``);
 - ``sapomdp/SharedAutonomyContinuous-v0``: a Box [-1, 1]⁴ (direction and grasp score).
@@ -14,14 +15,8 @@ from __future__ import annotations
 import gymnasium as gym
 
 from sapomdp.envs.shared_autonomy import SharedAutonomyEnv
+from sapomdp.registration import CONTINUOUS_ID, DISCRETE_ID, register_environments
 
-DISCRETE_ID = "sapomdp/SharedAutonomy-v0"
-CONTINUOUS_ID = "sapomdp/SharedAutonomyContinuous-v0"
-_ENTRY_POINT = "sapomdp.envs.shared_autonomy:SharedAutonomyEnv"
-
-if DISCRETE_ID not in gym.registry:
-    gym.register(DISCRETE_ID, entry_point=_ENTRY_POINT, kwargs={"action": "discrete"})
-if CONTINUOUS_ID not in gym.registry:
-    gym.register(CONTINUOUS_ID, entry_point=_ENTRY_POINT, kwargs={"action": "continuous"})
+register_environments(gym)
 
 __all__ = ["CONTINUOUS_ID", "DISCRETE_ID", "SharedAutonomyEnv"]

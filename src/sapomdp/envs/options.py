@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from enum import StrEnum
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.config import SAConfig, config_from_mapping
 from sapomdp.errors import UserError
 from sapomdp.experiments.scenarios import available_scenarios, load_scenario
 
@@ -40,8 +41,11 @@ def parse_option(name: str, value: object, enum: type[E]) -> E:
     return enum(value)
 
 
-def resolve_config(config: SAConfig | str | Path | None, scenario: str | None) -> SAConfig:
-    """The environment's configuration: ``config`` (an :class:`SAConfig` or a TOML path), else
+def resolve_config(
+    config: SAConfig | Mapping[str, Any] | str | Path | None, scenario: str | None
+) -> SAConfig:
+    """The environment's configuration: ``config`` (an :class:`SAConfig`, a TOML path, or the
+    mapping a run's ``config.json`` holds, as a recorded dataset's env spec carries it), else
     the shipped ``scenario`` by name, else the paper's scenario.
 
     Raises:
@@ -51,9 +55,13 @@ def resolve_config(config: SAConfig | str | Path | None, scenario: str | None) -
         raise UserError("give config= or scenario=, not both")
     if isinstance(config, SAConfig):
         return config
+    if isinstance(config, Mapping):
+        return config_from_mapping(config)
     if config is not None:
         if not isinstance(config, str | Path):
-            raise UserError(f"config = {config!r} must be an SAConfig or a TOML path")
+            raise UserError(
+                f"config = {config!r} must be an SAConfig, a TOML path or a config mapping"
+            )
         return load_scenario(Path(config))
     if scenario is None:
         return load_scenario("paper")

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -113,7 +114,7 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
 
     def __init__(
         self,
-        config: SAConfig | str | Path | None = None,
+        config: SAConfig | Mapping[str, Any] | str | Path | None = None,
         scenario: str | None = None,
         backend: ArmKind | str = ArmKind.KINEMATIC,
         action: ActionKind | str = ActionKind.DISCRETE,

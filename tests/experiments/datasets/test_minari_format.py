@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from sapomdp.autonomy.run_directory import read_steps
+from sapomdp.envs import DISCRETE_ID
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets import DatasetFormat, export_dataset
 from sapomdp.experiments.datasets.minari_format import DEFAULT_DATASET_ID
@@ -46,3 +47,24 @@ def test_an_existing_dataset_is_not_overwritten(demo_run: Path, tmp_path: Path) 
     export_dataset([demo_run], DatasetFormat.MINARI, tmp_path)
     with pytest.raises(UserError, match="exists"):
         export_dataset([demo_run], DatasetFormat.MINARI, tmp_path)
+
+
+def test_the_dataset_recovers_its_environment(
+    demo_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The env spec is recorded: ``recover_environment()`` builds the run's environment (its
+    objects, arm and the belief observed), whose spaces are the dataset's."""
+    export_dataset([demo_run], DatasetFormat.MINARI, tmp_path)
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))
+    dataset = minari.load_dataset(DEFAULT_DATASET_ID)
+    assert dataset.spec.env_spec is not None and dataset.spec.env_spec.id == DISCRETE_ID
+    env = dataset.recover_environment()
+    try:
+        assert env.observation_space == dataset.observation_space
+        assert env.action_space == dataset.action_space
+        obs, _ = env.reset(seed=0)
+        episode = next(dataset.iterate_episodes())
+        np.testing.assert_allclose(obs["goal_positions"], episode.observations["goal_positions"][0])
+        np.testing.assert_allclose(obs["ee_position"], episode.observations["ee_position"][0])
+    finally:
+        env.close()

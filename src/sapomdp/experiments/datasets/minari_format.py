@@ -6,11 +6,14 @@ One :class:`minari.data_collector.EpisodeBuffer` per episode goes to
 SAPOMDP action the robot applied). Per step ``infos`` carry the intent label (``intent``: the
 operator's goal index), the assisted ``command`` (m), ``grasp_phase`` and ``time_s``. The
 dataset lives in ``OUT/<namespace>/<name>-v0`` (Minari's layout under ``MINARI_DATASETS_PATH``
-= ``OUT``): ``MINARI_DATASETS_PATH=OUT minari.load_dataset(dataset_id)`` reads it.
+= ``OUT``): ``MINARI_DATASETS_PATH=OUT minari.load_dataset(dataset_id)`` reads it. The
+dataset records the environment's spec (``sapomdp/SharedAutonomy-v0`` with the first run's
+config, its arm and ``observe_belief=True``), so ``dataset.recover_environment()`` rebuilds it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import warnings
 from collections.abc import Iterator, Sequence
@@ -20,7 +23,10 @@ from typing import Any
 
 import numpy as np
 
+from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.autonomy.run_directory import config_to_json
+from sapomdp.envs import DISCRETE_ID
 from sapomdp.envs.spaces import discrete_action_space, observation_space
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import DatasetEpisode
@@ -72,6 +78,22 @@ def datasets_path(out: Path) -> Iterator[None]:
             os.environ[DATASETS_PATH_VARIABLE] = previous
 
 
+def environment_spec(config: SAConfig) -> Any:
+    """The ``gymnasium.envs.registration.EnvSpec`` of the environment the episodes of
+    ``config`` ran in: the registered discrete id with the run's config (as ``config.json``
+    holds it), arm and the belief observed, all JSON-serialisable for Minari."""
+    import gymnasium
+
+    base = gymnasium.spec(DISCRETE_ID)
+    kwargs = {
+        **base.kwargs,
+        "config": config_to_json(config),
+        "backend": config.episode.backend.value,
+        "observe_belief": True,
+    }
+    return dataclasses.replace(base, kwargs=kwargs)
+
+
 def write_minari(
     episodes: Sequence[DatasetEpisode], out: Path, dataset_id: str = DEFAULT_DATASET_ID
 ) -> Path:
@@ -90,13 +112,14 @@ def write_minari(
         raise UserError(f"{target} exists; choose another --out or remove it")
     out.mkdir(parents=True, exist_ok=True)
     with datasets_path(out), warnings.catch_warnings():
-        # Minari advises a code permalink, an e-mail and an env spec: a recorded run has none
+        # Minari advises a code permalink and an e-mail: a recorded run has neither
         warnings.filterwarnings("ignore", category=UserWarning, module="minari")
         minari.create_dataset_from_buffers(
             dataset_id=dataset_id,
             buffer=[_buffer(e, i) for i, e in enumerate(episodes)],
             observation_space=observation_space(model, observe_belief=True),
             action_space=discrete_action_space(model),
+            env=environment_spec(first.config),
             algorithm_name=", ".join(sorted({e.config.planner.kind.value for e in episodes})),
             author="sapomdp export-dataset",
             description=(
