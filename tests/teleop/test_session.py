@@ -11,7 +11,7 @@ from sapomdp.assembly import make_arm
 from sapomdp.autonomy.config import load_config
 from sapomdp.teleop.keymap import TERMINAL_KEYMAP, VIEWER_KEYMAP, Action, terminal_keymap
 from sapomdp.teleop.session import TeleopSession
-from sapomdp.teleop.status import session_status
+from sapomdp.teleop.status import REFUSAL_SHOWN_S, session_status
 
 OVER_LEMON = "scene.ee_start=[0.7, 0.16, 0.88]"
 
@@ -47,6 +47,22 @@ def test_a_grasp_request_out_of_reach_is_ignored_and_the_status_says_so(tmp_path
     np.testing.assert_array_equal(session.ee_position(), start)
     event = session_status(session, VIEWER_KEYMAP).event
     assert event == "grasp ignored: no object within reach - steer closer, then Keypad Enter"
+    session.close()
+
+
+def test_the_grasp_ignored_line_stays_long_enough_to_read(tmp_path: Path) -> None:
+    """2 s of control steps (20 at Δt = 0.1 s; teleop paces them in real time): the line does
+    not vanish with the next step, and then gives way to the usual status."""
+    session = _session(tmp_path, 'planner.kind="pomcp"')
+    session.handle(Action.GRASP)
+    events = []
+    for _ in range(round(REFUSAL_SHOWN_S / session.model.dt) + 3):
+        session.step()
+        events.append(session_status(session, TERMINAL_KEYMAP).event)
+    shown = round(REFUSAL_SHOWN_S / session.model.dt)
+    assert REFUSAL_SHOWN_S >= 1.5
+    assert all(e.startswith("grasp ignored: no object within reach") for e in events[:shown])
+    assert not any(e.startswith("grasp ignored") for e in events[shown:]), events[shown:]
     session.close()
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.typing import NDArray
+from tests.processes import die_with_parent, kill_group
 from tests.teleop.conftest import screenshot, teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
@@ -207,3 +208,38 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
     rate = re.search(r"viewer: \d+ frames in [\d.]+ s \(([\d.]+) frames/s\)", stdout)
     assert rate is not None, stdout
     assert float(rate.group(1)) >= 4.0, rate.group(0)
+
+
+def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> None:
+    """Grasp the lemon from over it in a 480 px wide window: the whole post-grasp line (what
+    happened, then the keys for a new episode and quit) is on the screen, wrapped, and read
+    back by OCR up to its last word."""
+    app = subprocess.Popen(
+        [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(tmp_path / "session"),
+         "--max-seconds", "120", "--set", "scene.ee_start=[0.7, 0.16, 0.88]"],
+        env=teleop_env(xvfb), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True, preexec_fn=die_with_parent,
+    )  # fmt: skip
+    try:
+        window = viewer_window(xvfb, app, name="MuJoCo :")
+        xdotool(xvfb, "windowsize", "--sync", window, "480", "640")
+        shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480))
+        xdotool(xvfb, "windowfocus", "--sync", window)
+        xdotool(xvfb, "key", "KP_Enter")
+        panel = ""
+
+        def grasped(rgb: NDArray[np.uint8]) -> bool:
+            nonlocal panel
+            panel = ocr(
+                tmp_path / "grasped.png", f"{rgb.shape[1]}x{rgb.shape[0] // 2}+0+0", tmp_path
+            )
+            return reads("grasped", panel) and reads("lifted", panel)
+
+        shot_when(xvfb, window, tmp_path / "grasped.png", grasped, timeout_s=120)
+        xdotool(xvfb, "key", "KP_Subtract")
+        app.communicate(timeout=60)
+    finally:
+        kill_group(app)
+    assert app.returncode == 0
+    for word in ("lemon", "keypad", "new", "episode", "quit"):
+        assert reads(word, panel), (word, panel)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -62,7 +63,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="arm: robosuite Sawyer (default) or kinematic point arm (not with the viewer)",
     )
     parser.add_argument(
-        "--max-seconds", type=float, default=None, help="end the session after this long (s)"
+        "--max-seconds",
+        type=float,
+        default=None,
+        help="end the session after this long (s, > 0; default: until you quit)",
     )
     parser.add_argument(
         "--hold-steps",
@@ -95,6 +99,12 @@ def _session_dir(args: argparse.Namespace, source: InputSource) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     source = InputSource(args.input)
+    if args.max_seconds is not None and not (
+        math.isfinite(args.max_seconds) and args.max_seconds > 0
+    ):
+        raise UserError(
+            f"--max-seconds must be a positive number of seconds, got {args.max_seconds}"
+        )
     if (args.trace is not None) != (source is InputSource.REPLAY):
         raise UserError("a FILE goes with --input replay, and --input replay needs one")
     out_dir = _session_dir(args, source)

@@ -12,6 +12,7 @@ session hung.)
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping
 from typing import Any
 
@@ -31,6 +32,10 @@ PANEL_DEPTH = 0.3
 LINE_PX = 22
 MARGIN_PX = 14
 
+#: Width of one character of MuJoCo's label font, pixels: a conservative bound (measured
+#: 7.25 px per character on average over the post-grasp line under Xvfb, mujoco 3.3.7).
+CHAR_PX = 8
+
 #: Height of an object's belief label above the object's centre, m.
 LABEL_HEIGHT = 0.12
 
@@ -49,6 +54,28 @@ def panel_lines(status: SessionStatus, keymap: KeyMap, show_help: bool) -> list[
     lines.append(status.event)
     lines += keymap.help_lines() if show_help else [status.help_hint]
     return lines
+
+
+def fit_lines(lines: list[str], width_px: int) -> list[str]:
+    """``lines`` wrapped to a window ``width_px`` wide (the panel's margin on both sides), so
+    none runs off its right edge: a long line breaks at its " - " (what happened - what to do
+    next) and then between words; continuation lines are indented by two spaces."""
+    columns = max(20, (width_px - 2 * MARGIN_PX) // CHAR_PX)
+    fitted: list[str] = []
+    for line in lines:
+        if len(line) <= columns:
+            fitted.append(line)
+            continue
+        parts = line.split(" - ")
+        for k, part in enumerate(parts):
+            fitted += textwrap.wrap(
+                part,
+                width=columns,
+                initial_indent="" if k == 0 else "  ",
+                subsequent_indent="  ",
+                break_on_hyphens=False,
+            )
+    return fitted
 
 
 def _add_label(scn: Any, pos_world: Vec3, text: str) -> None:
@@ -79,7 +106,8 @@ def draw_overlay(
     object_labels: Mapping[str, tuple[Vec3, float]],
 ) -> None:
     """Replace the geoms of ``scn`` (the viewer's ``user_scn``; call under ``viewer.lock()``)
-    with the panel ``lines`` in the top-left corner of a ``size_px`` = (width, height) pixel
+    with the panel ``lines`` (wrapped to the window's width, :func:`fit_lines`) in the top-left
+    corner of a ``size_px`` = (width, height) pixel
     window seen through ``view``, and a ``"name  p"`` label above each object
     (``name → (centre in the world frame in m, probability)``)."""
     width, height = size_px
@@ -88,7 +116,7 @@ def draw_overlay(
         return
     aspect = width / height
     sx = -1.0 + 2.0 * MARGIN_PX / width
-    for i, line in enumerate(lines):
+    for i, line in enumerate(fit_lines(lines, width)):
         sy = 1.0 - 2.0 * (MARGIN_PX + LINE_PX * (i + 1)) / height
         _add_label(scn, screen_point(view, fovy_deg, aspect, sx, sy, PANEL_DEPTH), line)
     for name, (centre, p) in object_labels.items():

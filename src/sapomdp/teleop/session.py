@@ -131,6 +131,16 @@ class TeleopSession:
             return self.records[-1][1]
         return None
 
+    def steps_since_grasp_ignored(self, within: int) -> int | None:
+        """Steps since this episode's latest grasp request that had no object within reach
+        (0: on the latest step), if one was among its last ``within`` steps; else ``None``."""
+        for age, (episode, record) in enumerate(reversed(self.records[-within:])):
+            if episode != self.episode:
+                return None
+            if record.grasp_ignored:
+                return age
+        return None
+
     def steps_in_episode(self) -> int:
         """Control steps taken in the current episode."""
         return sum(1 for ep, _ in self.records if ep == self.episode)

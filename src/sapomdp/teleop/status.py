@@ -8,6 +8,7 @@ label font has no other glyphs).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from sapomdp.teleop.keymap import Action, KeyMap
@@ -42,6 +43,12 @@ class SessionStatus:
     help_hint: str
 
 
+#: How long an answer to a refused request ("grasp ignored: ...") stays on the display, s of
+#: control time. Teleop runs its control steps at the real-time pace (Δt each, or slower), so
+#: this is at least as long in wall time: long enough to read the line.
+REFUSAL_SHOWN_S = 2.0
+
+
 def _key(keymap: KeyMap, action: Action) -> str:
     keys = keymap.keys_for(action)
     return keys[0] if keys else "?"
@@ -58,6 +65,8 @@ def session_status(session: TeleopSession, keymap: KeyMap) -> SessionStatus:
     last = session.last_record()
     next_steps = f"{_key(keymap, Action.RESET)}: new episode, {_key(keymap, Action.QUIT)}: quit"
     grasp_key = _key(keymap, Action.GRASP)
+    shown_steps = math.ceil(REFUSAL_SHOWN_S / session.model.dt - 1e-9)
+    refused = session.steps_since_grasp_ignored(within=shown_steps) is not None
     if session.outcome is not None:
         o = session.outcome
         lift = "" if o.lift_height_m is None else f", lifted {100 * o.lift_height_m:.0f} cm"
@@ -67,10 +76,10 @@ def session_status(session: TeleopSession, keymap: KeyMap) -> SessionStatus:
             event = f"episode over, {session.ignored_presses} keys ignored: {event}"
     elif last is not None and last.grasp is not None:
         event = f"grasping the {last.grasp}: {last.grasp_phase or 'start'}"
-    elif last is not None and last.grasp_ignored:
-        event = f"grasp ignored: no object within reach - steer closer, then {grasp_key}"
     elif last is not None and last.reached is not None:
         event = f"over the {last.reached} - {grasp_key}: grasp it"
+    elif refused:
+        event = f"grasp ignored: no object within reach - steer closer, then {grasp_key}"
     elif session.steps_in_episode() == 0:
         event = "ready - press a move key to steer"
     elif session.assistance and session.loop.robot_waiting:
