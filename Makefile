@@ -6,10 +6,13 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 EXTRAS ?= sim,bench,ray,ros,learn,devices,dev
+# pytest-xdist: the suite on 2 worker processes (its subprocesses, ports, X displays and temp
+# directories are per test; see docs/testing.md). PYTEST_WORKERS=0 runs it in one process.
+PYTEST_WORKERS ?= 2
 PYTEST_ARGS ?=
 LINT_PATHS := src tests $(wildcard benchmarks)
 
-.PHONY: demo test install system-deps lint typecheck bench clean clean-numba
+.PHONY: demo test test-loaded install system-deps lint typecheck bench clean clean-numba
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,7 +38,11 @@ typecheck: install
 	$(BIN)/mypy
 
 test: install system-deps lint typecheck
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
+
+# The suite beside two CPU-bound processes (a loaded 2-core machine): it must pass the same.
+test-loaded: install system-deps lint typecheck
+	$(BIN)/python scripts/test_under_load.py --hogs 2 -- -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 bench: install system-deps
 	$(BIN)/sapomdp bench

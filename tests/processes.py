@@ -53,5 +53,12 @@ def group_process(argv: Sequence[str], **popen: Any) -> Iterator[subprocess.Pope
         kill_group(proc)
 
 
+def guarded(*command: str) -> list[str]:
+    """``command`` under ``tests/group_guard.py``: for a command that starts children of its
+    own (roscore, roslaunch), so that its whole group dies with pytest."""
+    guard = Path(__file__).with_name("group_guard.py")
+    return [sys.executable, str(guard), str(os.getpid()), "--", *command]
+
+
 def sapomdp_argv(*args: str) -> list[str]:
     return [sys.executable, "-m", "sapomdp.cli", *args]

@@ -1,5 +1,12 @@
 """Installed from a wheel, outside the checkout, sapomdp finds its shipped configs: the README's
-`sapomdp sweep configs/sweeps/example.toml` and `sapomdp demo` work from any directory."""
+`sapomdp sweep configs/sweeps/example.toml` and `sapomdp demo` work from any directory; and the
+wheel's metadata makes the simulation (robosuite, mujoco, imageio with ffmpeg) a base
+dependency, so a plain `pip install sapomdp` runs the Sawyer demo (`sim` stays, empty).
+
+The test builds the wheel with `--no-deps` and installs it into a fresh venv whose dependencies
+come from this environment through a `.pth` file: no network, seconds not minutes. A real
+`pip install .` into a fresh venv resolving every dependency (done by hand, see
+docs/install.md) is too slow and network-bound for the suite."""
 
 from __future__ import annotations
 
@@ -9,6 +16,7 @@ import subprocess
 import sys
 import sysconfig
 import venv
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -20,17 +28,46 @@ USER_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
 
 
 @pytest.fixture(scope="module")
-def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A fresh virtual environment with sapomdp's wheel installed (no checkout on its path);
-    its dependencies come from this environment's site-packages through a .pth file, so the
-    test needs no network."""
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """sapomdp's wheel, built from this checkout without its dependencies."""
     root = tmp_path_factory.mktemp("wheel")
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(root), str(REPO)],
         check=True,
         env=USER_ENV,
     )
-    (wheel,) = root.glob("sapomdp-*.whl")
+    (built,) = root.glob("sapomdp-*.whl")
+    return built
+
+
+def _requirements(wheel: Path) -> list[str]:
+    with zipfile.ZipFile(wheel) as archive:
+        (name,) = (n for n in archive.namelist() if n.endswith(".dist-info/METADATA"))
+        metadata = archive.read(name).decode()
+    return [
+        line.split(":", 1)[1].strip()
+        for line in metadata.splitlines()
+        if line.startswith("Requires-Dist:")
+    ]
+
+
+def test_the_simulation_is_a_base_dependency(wheel: Path) -> None:
+    base = [r for r in _requirements(wheel) if "extra ==" not in r]
+    names = {
+        r.split(";")[0].split("[")[0].split("=")[0].split(">")[0].split("<")[0].strip()
+        for r in base
+    }
+    assert {"robosuite", "mujoco", "imageio", "numba", "rich"} <= names, base
+    assert any(r.startswith("imageio[ffmpeg]") for r in base), base
+    assert not any('extra == "sim"' in r for r in _requirements(wheel))  # sim: an empty alias
+
+
+@pytest.fixture(scope="module")
+def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A fresh virtual environment with sapomdp's wheel installed (no checkout on its path);
+    its dependencies come from this environment's site-packages through a .pth file, so the
+    test needs no network."""
+    root = tmp_path_factory.mktemp("venv")
     env_dir = root / "venv"
     venv.create(env_dir, with_pip=False)
     site = env_dir / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from tests.processes import die_with_parent
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
@@ -230,6 +231,8 @@ def test_interrupted_run_keeps_finished_steps(tmp_path: Path) -> None:
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        preexec_fn=die_with_parent,
     )
     episode = out / "episode.jsonl"
     deadline = time.monotonic() + 120

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from tests.experiments.conftest import cli_command, cli_env
 from tests.experiments.userstudy.conftest import SMALL, conditions, write_protocol
+from tests.processes import die_with_parent
 
 from sapomdp.cli import main
 
@@ -85,6 +86,7 @@ def test_sigkill_mid_trial_then_rerun_resumes_without_rerunning_finished_trials(
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
+        preexec_fn=die_with_parent,
     )
     second = study / "participants" / "P07" / "02-teleop-paper-2.partial"
     try:

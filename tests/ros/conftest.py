@@ -18,6 +18,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.processes import die_with_parent, guarded
+
 REPO = Path(__file__).resolve().parents[2]
 SRC = REPO / "src"
 
@@ -53,7 +55,7 @@ class RosMaster:
         self.starts += 1
         log = (self.home / f"roscore-{self.starts}.log").open("wb")
         self.proc = subprocess.Popen(
-            ["roscore", "-p", str(self.port)],
+            guarded("roscore", "-p", str(self.port)),  # rosmaster and rosout die with pytest
             env=self.env,
             stdout=log,
             stderr=subprocess.STDOUT,
@@ -108,6 +110,7 @@ class NodeProcess:
             stdout=self._out,
             stderr=subprocess.STDOUT,
             start_new_session=True,
+            preexec_fn=die_with_parent,
         )
 
     def text(self) -> str:
@@ -137,4 +140,6 @@ def run_probe(
         text=True,
         timeout=timeout_s,
         check=False,
+        start_new_session=True,
+        preexec_fn=die_with_parent,
     )

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 from ruamel.yaml import YAML
 
+from tests.processes import guarded
 from tests.ros.conftest import REPO, RosMaster, run_probe
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -31,12 +32,12 @@ def test_roslaunch_starts_the_node(ros_master: RosMaster, tmp_path: Path) -> Non
     }
     log = (tmp_path / "roslaunch.log").open("wb")
     launch = subprocess.Popen(
-        [
+        guarded(  # roslaunch's nodes die with pytest too
             "roslaunch",
             str(LAUNCH_DIR / "sapomdp.launch"),
             "true_goal:=lemon",
             "set:=planner.kind=hindsight; episode.seed=3",
-        ],
+        ),
         env=env,
         stdout=log,
         stderr=subprocess.STDOUT,

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.processes import guarded
 from tests.ros.conftest import NodeProcess, RosMaster
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -54,7 +55,7 @@ def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped
     node = NodeProcess(ros_master, tmp_path / "node.log", "--true-goal", "lemon")
     echo_log = (tmp_path / "echo.log").open("wb")
     echo = subprocess.Popen(
-        ["bash", "-c", ECHO],
+        guarded("bash", "-c", ECHO),
         env=ros_master.env,
         stdout=echo_log,
         stderr=subprocess.STDOUT,

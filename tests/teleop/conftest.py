@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.typing import NDArray
+from tests.processes import die_with_parent, kill_group
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -19,31 +20,32 @@ REPO = Path(__file__).resolve().parents[2]
 SCREEN = "1280x800x24"
 
 
-def _free_display() -> int:
-    for n in range(90, 400):
-        if not Path(f"/tmp/.X{n}-lock").exists() and not Path(f"/tmp/.X11-unix/X{n}").exists():
-            return n
-    raise RuntimeError("no free X display number in 90..399")
-
-
 @pytest.fixture
 def xvfb() -> Iterator[str]:
-    """A fresh Xvfb display (``":N"``), stopped after the test."""
-    n = _free_display()
+    """A fresh Xvfb display (``":N"``), stopped after the test. Xvfb picks a free display
+    number itself (``-displayfd``), so parallel test workers never race for one; it dies with
+    pytest (parent-death signal) and is killed with its test."""
+    read_end, write_end = os.pipe()
     proc = subprocess.Popen(
-        ["Xvfb", f":{n}", "-screen", "0", SCREEN, "-nolisten", "tcp"],
+        ["Xvfb", "-displayfd", str(write_end), "-screen", "0", SCREEN, "-nolisten", "tcp"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        pass_fds=(write_end,),
+        start_new_session=True,
+        preexec_fn=die_with_parent,
     )
-    socket = Path(f"/tmp/.X11-unix/X{n}")
-    deadline = time.monotonic() + 20
-    while not socket.exists():
-        assert proc.poll() is None, "Xvfb exited"
-        assert time.monotonic() < deadline, "Xvfb did not start"
-        time.sleep(0.1)
-    yield f":{n}"
-    proc.terminate()
-    proc.wait(timeout=10)
+    os.close(write_end)
+    try:
+        with os.fdopen(read_end) as numbers:
+            number = numbers.readline().strip()  # written once the display accepts clients
+        assert number.isdigit(), f"Xvfb exited before it chose a display ({proc.poll()})"
+        yield f":{number}"
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        finally:
+            kill_group(proc)
 
 
 def xdotool(display: str, *args: str) -> str:

@@ -142,6 +142,8 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,
+        preexec_fn=die_with_parent,
     )
     try:
         window = viewer_window(xvfb, app, name="MuJoCo :")  # titled once the model is loaded
@@ -176,7 +178,7 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
         stdout, stderr = app.communicate(timeout=60)
     finally:
         if app.poll() is None:
-            app.kill()
+            kill_group(app)
             app.communicate()
     assert app.returncode == 0, stderr
 

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from tests.processes import die_with_parent, kill_group
 from tests.teleop.conftest import teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
@@ -23,6 +24,8 @@ def test_viewer_keys_steer_the_arm_and_the_belief(xvfb: str, tmp_path: Path) -> 
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,
+        preexec_fn=die_with_parent,
     )
     try:
         window = viewer_window(xvfb, app)
@@ -39,7 +42,7 @@ def test_viewer_keys_steer_the_arm_and_the_belief(xvfb: str, tmp_path: Path) -> 
         _, stderr = app.communicate(timeout=60)
     finally:
         if app.poll() is None:
-            app.kill()
+            kill_group(app)
             app.communicate()
     assert app.returncode == 0, stderr
     steps = [json.loads(line) for line in (out / "episode.jsonl").read_text().splitlines()]

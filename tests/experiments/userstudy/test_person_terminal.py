@@ -18,6 +18,7 @@ from sapomdp.autonomy.run_directory import EpisodeSummary, read_step_lines, read
 from sapomdp.experiments.userstudy.person import SESSION_FILE
 from tests.experiments.conftest import cli_command, cli_env
 from tests.experiments.userstudy.conftest import conditions, write_protocol
+from tests.processes import die_with_parent, kill_group
 
 PROTOCOL = """
 instructions = "Steer the arm with the keys shown."
@@ -74,6 +75,7 @@ def test_a_person_runs_the_protocol_from_the_terminal(tmp_path: Path) -> None:
                     "--out", str(study)),
         env={**cli_env(), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")},
         stdin=slave, stdout=slave, stderr=slave, start_new_session=True,
+        preexec_fn=die_with_parent,
     )  # fmt: skip
     os.close(slave)
     term = Terminal(master)
@@ -94,8 +96,7 @@ def test_a_person_runs_the_protocol_from_the_terminal(tmp_path: Path) -> None:
         assert proc.wait(timeout=120) == 0, term.text[-3000:]
     finally:
         if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+            kill_group(proc)
         os.close(master)
     term.wait_for("manifest:", timeout_s=10)
     assert term.text.count("is not a whole number from 0 to 100") == 2

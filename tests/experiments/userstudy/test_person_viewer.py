@@ -14,6 +14,7 @@ import pytest
 from sapomdp.autonomy.run_directory import EpisodeSummary, read_step_lines, read_summary
 from tests.experiments.conftest import cli_command
 from tests.experiments.userstudy.conftest import conditions, write_protocol
+from tests.processes import die_with_parent, kill_group
 from tests.teleop.conftest import teleop_env, xdotool
 from tests.teleop.conftest import xvfb as xvfb  # the fixture
 
@@ -50,6 +51,8 @@ def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> 
             stdout=out,
             stderr=subprocess.STDOUT,
             text=True,
+            start_new_session=True,
+            preexec_fn=die_with_parent,
         )
         try:
             assert app.stdin is not None
@@ -67,8 +70,7 @@ def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> 
             assert app.wait(timeout=180) == 0, log.read_text()[-3000:]
         finally:
             if app.poll() is None:
-                app.kill()
-                app.wait()
+                kill_group(app)
     entry = json.loads((study / "manifest.json").read_text())["participants"]["P11"]
     assert entry["mode"] == "person:viewer"
     assert [t["status"] for t in entry["trials"]] == ["finished", "finished"]
