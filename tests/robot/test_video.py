@@ -6,6 +6,7 @@ from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
+import pytest
 
 from sapomdp.robot.video import (
     TINT_LIKELY,
@@ -14,6 +15,7 @@ from sapomdp.robot.video import (
     belief_lines,
     belief_tint,
     draw_text_lines,
+    open_episode_video,
 )
 
 
@@ -49,3 +51,15 @@ def test_writer_frame_count_round_trips(tmp_path: Path) -> None:
     assert meta["fps"] == 10.0
     assert meta["codec"] == "h264"
     assert str(meta["pix_fmt"]).startswith("yuv420p")
+
+
+def test_without_ffmpeg_the_video_is_skipped_with_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """No encoder (here: IMAGEIO_FFMPEG_EXE naming a missing file): the demo's video is skipped
+    with one line instead of a traceback at the first frame; nothing is written."""
+    monkeypatch.setenv("IMAGEIO_FFMPEG_EXE", str(tmp_path / "missing" / "ffmpeg"))
+    writer, message = open_episode_video(tmp_path, 10.0)
+    assert writer is None and "\n" not in message
+    assert message.startswith("video skipped: no ffmpeg for the MP4: ") and "missing" in message
+    assert list(tmp_path.iterdir()) == []

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
@@ -136,12 +137,29 @@ class EpisodeVideoWriter:
         self.close()
 
 
+def _ffmpeg_problem() -> str | None:
+    """Why the MP4 encoder cannot run (imageio-ffmpeg's binary, or ``IMAGEIO_FFMPEG_EXE``,
+    missing or not executable), or ``None``."""
+    try:
+        import imageio_ffmpeg
+
+        exe = imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError) as exc:
+        return f"no ffmpeg for the MP4 ({exc}); pip install imageio-ffmpeg"
+    if shutil.which(exe) is None:
+        return f"no ffmpeg for the MP4: {exe} is not an executable (IMAGEIO_FFMPEG_EXE?)"
+    return None
+
+
 def open_episode_video(directory: str | Path, fps: float) -> tuple[EpisodeVideoWriter | None, str]:
     """An :class:`EpisodeVideoWriter` if offscreen rendering can work, plus a one-line message.
 
     Call before the arm is created (the OpenGL backend must be chosen before MuJoCo is
     imported). Returns ``(None, reason)`` when no backend works.
     """
+    ffmpeg_problem = _ffmpeg_problem()
+    if ffmpeg_problem is not None:
+        return None, f"video skipped: {ffmpeg_problem}"
     selection = select_gl_backend()
     if not selection.available:
         return None, f"video skipped: {selection.message}"
