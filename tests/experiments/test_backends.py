@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from sapomdp.experiments.backends import BackendKind
 from sapomdp.experiments.sweep import run_sweep
 from tests.experiments.conftest import comparable, read_csv, write_spec
@@ -40,3 +42,27 @@ def test_pool_in_process_and_ray_give_identical_rows(tmp_path: Path) -> None:
         for name in ("pool", "inline", "ray")
     }
     assert curves["pool"] == curves["inline"] == curves["ray"]
+
+
+def test_a_ray_sweep_without_ray_is_one_line_before_anything_is_created(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Ray missing (its spec hidden, as when it is not installed): the extra is named in one
+    line and no results file, curves or spec copy is written (before: all three, then the
+    error after the first progress line)."""
+    import importlib.util
+
+    from sapomdp.cli import main
+
+    real_find_spec = importlib.util.find_spec
+
+    def without_ray(name: str, *args: object) -> object:
+        return None if name == "ray" else real_find_spec(name, *args)
+
+    monkeypatch.setattr(importlib.util, "find_spec", without_ray)
+    out = tmp_path / "sweep" / "results.csv"
+    assert main(["sweep", "example", "--backend", "ray", "--quiet", "--out", str(out)]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "sapomdp sweep: error: --backend ray needs Ray: pip install 'sapomdp[ray]'"
+    ]
+    assert list(tmp_path.iterdir()) == []

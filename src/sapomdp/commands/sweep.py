@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from sapomdp.commands._output_paths import OutputKind, require_writable
-from sapomdp.experiments.backends import BackendKind
+from sapomdp.experiments.backends import BackendKind, require_backend
 from sapomdp.experiments.sweep import default_results_path, run_sweep
 
 NAME = "sweep"
@@ -45,6 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else default_results_path(Path(args.spec))
     require_writable("--out", out, OutputKind.FILE)
+    require_backend(BackendKind(args.backend))
     outcome = run_sweep(
         args.spec,
         out,

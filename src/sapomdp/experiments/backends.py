@@ -9,6 +9,7 @@ timing columns (:data:`~sapomdp.experiments.metrics.TIMING_COLUMNS`).
 
 from __future__ import annotations
 
+import importlib.util
 import multiprocessing
 import os
 from collections.abc import Callable, Sequence
@@ -22,6 +23,16 @@ from sapomdp.assembly import run_config
 from sapomdp.errors import UserError
 from sapomdp.experiments.metrics import episode_curves, episode_metrics
 from sapomdp.experiments.spec import SweepTask
+
+#: The one line for a Ray backend without Ray installed.
+RAY_MISSING = "--backend ray needs Ray: pip install 'sapomdp[ray]'"
+
+
+def require_backend(kind: BackendKind) -> None:
+    """Raise the one-line :class:`UserError` of a backend whose library is not installed, before
+    a sweep creates anything."""
+    if kind is BackendKind.RAY and importlib.util.find_spec("ray") is None:
+        raise UserError(RAY_MISSING)
 
 
 class BackendKind(StrEnum):
@@ -103,7 +114,7 @@ def run_ray(
     try:
         import ray
     except ImportError:
-        raise UserError("--backend ray needs Ray: pip install 'sapomdp[ray]'") from None
+        raise UserError(RAY_MISSING) from None
     started = False
     if not ray.is_initialized():
         if address is None:
