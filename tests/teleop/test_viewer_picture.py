@@ -19,6 +19,12 @@ from tests.teleop.conftest import screenshot, teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
 
+#: These tests look at the picture and the keys while the arm moves: the robot assists from the
+#: first step, as before teleop's default became waiting for the person (that default:
+#: tests/commands/test_teleop_arguments.py and tests/teleop/test_session.py). Waiting, a loaded
+#: machine's few control steps between the screenshots move the arm too little to measure.
+ASSIST_FROM_START = ("--set", 'arbitration.assist_from="start"')
+
 
 def red_mask(rgb: NDArray[np.uint8]) -> NDArray[np.bool_]:
     """Pixels of the Sawyer's red links (nothing else in the scene is saturated red)."""
@@ -137,7 +143,16 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
 ) -> None:
     out = tmp_path / "session"
     app = subprocess.Popen(
-        [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(out), "--max-seconds", "90"],
+        [
+            sys.executable,
+            "-m",
+            "sapomdp.commands.teleop",
+            "--out",
+            str(out),
+            "--max-seconds",
+            "90",
+            *ASSIST_FROM_START,
+        ],
         env=teleop_env(xvfb),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
