@@ -19,7 +19,7 @@ from tests.teleop.conftest import screenshot, teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
 
-#: These tests look at the picture and the keys while the arm moves: the robot assists from the
+#: This test looks at the picture while the arm moves: the robot assists from the
 #: first step, as before teleop's default became waiting for the person (that default:
 #: tests/commands/test_teleop_arguments.py and tests/teleop/test_session.py). Waiting, a loaded
 #: machine's few control steps between the screenshots move the arm too little to measure.

@@ -14,12 +14,6 @@ from tests.teleop.conftest import teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
 
-#: These tests look at the picture and the keys while the arm moves: the robot assists from the
-#: first step, as before teleop's default became waiting for the person (that default:
-#: tests/commands/test_teleop_arguments.py and tests/teleop/test_session.py). Waiting, a loaded
-#: machine's few control steps between the screenshots move the arm too little to measure.
-ASSIST_FROM_START = ("--set", 'arbitration.assist_from="start"')
-
 
 def test_viewer_keys_steer_the_arm_and_the_belief(xvfb: str, tmp_path: Path) -> None:
     out = tmp_path / "session"
@@ -33,7 +27,6 @@ def test_viewer_keys_steer_the_arm_and_the_belief(xvfb: str, tmp_path: Path) -> 
             str(out),
             "--max-seconds",
             "90",
-            *ASSIST_FROM_START,
         ],
         env=env,
         stdout=subprocess.PIPE,
