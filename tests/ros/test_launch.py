@@ -1,6 +1,7 @@
-"""``launch/sapomdp.launch`` really starts the node under roslaunch (teleop and RViz off: neither
-is installable here), and the RViz config is valid YAML (read with ruamel.yaml, which rosbags
-brings) pointing at the node's topics."""
+"""``launch/sapomdp.launch`` really starts the node under roslaunch with its defaults (teleop and
+RViz are optional and off by default: neither is installable here, and roslaunch must print no
+red "cannot launch node" line for them), and the RViz config is valid YAML (read with
+ruamel.yaml, which rosbags brings) pointing at the node's topics."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from pathlib import Path
 import pytest
 from ruamel.yaml import YAML
 
+from tests.processes import guarded
 from tests.ros.conftest import REPO, RosMaster, run_probe
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -30,14 +32,12 @@ def test_roslaunch_starts_the_node(ros_master: RosMaster, tmp_path: Path) -> Non
     }
     log = (tmp_path / "roslaunch.log").open("wb")
     launch = subprocess.Popen(
-        [
+        guarded(  # roslaunch's nodes die with pytest too
             "roslaunch",
             str(LAUNCH_DIR / "sapomdp.launch"),
-            "teleop:=false",
-            "rviz:=false",
             "true_goal:=lemon",
             "set:=planner.kind=hindsight; episode.seed=3",
-        ],
+        ),
         env=env,
         stdout=log,
         stderr=subprocess.STDOUT,
@@ -50,6 +50,8 @@ def test_roslaunch_starts_the_node(ros_master: RosMaster, tmp_path: Path) -> Non
         assert result["ce"] is not None  # ~true_goal reached the node as a param
         launch.send_signal(signal.SIGINT)
         assert launch.wait(timeout=30) == 0
+        text = (tmp_path / "roslaunch.log").read_text(errors="replace")
+        assert "ERROR" not in text and "cannot launch node" not in text, text
     finally:
         if launch.poll() is None:
             os.killpg(launch.pid, signal.SIGKILL)

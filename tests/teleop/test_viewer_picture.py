@@ -14,9 +14,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.typing import NDArray
+from tests.processes import die_with_parent, kill_group
 from tests.teleop.conftest import screenshot, teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
+
+#: This test looks at the picture while the arm moves: the robot assists from the
+#: first step, as before teleop's default became waiting for the person (that default:
+#: tests/commands/test_teleop_arguments.py and tests/teleop/test_session.py). Waiting, a loaded
+#: machine's few control steps between the screenshots move the arm too little to measure.
+ASSIST_FROM_START = ("--set", 'arbitration.assist_from="start"')
 
 
 def red_mask(rgb: NDArray[np.uint8]) -> NDArray[np.bool_]:
@@ -136,11 +143,22 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
 ) -> None:
     out = tmp_path / "session"
     app = subprocess.Popen(
-        [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(out), "--max-seconds", "90"],
+        [
+            sys.executable,
+            "-m",
+            "sapomdp.commands.teleop",
+            "--out",
+            str(out),
+            "--max-seconds",
+            "90",
+            *ASSIST_FROM_START,
+        ],
         env=teleop_env(xvfb),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,
+        preexec_fn=die_with_parent,
     )
     try:
         window = viewer_window(xvfb, app, name="MuJoCo :")  # titled once the model is loaded
@@ -175,7 +193,7 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
         stdout, stderr = app.communicate(timeout=60)
     finally:
         if app.poll() is None:
-            app.kill()
+            kill_group(app)
             app.communicate()
     assert app.returncode == 0, stderr
 
@@ -207,3 +225,38 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
     rate = re.search(r"viewer: \d+ frames in [\d.]+ s \(([\d.]+) frames/s\)", stdout)
     assert rate is not None, stdout
     assert float(rate.group(1)) >= 4.0, rate.group(0)
+
+
+def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> None:
+    """Grasp the lemon from over it in a 480 px wide window: the whole post-grasp line (what
+    happened, then the keys for a new episode and quit) is on the screen, wrapped, and read
+    back by OCR up to its last word."""
+    app = subprocess.Popen(
+        [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(tmp_path / "session"),
+         "--max-seconds", "120", "--set", "scene.ee_start=[0.7, 0.16, 0.88]"],
+        env=teleop_env(xvfb), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True, preexec_fn=die_with_parent,
+    )  # fmt: skip
+    try:
+        window = viewer_window(xvfb, app, name="MuJoCo :")
+        xdotool(xvfb, "windowsize", "--sync", window, "480", "640")
+        shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480))
+        xdotool(xvfb, "windowfocus", "--sync", window)
+        xdotool(xvfb, "key", "KP_Enter")
+        panel = ""
+
+        def grasped(rgb: NDArray[np.uint8]) -> bool:
+            nonlocal panel
+            panel = ocr(
+                tmp_path / "grasped.png", f"{rgb.shape[1]}x{rgb.shape[0] // 2}+0+0", tmp_path
+            )
+            return reads("grasped", panel) and reads("lifted", panel)
+
+        shot_when(xvfb, window, tmp_path / "grasped.png", grasped, timeout_s=120)
+        xdotool(xvfb, "key", "KP_Subtract")
+        app.communicate(timeout=60)
+    finally:
+        kill_group(app)
+    assert app.returncode == 0
+    for word in ("lemon", "keypad", "new", "episode", "quit"):
+        assert reads(word, panel), (word, panel)

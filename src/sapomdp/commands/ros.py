@@ -5,7 +5,11 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from sapomdp.commands._config_args import add_config_arguments
+from sapomdp.commands._config_args import (
+    PERSON_FACING_DEFAULTS,
+    add_config_arguments,
+    load_config_or_scenario,
+)
 from sapomdp.commands.view import (
     add_live_arguments,
     check_live_arguments,
@@ -82,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--master-wait must be ≥ 0 s, got {args.master_wait}")
     settings = NodeSettings(
         config_path=None if args.config is None else str(args.config),
-        overrides=tuple(args.overrides),
+        overrides=(*PERSON_FACING_DEFAULTS, *args.overrides),
         mode=Mode(args.mode),
         backend=args.backend,
         input_topic=args.input_topic,
@@ -94,14 +98,14 @@ def run(args: argparse.Namespace) -> int:
     )
     check_live_arguments(args)
     if not args.live:
-        return run_node(settings)
+        return run_node(settings, load_config_or_scenario)
     lives: list[StepObserver] = []
 
     def live_explorer(config: SAConfig) -> StepObserver:
         lives.append(open_live(args, config, "ros", NAME))
         return lives[-1]
 
-    status = run_node(settings, live_explorer)
+    status = run_node(settings, load_config_or_scenario, live_explorer)
     if lives:
         keep_serving(args, NAME)
     return status

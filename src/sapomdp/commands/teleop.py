@@ -12,12 +12,18 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import json
+import math
 import sys
 from pathlib import Path
 
 from sapomdp.autonomy.config import ArmKind, SAConfig, config_from_mapping
 from sapomdp.autonomy.run_directory import CONFIG_FILE
-from sapomdp.commands._config_args import add_config_arguments, config_from_args
+from sapomdp.commands._config_args import (
+    PERSON_FACING_DEFAULTS,
+    add_config_arguments,
+    config_from_args,
+)
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.commands.view import add_live_arguments, keep_serving, open_live
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputSource
@@ -58,7 +64,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="arm: robosuite Sawyer (default) or kinematic point arm (not with the viewer)",
     )
     parser.add_argument(
-        "--max-seconds", type=float, default=None, help="end the session after this long (s)"
+        "--max-seconds",
+        type=float,
+        default=None,
+        help="end the session after this long (s, > 0; default: until you quit)",
     )
     add_live_arguments(parser)
     parser.add_argument(
@@ -92,9 +101,16 @@ def _session_dir(args: argparse.Namespace, source: InputSource) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     source = InputSource(args.input)
+    if args.max_seconds is not None and not (
+        math.isfinite(args.max_seconds) and args.max_seconds > 0
+    ):
+        raise UserError(
+            f"--max-seconds must be a positive number of seconds, got {args.max_seconds}"
+        )
     if (args.trace is not None) != (source is InputSource.REPLAY):
         raise UserError("a FILE goes with --input replay, and --input replay needs one")
     out_dir = _session_dir(args, source)
+    require_writable("--out", out_dir, OutputKind.DIRECTORY)
     if source is InputSource.REPLAY:
         from sapomdp.teleop.input_trace import read_trace
         from sapomdp.teleop.runner import run_replay
@@ -110,7 +126,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     hold = [] if args.hold_steps is None else [f"teleop.hold_steps={args.hold_steps}"]
     backend = args.backend or ArmKind.ROBOSUITE.value
-    config = config_from_args(args, [f"episode.backend={backend}", *hold])
+    config = config_from_args(
+        args, [f"episode.backend={backend}", *hold], defaults=PERSON_FACING_DEFAULTS
+    )
     analog = source in (InputSource.GAMEPAD, InputSource.SPACEMOUSE)
     if args.view and not analog:
         raise UserError("--view goes with --input gamepad or spacemouse")

@@ -39,7 +39,7 @@ import math
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
@@ -70,6 +70,8 @@ if TYPE_CHECKING:
     from sapomdp.autonomy.loop import SharedControlLoop
     from sapomdp.autonomy.run_directory import StepRecord
 
+#: Reads the node's config: ``~config`` (``None``: the paper's) and the overrides, in order.
+ConfigLoader = Callable[[str | None, Sequence[str]], "SAConfig"]
 #: Makes a step observer for the node's loaded configuration.
 ObserverFactory = Callable[["SAConfig"], "StepObserver"]
 
@@ -93,6 +95,7 @@ class SapomdpNode:
         self,
         settings: NodeSettings,
         ros: RosModules | None = None,
+        load: ConfigLoader | None = None,
         observer_factory: ObserverFactory | None = None,
     ) -> None:
         from sapomdp.autonomy.config import Space, load_config
@@ -108,7 +111,7 @@ class SapomdpNode:
         overrides = list(settings.overrides)
         if settings.backend is not None:
             overrides.append(f"episode.backend={settings.backend}")
-        self.config = config = load_config(settings.config_path, overrides)
+        self.config = config = (load or load_config)(settings.config_path, overrides)
         #: receive every step (e.g. the live run explorer), made for the loaded config
         self.observers = [] if observer_factory is None else [observer_factory(config)]
         self.names = tuple(config.object_names)
@@ -372,12 +375,17 @@ class SapomdpNode:
         )
 
 
-def run_node(settings: NodeSettings, observer_factory: ObserverFactory | None = None) -> int:
-    """Start the node and spin until shutdown; ``observer_factory`` makes, for the loaded
-    config, an observer of every step. Raises UserError for bad configuration."""
+def run_node(
+    settings: NodeSettings,
+    load: ConfigLoader | None = None,
+    observer_factory: ObserverFactory | None = None,
+) -> int:
+    """Start the node and spin until shutdown; ``load`` reads ``~config`` (default
+    :func:`~sapomdp.autonomy.config.load_config`: a TOML path); ``observer_factory`` makes, for
+    the loaded config, an observer of every step. Raises UserError for bad configuration."""
     ros = load_ros()
     try:
-        node = SapomdpNode(settings, ros, observer_factory)
+        node = SapomdpNode(settings, ros, load, observer_factory)
     except BaseException:
         ros.rospy.signal_shutdown("sapomdp node failed to start")
         raise

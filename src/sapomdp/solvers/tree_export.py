@@ -47,7 +47,7 @@ from sapomdp.solvers.pomcp import (
     SearchTree,
     TreeView,
 )
-from sapomdp.solvers.tabular_compiled import determinized_step, tabular_compiled_model
+from sapomdp.solvers.tabular_compiled import determinized_step, tabular_data
 
 
 class TreeFormat(StrEnum):
@@ -215,7 +215,7 @@ def despot_tree_json(
     """The DESPOT tree as a JSON-ready dict (module docstring); ``model`` is the tabular model
     the planner searched (its names and its determinised step give each child's observation).
     """
-    data = tabular_compiled_model(model).data
+    data = tabular_data(model)
     ints, floats = np.asarray(data.ints, np.int64), np.asarray(data.floats, np.float64)
     n_a, gamma = view.n_actions, float(model.discount)
     k_total = int(view.streams.shape[0])
