@@ -25,7 +25,8 @@ def test_running_one_subcommand_imports_no_other() -> None:
         "import sys\n"
         "from sapomdp.cli import build_parser\n"
         "build_parser(['solve', '--help-not-parsed'])\n"
-        "print(sorted(m for m in sys.modules if m.startswith('sapomdp.commands.')))\n"
+        "from sapomdp.cli import COMMAND_MODULES\n"
+        "print(sorted(m for m in sys.modules if m in COMMAND_MODULES))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "['sapomdp.commands.solve']"

@@ -88,10 +88,17 @@ def test_a_rational_operator_gets_each_object_grasped_and_lifted(
     assert s.lift_height_m is not None and s.lift_height_m >= 0.05
 
 
-def test_silent_operator_pomcp_grasps_the_bowl_itself(
+def test_silent_operator_a_vetoable_pomcp_grasps_the_bowl_itself(
     sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path
 ) -> None:
-    result = _episode(paper_config_path, ["operator.kind=silent"], sawyer, tmp_path)
+    # The default model (robot_grasp = "final") does not grasp on the prior alone; the vetoable
+    # one does, which is what this test needs: a grasp the robot decides, physically made.
+    result = _episode(
+        paper_config_path,
+        ["operator.kind=silent", 'model.robot_grasp="vetoable"'],
+        sawyer,
+        tmp_path,
+    )
     s = result.summary
     assert s.grasped == "bowl" and s.success and s.user_inputs == 0
     assert s.lift_height_m is not None and s.lift_height_m >= 0.05
