@@ -55,6 +55,10 @@ COMMANDS = (
     Command("report", ("report", "{results}", "--out", "{out}")),
     Command("solve", ("solve", "{tiger}", "--time", "0.1", "--out", "{out}"), True),
     Command("bench", ("bench", "--quick", "--json", "{out}"), True),
+    Command("benchmark", ("benchmark", "tiny", "--workers", "1", "--quiet", "--out", "{out}")),
+    Command("scaling", ("scaling", "--quiet", "--out", "{out}")),
+    Command("view --save", ("view", "{run}", "--save", "{out}"), True),
+    Command("tree", ("tree", "{run}", "--step", "1", "--out", "{out}"), True),
 )
 
 

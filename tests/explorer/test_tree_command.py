@@ -88,7 +88,7 @@ def test_a_run_that_does_not_replay_is_named(
         (["--step", "-1"], "is not a decision of this run"),
         (["--step", "2", "--depth", "-1"], "--depth -1 must be >= 0"),
         (["--step", "2", "--min-visits", "-3"], "--min-visits -3 must be >= 0"),
-        (["--step", "2", "--out", "/nonexistent/dir/t.json"], "does not exist"),
+        (["--step", "2", "--out", "/proc/x/t.json"], "no entries can be created there"),
         (["--step", "2", "--format", "svg"], "invalid choice"),
     ],
 )

@@ -59,7 +59,7 @@ def test_unwritable_save_paths(
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     target = blocker / "run.rrd"
-    _one_line_error(capsys, ["view", str(demo_run), "--save", str(target)], "cannot write")
+    _one_line_error(capsys, ["view", str(demo_run), "--save", str(target)], "is not a directory")
     _one_line_error(capsys, ["view", str(demo_run), "--save", str(tmp_path)], "is a directory")
 
 

@@ -7,7 +7,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from sapomdp.experiments.backends import BackendKind
+from sapomdp.commands._backend_args import add_backend_arguments
+from sapomdp.commands._output_paths import OutputKind, require_writable
+from sapomdp.experiments.backends import BackendKind, require_backend
 from sapomdp.experiments.benchmark_report import run_benchmark
 from sapomdp.resources import ConfigKind, available
 
@@ -32,21 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output directory: results.csv, benchmark.md/.json, figures "
         "(default runs/benchmarks/<suite>)",
     )
-    parser.add_argument(
-        "--backend",
-        choices=[b.value for b in BackendKind],
-        default=BackendKind.POOL.value,
-        help="pool: local process pool (default); ray: Ray tasks",
-    )
-    parser.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        help="worker processes / local Ray CPUs (default: all cores; 1 = in this process)",
-    )
-    parser.add_argument(
-        "--address", default=None, help="with --backend ray: address of a running Ray cluster"
-    )
+    add_backend_arguments(parser)
     parser.add_argument(
         "--report-only",
         action="store_true",
@@ -57,6 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("runs") / "benchmarks" / Path(args.suite).stem
+    require_writable("--out", out, OutputKind.DIRECTORY)
+    require_backend(BackendKind(args.backend))
     outcome = run_benchmark(
         args.suite,
         out,

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sapomdp.errors import UserError
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.experiments.scaling import SIZES, ScalingSettings, run_scaling, write_scaling_report
 
 NAME = "scaling"
@@ -46,8 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     settings = ScalingSettings(args.sizes, args.layouts, args.decision_s)
-    if args.out.exists() and not args.out.is_dir():
-        raise UserError(f"--out {args.out} is not a directory")
+    require_writable("--out", args.out, OutputKind.DIRECTORY)
     if not args.report_only:
         progress = None if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
         run_scaling(settings, args.out, progress)

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from sapomdp.commands._backend_args import add_backend_arguments
 from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.experiments.backends import BackendKind, require_backend
 from sapomdp.experiments.sweep import default_results_path, run_sweep
@@ -24,21 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="results CSV; curves go to OUT.curves.jsonl (default runs/sweeps/<spec>.csv)",
     )
-    parser.add_argument(
-        "--backend",
-        choices=[b.value for b in BackendKind],
-        default=BackendKind.POOL.value,
-        help="pool: local process pool (default); ray: Ray tasks",
-    )
-    parser.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        help="worker processes / local Ray CPUs (default: all cores; 1 = in this process)",
-    )
-    parser.add_argument(
-        "--address", default=None, help="with --backend ray: address of a running Ray cluster"
-    )
+    add_backend_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress line")
 
 

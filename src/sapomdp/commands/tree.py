@@ -8,6 +8,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 from sapomdp.explorer.tree_replay import export_decision_tree
 from sapomdp.solvers.tree_export import ExportLimits, TreeFormat, render_tree
@@ -56,8 +57,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--depth {args.depth} must be >= 0")
     if args.min_visits < 0:
         raise UserError(f"--min-visits {args.min_visits} must be >= 0")
-    if args.out is not None and not args.out.parent.is_dir():
-        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
+    if args.out is not None:
+        require_writable("--out", args.out, OutputKind.FILE)
     if not (args.run_dir / "episode.jsonl").is_file():
         raise UserError(f"{args.run_dir} is not a run directory: episode.jsonl is missing")
     limits = ExportLimits(max_depth=args.depth, min_visits=args.min_visits)
@@ -67,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(text)
         return 0
     try:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text, encoding="utf-8")
     except OSError as exc:
         raise UserError(f"--out {args.out}: cannot write ({exc.strerror})") from None

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 
 if TYPE_CHECKING:
@@ -137,6 +138,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--port {args.port} must be in 0..65535")
     if args.serve_seconds is not None and not args.serve_seconds > 0:
         raise UserError(f"--serve-seconds {args.serve_seconds} must be > 0")
+    if args.save is not None:
+        require_writable("--save", args.save, OutputKind.FILE)
     require_viewer()
     from sapomdp.explorer import viewer
     from sapomdp.explorer.episodes import find_episodes
