@@ -2,7 +2,7 @@
 
 Measures, at the default settings of ``configs/paper.toml`` with ``episode.backend=robosuite``:
 
-- physics + OSC alone: control steps/s of ``RobosuiteSawyerArm.apply`` (50 substeps each);
+- physics + OSC alone: control steps/s of ``RobosuiteArm.apply`` (50 substeps each);
 - the closed loop (operator → arbitration → OSC + physics → belief → planner) over whole
   episodes: simulated time / wall time;
 - offscreen rendering: ms per belief-tinted frame (only if an OpenGL backend works).
@@ -32,11 +32,11 @@ def main() -> None:
 
     from sapomdp.autonomy.config import load_config
     from sapomdp.autonomy.episode import run_episode
-    from sapomdp.robot.sawyer import RobosuiteSawyerArm
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
     from sapomdp.robot.video import belief_lines, belief_tints
 
     config = load_config(CONFIG, ["episode.backend=robosuite"])
-    arm = RobosuiteSawyerArm.from_config(config)
+    arm = RobosuiteArm.from_config(config)
     dt = config.model.dt
     start = np.asarray(config.scene.ee_start)
     arm.reset(start)

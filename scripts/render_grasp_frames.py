@@ -18,7 +18,7 @@ import imageio.v3 as iio
 import numpy as np
 
 from sapomdp.autonomy.config import load_config
-from sapomdp.robot.sawyer import CameraView, RobosuiteSawyerArm
+from sapomdp.robot.robosuite_arm import CameraView, RobosuiteArm
 
 
 def main() -> None:
@@ -34,7 +34,7 @@ def main() -> None:
     )
     x, y, z = (float(v) for v in config_frame_world(position_ws))
     camera = CameraView((x, y, z + 0.04), distance=0.4, azimuth=args.azimuth, elevation=-12.0)
-    arm = RobosuiteSawyerArm.from_config(config, render_size=(480, 360), camera=camera)
+    arm = RobosuiteArm.from_config(config, render_size=(480, 360), camera=camera)
     try:
         arm.reset(position_ws + np.array([0.0, 0.0, config.scene.hover_height]))
         args.out.mkdir(parents=True, exist_ok=True)
@@ -52,7 +52,7 @@ def main() -> None:
 
 def config_frame_world(position_ws: np.ndarray) -> np.ndarray:
     """A workspace-frame position (m) in the Sawyer scene's world frame, m."""
-    from sapomdp.robot.sawyer import SAWYER_TABLE_FRAME
+    from sapomdp.robot.robosuite_arm import SAWYER_TABLE_FRAME
 
     return np.asarray(SAWYER_TABLE_FRAME.to_world(position_ws), dtype=np.float64)
 

@@ -36,9 +36,9 @@ def make_arm(config: SAConfig) -> ArmBackend:
             max_step=config.model.step_size,
         )
     if config.episode.backend is ArmKind.ROBOSUITE:
-        from sapomdp.robot.sawyer import RobosuiteSawyerArm  # lazy: imports MuJoCo
+        from sapomdp.robot.robosuite_arm import RobosuiteArm  # lazy: imports MuJoCo
 
-        return RobosuiteSawyerArm.from_config(config)
+        return RobosuiteArm.from_config(config)
     raise AssertionError(f"unhandled arm {config.episode.backend}")
 
 

@@ -24,9 +24,9 @@ PAPER_OBJECTS = {
 
 @pytest.fixture(scope="module")
 def sawyer() -> Iterator[object]:
-    from sapomdp.robot.sawyer import RobosuiteSawyerArm
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
 
-    arm = RobosuiteSawyerArm(PAPER_OBJECTS, render_size=(320, 240))
+    arm = RobosuiteArm(PAPER_OBJECTS, render_size=(320, 240))
     yield arm
     arm.close()
 

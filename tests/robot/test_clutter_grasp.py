@@ -14,8 +14,8 @@ import pytest
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.experiments.scenarios import load_scenario
-from sapomdp.robot.sawyer import RobosuiteSawyerArm
-from sapomdp.robot.sawyer_env import FOOTPRINT_GAP, MIN_ROOM, make_scene_object, object_rooms
+from sapomdp.robot.robosuite_arm import RobosuiteArm
+from sapomdp.robot.table_env import FOOTPRINT_GAP, MIN_ROOM, make_scene_object, object_rooms
 
 
 @pytest.fixture(scope="module")
@@ -60,14 +60,14 @@ def test_objects_too_close_to_grasp_are_a_user_error() -> None:
 
 
 @pytest.fixture(scope="module")
-def arm(clutter: SAConfig) -> Iterator[RobosuiteSawyerArm]:
-    sawyer = RobosuiteSawyerArm.from_config(clutter)
+def arm(clutter: SAConfig) -> Iterator[RobosuiteArm]:
+    sawyer = RobosuiteArm.from_config(clutter)
     yield sawyer
     sawyer.close()
 
 
 @pytest.mark.slow
-def test_lemon_is_grasped_and_lifted_in_clutter(arm: RobosuiteSawyerArm, clutter: SAConfig) -> None:
+def test_lemon_is_grasped_and_lifted_in_clutter(arm: RobosuiteArm, clutter: SAConfig) -> None:
     lemon = next(o.position for o in clutter.scene.objects if o.name == "lemon")
     hover = np.array([0.0, 0.0, clutter.scene.hover_height])
     arm.reset(np.asarray(lemon, dtype=np.float64) + hover)

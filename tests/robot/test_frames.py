@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sapomdp.robot.frames import WorkspaceFrame
-from sapomdp.robot.sawyer import SAWYER_TABLE_FRAME
+from sapomdp.robot.robosuite_arm import SAWYER_TABLE_FRAME
 
 coord = st.floats(min_value=-5.0, max_value=5.0, allow_nan=False)
 points = st.tuples(coord, coord, coord)

@@ -10,7 +10,7 @@ import pytest
 
 from sapomdp.autonomy.config import SAConfig, load_config
 from sapomdp.autonomy.grasp import GraspingArm, GraspPhase, GraspStep
-from sapomdp.robot.sawyer import RobosuiteSawyerArm
+from sapomdp.robot.robosuite_arm import RobosuiteArm
 
 pytestmark = pytest.mark.slow
 
@@ -23,8 +23,8 @@ def paper() -> SAConfig:
 
 
 @pytest.fixture(scope="module")
-def arm(paper: SAConfig) -> Iterator[RobosuiteSawyerArm]:
-    sawyer = RobosuiteSawyerArm.from_config(paper)
+def arm(paper: SAConfig) -> Iterator[RobosuiteArm]:
+    sawyer = RobosuiteArm.from_config(paper)
     yield sawyer
     sawyer.close()
 
@@ -39,14 +39,14 @@ def _phases(steps: list[GraspStep]) -> list[GraspPhase]:
     return [s.phase for i, s in enumerate(steps) if i == 0 or steps[i - 1].phase != s.phase]
 
 
-def test_implements_the_protocol(arm: RobosuiteSawyerArm) -> None:
+def test_implements_the_protocol(arm: RobosuiteArm) -> None:
     assert isinstance(arm, GraspingArm)
     with pytest.raises(KeyError, match="no object 'cup'"):
         arm.grasp_steps("cup")
 
 
 @pytest.mark.parametrize("name", ["bowl", "spoon", "lemon"])
-def test_grasps_and_lifts_each_object(arm: RobosuiteSawyerArm, paper: SAConfig, name: str) -> None:
+def test_grasps_and_lifts_each_object(arm: RobosuiteArm, paper: SAConfig, name: str) -> None:
     arm.reset(_goal_point(paper, name))
     steps = list(arm.grasp_steps(name))
     outcome = arm.grasp_outcome()
@@ -63,7 +63,7 @@ def test_grasps_and_lifts_each_object(arm: RobosuiteSawyerArm, paper: SAConfig, 
 
 
 def test_grasp_on_empty_table_holds_nothing(
-    arm: RobosuiteSawyerArm, paper: SAConfig, monkeypatch: pytest.MonkeyPatch
+    arm: RobosuiteArm, paper: SAConfig, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     arm.reset(_goal_point(paper, "lemon"))
     beside = arm.grasp_point_ws("lemon") + np.array([-0.12, 0.0, 0.0])  # bare table
@@ -75,7 +75,7 @@ def test_grasp_on_empty_table_holds_nothing(
     assert steps[-1].gripper_closure > 0.95  # closed on air
 
 
-def test_reset_after_a_grasp_restores_the_scene(arm: RobosuiteSawyerArm, paper: SAConfig) -> None:
+def test_reset_after_a_grasp_restores_the_scene(arm: RobosuiteArm, paper: SAConfig) -> None:
     start = np.asarray(paper.scene.ee_start, dtype=np.float64)
     arm.reset(start)
     rest = {name: arm.object_position_world(name) for name in arm.objects_ws}

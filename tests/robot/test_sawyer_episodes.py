@@ -14,7 +14,7 @@ from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.episode import EpisodeResult
 from sapomdp.autonomy.geometry import goal_points
-from sapomdp.robot.sawyer import RobosuiteSawyerArm
+from sapomdp.robot.robosuite_arm import RobosuiteArm
 from sapomdp.robot.video import EpisodeVideoWriter, VideoObserver
 
 pytestmark = pytest.mark.slow
@@ -25,7 +25,7 @@ PHASES = ["approach", "descend", "close", "lift"]
 def _episode(
     config_path: Path,
     overrides: list[str],
-    arm: RobosuiteSawyerArm,
+    arm: RobosuiteArm,
     out: Path,
     observers: tuple[VideoObserver, ...] = (),
 ) -> EpisodeResult:
@@ -43,7 +43,7 @@ def _decision_distance(result: EpisodeResult, config_path: Path, goal: str) -> f
 
 
 def test_switching_operator_grasps_and_lifts_the_lemon(
-    sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path
+    sawyer: RobosuiteArm, paper_config_path: Path, tmp_path: Path
 ) -> None:
     writer = EpisodeVideoWriter(tmp_path, fps=10.0)
     result = _episode(
@@ -75,7 +75,7 @@ def test_switching_operator_grasps_and_lifts_the_lemon(
 
 @pytest.mark.parametrize("goal", ["lemon", "bowl", "spoon"])
 def test_a_rational_operator_gets_each_object_grasped_and_lifted(
-    sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path, goal: str
+    sawyer: RobosuiteArm, paper_config_path: Path, tmp_path: Path, goal: str
 ) -> None:
     result = _episode(
         paper_config_path,
@@ -89,7 +89,7 @@ def test_a_rational_operator_gets_each_object_grasped_and_lifted(
 
 
 def test_silent_operator_a_vetoable_pomcp_grasps_the_bowl_itself(
-    sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path
+    sawyer: RobosuiteArm, paper_config_path: Path, tmp_path: Path
 ) -> None:
     # The default model (robot_grasp = "final") does not grasp on the prior alone; the vetoable
     # one does, which is what this test needs: a grasp the robot decides, physically made.

@@ -107,7 +107,7 @@ class Rollout(StrEnum):
 
 class ArmKind(StrEnum):
     KINEMATIC = "kinematic"
-    ROBOSUITE = "robosuite"  #: robosuite's Sawyer in MuJoCo (sapomdp.robot.sawyer)
+    ROBOSUITE = "robosuite"  #: robosuite's Sawyer in MuJoCo (sapomdp.robot.robosuite_arm)
 
 
 @dataclass(frozen=True)

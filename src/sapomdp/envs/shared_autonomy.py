@@ -292,11 +292,11 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
         belief drawn on the frame); ``human``: the MuJoCo viewer window; no mode: ``None``."""
         if self.render_mode is None:
             return None
-        from sapomdp.robot.sawyer import RobosuiteSawyerArm
+        from sapomdp.robot.robosuite_arm import RobosuiteArm
         from sapomdp.robot.video import belief_lines, belief_tints
 
         arm = self._run.arm
-        assert isinstance(arm, RobosuiteSawyerArm)  # checked in __init__
+        assert isinstance(arm, RobosuiteArm)  # checked in __init__
         belief = self.goal_belief.as_dict()
         if self.render_mode == RenderMode.RGB_ARRAY:
             header = f"t = {self._t * self.model.dt:.1f} s   goal: {self.true_goal_name}"

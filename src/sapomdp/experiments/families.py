@@ -34,7 +34,7 @@ one. The inline near object sits where its goal point is on the way (so above th
 box; it is exempt from the region's z range but not from its x/y range).
 
 The region must lie in the scene's workspace and, on the Sawyer (``episode.backend =
-"robosuite"``), on its table (:data:`sapomdp.robot.sawyer.TABLE_TOP_REGION_WS`). Objects are
+"robosuite"``), on its table (:data:`sapomdp.robot.robosuite_arm.TABLE_TOP_REGION_WS`). Objects are
 named ``o1 .. oN`` in the order drawn. A layout that cannot be completed is started again;
 after :data:`MAX_RESTARTS` restarts the spacing is taken to be impossible in the region (a
 :class:`~sapomdp.errors.UserError`, one line).
@@ -52,7 +52,7 @@ import numpy as np
 
 from sapomdp.autonomy.config import ArmKind, SceneConfig, Space, config_from_mapping
 from sapomdp.errors import UserError
-from sapomdp.robot.sawyer import TABLE_TOP_REGION_WS
+from sapomdp.robot.robosuite_arm import TABLE_TOP_REGION_WS
 
 #: Second entropy word of the layout's seed sequence: ``SeedSequence([episode.seed, this])``.
 LAYOUT_STREAM = 0x1A_7E_57

@@ -3,7 +3,7 @@
 The bowl and the spoon are composite bodies built from MuJoCo primitives; the lemon is
 robosuite's own lemon model (``objects/lemon.xml``), scaled to a real lemon's size. Every object
 is a free body (a free joint) with a plausible real mass and friction, so the Sawyer's Rethink
-gripper can pick it up by friction alone (see :mod:`sapomdp.robot.sawyer_grasp`).
+gripper can pick it up by friction alone (see :mod:`sapomdp.robot.osc_grasp`).
 
 Each object says where it rests and where it is grasped (:class:`GraspableObject`):
 
@@ -19,7 +19,7 @@ fingers' own collision geoms have friction 0 and MuJoCo takes the larger of the 
 object's friction is the friction of its contact with the finger pads.
 
 This module imports robosuite at import time; import it only through
-:mod:`sapomdp.robot.sawyer_env` (which :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm` loads
+:mod:`sapomdp.robot.table_env` (which :class:`~sapomdp.robot.robosuite_arm.RobosuiteArm` loads
 lazily).
 """
 

@@ -3,7 +3,7 @@
 MuJoCo's passive viewer starts with ``mjv_defaultCamera`` — looking at the world origin (the
 floor below the centre of the table) from 2 m — and only frames the model when it loads one from
 a file, so the camera has to be set. :data:`OPERATOR_VIEW` is close to the demo video's view
-(:class:`~sapomdp.robot.sawyer.CameraView`): across the table toward the robot, from the
+(:class:`~sapomdp.robot.robosuite_arm.CameraView`): across the table toward the robot, from the
 operator's side. :func:`fitted_view` moves it back when the window is narrower than the view
 was framed for, so the table, the arm and every object stay in frame at any window size.
 
@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.arm import Vec3
-from sapomdp.robot.sawyer import CameraView
+from sapomdp.robot.robosuite_arm import CameraView
 
 #: The view the viewer opens with: the demo video's camera (:class:`CameraView`'s defaults)
 #: turned 5° and moved back and up so the raised arm stays in frame, with the scene right of

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.arm import Vec3
-from sapomdp.robot.sawyer import CameraView
+from sapomdp.robot.robosuite_arm import CameraView
 from sapomdp.teleop.framing import screen_point
 from sapomdp.teleop.keymap import KeyMap
 from sapomdp.teleop.status import SessionStatus, text_bar

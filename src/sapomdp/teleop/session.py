@@ -38,7 +38,7 @@ class TeleopSession:
 
     Args:
         config: the run configuration (scene, planner, dt).
-        arm: the arm (normally :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm`).
+        arm: the arm (normally :class:`~sapomdp.robot.robosuite_arm.RobosuiteArm`).
         out_dir: where ``episode.jsonl`` and ``summary.json`` go.
         observers: also receive every step (e.g. the live run explorer); closed by
             :meth:`close`.

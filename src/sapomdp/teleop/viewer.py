@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.episode import StepObserver
 from sapomdp.errors import UserError
-from sapomdp.robot.sawyer import CameraView
+from sapomdp.robot.robosuite_arm import CameraView
 from sapomdp.robot.video import belief_tints
 from sapomdp.teleop.devices import InputDevice, KeyQueue
 from sapomdp.teleop.framing import OPERATOR_VIEW, apply_view, fitted_view
@@ -35,7 +35,7 @@ from sapomdp.teleop.session import TeleopSession
 from sapomdp.teleop.status import session_status
 
 if TYPE_CHECKING:
-    from sapomdp.robot.sawyer import RobosuiteSawyerArm
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
 
 
 def require_display() -> None:
@@ -59,7 +59,7 @@ def _viewport_size(viewer: Any) -> tuple[int, int]:
     return (0, 0) if rect is None else (int(rect.width), int(rect.height))
 
 
-def _redraw(viewer: Any, arm: RobosuiteSawyerArm, session: TeleopSession, keymap: KeyMap) -> None:
+def _redraw(viewer: Any, arm: RobosuiteArm, session: TeleopSession, keymap: KeyMap) -> None:
     """Tints and overlay for the current state (call under ``viewer.lock()``)."""
     belief = session.belief()
     arm.set_tints(belief_tints(belief))
@@ -90,9 +90,9 @@ def run_viewer_teleop(
     require_display()
     import mujoco.viewer
 
-    from sapomdp.robot.sawyer import RobosuiteSawyerArm
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
 
-    arm = RobosuiteSawyerArm.from_config(config)
+    arm = RobosuiteArm.from_config(config)
     keys = KeyQueue(keymap)
     shown_keymap = keymap if device_keymap is None else device_keymap
     session = TeleopSession(config, arm, out_dir, observers)

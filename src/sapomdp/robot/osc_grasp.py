@@ -1,6 +1,6 @@
 """The Sawyer's grasp primitive: approach, descend, close, lift, as 10 Hz OSC control steps.
 
-:func:`grasp_motion` drives a :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm` through the
+:func:`grasp_motion` drives a :class:`~sapomdp.robot.robosuite_arm.RobosuiteArm` through the
 phases of :class:`~sapomdp.autonomy.grasp.GraspPhase` by moving the OSC target a bounded distance
 per control step, exactly as teleoperation does: no teleporting and no constraints, so whether
 the object comes up is decided by the contact physics alone. The grasp point is read from the
@@ -20,7 +20,7 @@ from sapomdp.autonomy.arm import Vec3
 from sapomdp.autonomy.grasp import GraspOutcome, GraspPhase, GraspStep
 
 if TYPE_CHECKING:
-    from sapomdp.robot.sawyer import RobosuiteSawyerArm
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class GraspMotion:
 
 
 def grasp_motion(
-    arm: RobosuiteSawyerArm, object_name: str, motion: GraspMotion
+    arm: RobosuiteArm, object_name: str, motion: GraspMotion
 ) -> Generator[GraspStep, None, GraspOutcome]:
     """The control steps of a grasp of ``object_name`` from where the gripper is; the
     generator's return value (``yield from``) is the outcome."""
@@ -75,7 +75,7 @@ def grasp_motion(
 
 
 def _move(
-    arm: RobosuiteSawyerArm,
+    arm: RobosuiteArm,
     phase: GraspPhase,
     target: Vec3,
     waypoint: Vec3,
@@ -101,7 +101,7 @@ def _move(
     return target
 
 
-def _step(arm: RobosuiteSawyerArm, phase: GraspPhase, target: Vec3, closed: bool) -> GraspStep:
+def _step(arm: RobosuiteArm, phase: GraspPhase, target: Vec3, closed: bool) -> GraspStep:
     achieved = arm.step_to(target, close_gripper=closed)
     x, y, z = (float(v) for v in achieved)
     return GraspStep(phase, (x, y, z), arm.gripper_closure())

@@ -1,11 +1,11 @@
-"""The robosuite task behind :class:`~sapomdp.robot.sawyer.RobosuiteSawyerArm`.
+"""The robosuite task behind :class:`~sapomdp.robot.robosuite_arm.RobosuiteArm`.
 
 A Sawyer (robosuite's model, meshes and Rethink gripper) behind a table, as in robosuite's
 ``Lift`` task, with the scene's objects resting on the table as free bodies. Everything here is in
 the simulator *world* frame (m): the table top is at ``TABLE_TOP_Z`` and centred on the world
 origin; the robot base sits at ``SAWYER_BASE_X_WORLD``.
 
-This module imports robosuite at import time; :mod:`sapomdp.robot.sawyer` imports it lazily.
+This module imports robosuite at import time; :mod:`sapomdp.robot.robosuite_arm` imports it lazily.
 """
 
 from __future__ import annotations

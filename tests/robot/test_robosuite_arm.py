@@ -7,7 +7,7 @@ import pytest
 
 from sapomdp.autonomy.arm import ArmBackend, RenderableArm
 from sapomdp.errors import UserError
-from sapomdp.robot.sawyer import RobosuiteSawyerArm
+from sapomdp.robot.robosuite_arm import RobosuiteArm
 from sapomdp.robot.video import belief_tint
 
 pytestmark = pytest.mark.slow
@@ -15,24 +15,24 @@ pytestmark = pytest.mark.slow
 START = np.array([0.50, 0.0, 1.00])
 
 
-def _pointing_down(arm: RobosuiteSawyerArm, max_deg: float = 2.0) -> bool:
+def _pointing_down(arm: RobosuiteArm, max_deg: float = 2.0) -> bool:
     z_axis = arm.gripper_z_axis_world()
     return float(np.degrees(np.arccos(-z_axis[2]))) < max_deg
 
 
-def test_implements_the_protocols(sawyer: RobosuiteSawyerArm) -> None:
+def test_implements_the_protocols(sawyer: RobosuiteArm) -> None:
     assert isinstance(sawyer, ArmBackend)
     assert isinstance(sawyer, RenderableArm)
 
 
-def test_reset_reaches_the_start_pointing_down(sawyer: RobosuiteSawyerArm) -> None:
+def test_reset_reaches_the_start_pointing_down(sawyer: RobosuiteArm) -> None:
     achieved = sawyer.reset(START)
     assert np.linalg.norm(achieved - START) < 1e-3
     np.testing.assert_allclose(sawyer.ee_position(), achieved)
     assert _pointing_down(sawyer)
 
 
-def test_moves_where_commanded(sawyer: RobosuiteSawyerArm) -> None:
+def test_moves_where_commanded(sawyer: RobosuiteArm) -> None:
     sawyer.reset(START)
     step = np.array([0.006, -0.008, -0.004])  # 1.08 cm per 0.1 s step
     for _ in range(20):
@@ -46,7 +46,7 @@ def test_moves_where_commanded(sawyer: RobosuiteSawyerArm) -> None:
     assert _pointing_down(sawyer)
 
 
-def test_stays_above_the_table_and_in_the_workspace(sawyer: RobosuiteSawyerArm) -> None:
+def test_stays_above_the_table_and_in_the_workspace(sawyer: RobosuiteArm) -> None:
     sawyer.reset(START)
     for _ in range(40):
         achieved = sawyer.apply(np.array([0.0, 0.0, -0.02]))
@@ -60,13 +60,13 @@ def test_stays_above_the_table_and_in_the_workspace(sawyer: RobosuiteSawyerArm) 
     assert (sawyer.ee_position() <= sawyer.workspace_high).all()
 
 
-def test_target_does_not_run_away_from_the_arm(sawyer: RobosuiteSawyerArm) -> None:
+def test_target_does_not_run_away_from_the_arm(sawyer: RobosuiteArm) -> None:
     sawyer.reset(START)
     achieved = sawyer.apply(np.array([0.3, 0.0, 0.0]))  # far more than one step
     assert np.linalg.norm(sawyer.target_position - achieved) <= sawyer.max_lead + 0.02
 
 
-def test_rejects_bad_commands(sawyer: RobosuiteSawyerArm) -> None:
+def test_rejects_bad_commands(sawyer: RobosuiteArm) -> None:
     sawyer.reset(START)
     with pytest.raises(ValueError, match="3 finite numbers"):
         sawyer.apply(np.array([0.0, np.nan, 0.0]))
@@ -74,7 +74,7 @@ def test_rejects_bad_commands(sawyer: RobosuiteSawyerArm) -> None:
         sawyer.reset(np.array([0.5, 0.0, 0.81]))  # into the table
 
 
-def test_render_tints_objects_and_draws_text(sawyer: RobosuiteSawyerArm) -> None:
+def test_render_tints_objects_and_draws_text(sawyer: RobosuiteArm) -> None:
     sawyer.reset(START)
     grey = sawyer.render_frame({n: belief_tint(0.0) for n in sawyer.objects_ws}, [])
     green = sawyer.render_frame({n: belief_tint(1.0) for n in sawyer.objects_ws}, ["lemon 1.0"])
@@ -86,11 +86,11 @@ def test_render_tints_objects_and_draws_text(sawyer: RobosuiteSawyerArm) -> None
 
 def test_objects_must_be_on_the_table() -> None:
     with pytest.raises(UserError, match="not on the robosuite table"):
-        RobosuiteSawyerArm({"bowl": (1.5, 0.0, 0.83)})
+        RobosuiteArm({"bowl": (1.5, 0.0, 0.83)})
 
 
 def test_2d_mode_keeps_the_height() -> None:
-    arm = RobosuiteSawyerArm({"lemon": (0.70, 0.16, 0.835)}, space="2d")
+    arm = RobosuiteArm({"lemon": (0.70, 0.16, 0.835)}, space="2d")
     try:
         arm.reset(START)
         for _ in range(10):

@@ -3,14 +3,14 @@
 robosuite provides the Sawyer model and meshes, the Rethink gripper and the operational-space
 controller (OSC, position only, inside robosuite's ``BASIC`` composite controller). The scene —
 table, robosuite's lemon, and a bowl and a spoon built from primitives — is
-:class:`~sapomdp.robot.sawyer_env.SapomdpTableEnv`.
+:class:`~sapomdp.robot.table_env.SapomdpTableEnv`.
 
 Frames: the arm's public API is in the SAPOMDP workspace frame (m). :data:`SAWYER_TABLE_FRAME`
 puts the workspace origin on the floor directly below the Sawyer base, axes aligned with
 robosuite's world (x away from the robot over the table, y left, z up), so
 ``p_ws = p_world + (0.56, 0, 0)``; the table top is at z = 0.80 m in both frames.
 
-Control: one :meth:`RobosuiteSawyerArm.apply` is one control step of ``dt`` (``control_freq =
+Control: one :meth:`RobosuiteArm.apply` is one control step of ``dt`` (``control_freq =
 1/dt``, 50 physics substeps of 2 ms at the default 0.1 s). The arm keeps a *target* position;
 ``apply(d)`` moves the target by ``d`` (clipped to the reachable box and kept within ``max_lead``
 of the achieved position so it cannot wind up when the arm is blocked), sends it to the OSC as an
@@ -18,8 +18,8 @@ absolute world-frame goal, steps the physics and returns the *achieved* grip-sit
 The gripper orientation is held fixed, pointing down with the fingers closing along the world
 y axis. In ``"2d"`` mode the target height is pinned to the height of the last :meth:`reset`.
 
-Grasping (:class:`~sapomdp.autonomy.grasp.GraspingArm`): :meth:`RobosuiteSawyerArm.grasp_steps`
-runs :func:`~sapomdp.robot.sawyer_grasp.grasp_motion` — approach, descend, close the Rethink
+Grasping (:class:`~sapomdp.autonomy.grasp.GraspingArm`): :meth:`RobosuiteArm.grasp_steps`
+runs :func:`~sapomdp.robot.osc_grasp.grasp_motion` — approach, descend, close the Rethink
 gripper, lift — as control steps of the same OSC. The objects are free bodies; :meth:`reset`
 reopens the gripper and puts them back where they started.
 """
@@ -39,11 +39,11 @@ from sapomdp.autonomy.arm import Vec3
 from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
-from sapomdp.robot.sawyer_grasp import GraspMotion, grasp_motion
+from sapomdp.robot.osc_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:
     from sapomdp.autonomy.config import SAConfig
-    from sapomdp.robot.sawyer_env import SapomdpTableEnv
+    from sapomdp.robot.table_env import SapomdpTableEnv
 
 #: The workspace frame of the Sawyer table scene: origin on the floor below the robot base.
 SAWYER_TABLE_FRAME = WorkspaceFrame(origin_world=(-0.56, 0.0, 0.0))
@@ -98,7 +98,7 @@ class CameraView:
     elevation: float = -30.0
 
 
-class RobosuiteSawyerArm:
+class RobosuiteArm:
     """robosuite's Sawyer as an :class:`~sapomdp.autonomy.arm.ArmBackend` and
     :class:`~sapomdp.autonomy.arm.RenderableArm`.
 
@@ -177,7 +177,7 @@ class RobosuiteSawyerArm:
         self._setup_handles()
 
     @classmethod
-    def from_config(cls, config: SAConfig, **kwargs: Any) -> RobosuiteSawyerArm:
+    def from_config(cls, config: SAConfig, **kwargs: Any) -> RobosuiteArm:
         """The arm for a run configuration: its objects, workspace box, ``space`` and ``dt``;
         ``kwargs`` go to the constructor (render size, camera, gains)."""
         scene = config.scene
@@ -210,7 +210,7 @@ class RobosuiteSawyerArm:
         from sapomdp.robot.robosuite_runtime import import_robosuite
 
         suite = import_robosuite()
-        from sapomdp.robot.sawyer_env import SapomdpTableEnv
+        from sapomdp.robot.table_env import SapomdpTableEnv
 
         config = suite.load_composite_controller_config(controller="BASIC", robot="Sawyer")
         right = dict(config["body_parts"]["right"])
@@ -427,7 +427,7 @@ class RobosuiteSawyerArm:
     # ------------------------------------------------------------------ GraspingArm
 
     def grasp_steps(self, object_name: str) -> Iterator[GraspStep]:
-        """Grasp ``object_name`` and lift it (:func:`~sapomdp.robot.sawyer_grasp.grasp_motion`
+        """Grasp ``object_name`` and lift it (:func:`~sapomdp.robot.osc_grasp.grasp_motion`
         with :attr:`grasp_motion`); each ``next()`` runs one control step. The gripper stays
         closed afterwards (until :meth:`reset`).
 
