@@ -1,8 +1,9 @@
-"""Render a Sawyer grasp to PNG frames, to check by eye that the fingers close on the object.
+"""Render a robosuite arm's grasp to PNG frames, to check by eye that the fingers close on the object.
 
 Usage (from the repository root)::
 
-    MUJOCO_GL=osmesa PYTHONPATH=src python scripts/render_grasp_frames.py lemon /tmp/frames
+    MUJOCO_GL=osmesa PYTHONPATH=src python scripts/render_grasp_frames.py lemon /tmp/frames \
+        --set robot.name='"Panda"'
 
 It resets the arm at the object's goal point in ``configs/paper.toml`` (``hover_height`` above
 the object), runs the grasp with a close-up camera, writes the last frame of each phase as
@@ -18,7 +19,7 @@ import imageio.v3 as iio
 import numpy as np
 
 from sapomdp.autonomy.config import load_config
-from sapomdp.robot.robosuite_arm import CameraView, RobosuiteArm
+from sapomdp.robot.robosuite_arm import CameraView, RobosuiteArm, table_frame
 
 
 def main() -> None:
@@ -27,12 +28,13 @@ def main() -> None:
     parser.add_argument("out", type=Path, help="directory for the PNG frames")
     parser.add_argument("--config", type=Path, default=Path("configs/paper.toml"))
     parser.add_argument("--azimuth", type=float, default=180.0, help="camera azimuth, deg")
+    parser.add_argument("--set", action="append", default=[], help="config override KEY=VALUE")
     args = parser.parse_args()
-    config = load_config(args.config, [])
+    config = load_config(args.config, args.set)
     position_ws = np.asarray(
         next(o.position for o in config.scene.objects if o.name == args.object), dtype=np.float64
     )
-    x, y, z = (float(v) for v in config_frame_world(position_ws))
+    x, y, z = (float(v) for v in table_frame(config.robot.name).to_world(position_ws))
     camera = CameraView((x, y, z + 0.04), distance=0.4, azimuth=args.azimuth, elevation=-12.0)
     arm = RobosuiteArm.from_config(config, render_size=(480, 360), camera=camera)
     try:
@@ -48,13 +50,6 @@ def main() -> None:
         print(arm.grasp_outcome(), f"{len(frames)} steps")
     finally:
         arm.close()
-
-
-def config_frame_world(position_ws: np.ndarray) -> np.ndarray:
-    """A workspace-frame position (m) in the Sawyer scene's world frame, m."""
-    from sapomdp.robot.robosuite_arm import SAWYER_TABLE_FRAME
-
-    return np.asarray(SAWYER_TABLE_FRAME.to_world(position_ws), dtype=np.float64)
 
 
 if __name__ == "__main__":

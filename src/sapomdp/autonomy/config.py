@@ -107,7 +107,40 @@ class Rollout(StrEnum):
 
 class ArmKind(StrEnum):
     KINEMATIC = "kinematic"
-    ROBOSUITE = "robosuite"  #: robosuite's Sawyer in MuJoCo (sapomdp.robot.robosuite_arm)
+    ROBOSUITE = "robosuite"  #: a robosuite arm in MuJoCo (``robot.name``; sapomdp.robot.robosuite_arm)
+
+
+class RobotName(StrEnum):
+    """The robosuite single arms the ``robosuite`` backend drives, each with its default gripper."""
+
+    SAWYER = "Sawyer"  #: Rethink Sawyer, Rethink two-finger gripper
+    PANDA = "Panda"  #: Franka Emika Panda, Panda gripper
+    UR5E = "UR5e"  #: Universal Robots UR5e, Robotiq 2F-85
+    KINOVA3 = "Kinova3"  #: Kinova Gen3, Robotiq 2F-85
+    IIWA = "IIWA"  #: KUKA LBR iiwa 7, Robotiq 2F-140
+    JACO = "Jaco"  #: Kinova JACO 2 (j2s7s300), JACO three-finger hand
+
+
+class ObjectModel(StrEnum):
+    """Where an object's model comes from: the shipped kitchen objects, robosuite's object
+    library, or a file (``scene.objects[].file``)."""
+
+    AUTO = "auto"  #: by name: a name containing bowl, spoon or lemon gets that model, else a cube
+    BOWL = "bowl"
+    SPOON = "spoon"
+    LEMON = "lemon"
+    CUBE = "cube"  #: a 4 cm grey cube
+    BREAD = "bread"  #: robosuite's object library from here on
+    CAN = "can"
+    MILK = "milk"
+    CEREAL = "cereal"
+    BOTTLE = "bottle"
+    FILE = "file"  #: the MJCF (.xml) or mesh (.obj, .stl) in ``file``
+
+
+#: Largest object scale and mass accepted (a bigger object is no table-top object), -, kg.
+MAX_OBJECT_SCALE = 10.0
+MAX_OBJECT_MASS = 5.0
 
 
 @dataclass(frozen=True)
@@ -116,6 +149,54 @@ class SceneObject:
 
     name: str
     position: tuple[float, float, float]
+    model: ObjectModel = field(
+        default=ObjectModel.AUTO,
+        metadata={
+            "doc": "the object's model on the robosuite backend: shipped, robosuite's library, "
+            "or file",
+            "unit": None,
+            "bounds": None,
+        },
+    )
+    file: str = field(
+        default="",
+        metadata={
+            "doc": "MJCF (.xml) or mesh (.obj, .stl) of the object, relative to the working "
+            'directory; sets model = "file"',
+            "unit": None,
+            "bounds": None,
+        },
+    )
+    scale: float = field(
+        default=1.0,
+        metadata={
+            "doc": "uniform scale of the model (library and file models)",
+            "unit": None,
+            "bounds": (0.0, MAX_OBJECT_SCALE),
+        },
+    )
+    mass: float = field(
+        default=0.0,
+        metadata={
+            "doc": "the object's mass; 0 = the model's own (library and file models)",
+            "unit": "kg",
+            "bounds": (0.0, MAX_OBJECT_MASS),
+        },
+    )
+    grasp_height: float = field(
+        default=0.0,
+        metadata={
+            "doc": "height above the object's bottom where the finger pads' lower edges close; "
+            "0 = the model's own (library and file models)",
+            "unit": "m",
+            "bounds": (0.0, 1.0),
+        },
+    )
+
+    @property
+    def source(self) -> ObjectModel:
+        """The model actually used: ``file`` when a file is given, else ``model``."""
+        return ObjectModel.FILE if self.file else self.model
 
 
 _PAPER_OBJECTS = (
@@ -135,6 +216,18 @@ class SceneConfig:
     hover_height: float = 0.05  #: goal point = object position + this, m
     default_goal: str = "bowl"
     objects: tuple[SceneObject, ...] = _PAPER_OBJECTS
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    name: RobotName = field(
+        default=RobotName.SAWYER,
+        metadata={
+            "doc": "the robosuite arm (with its default gripper) of the robosuite backend",
+            "unit": None,
+            "bounds": None,
+        },
+    )
 
 
 @dataclass(frozen=True)
@@ -332,6 +425,7 @@ class SAConfig:
     """A whole run. Sections match the TOML tables."""
 
     scene: SceneConfig = field(default_factory=SceneConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
     model: ModelConfig = field(default_factory=ModelConfig)
     belief: BeliefConfig = field(default_factory=BeliefConfig)
     operator: OperatorConfig = field(default_factory=OperatorConfig)
@@ -488,6 +582,7 @@ def validate(config: SAConfig) -> None:
     _require(not dupes, f"scene.objects: duplicate object name {dupes[:1]}; names must be unique")
     for obj in s.objects:
         _require(bool(obj.name.strip()), "scene.objects: an object has an empty name")
+        _validate_object_model(obj)
         inside = all(lo <= x <= hi for x, lo, hi in zip(obj.position, low, high, strict=True))
         _require(
             inside,
@@ -603,6 +698,39 @@ def validate(config: SAConfig) -> None:
     )
     seed = config.episode.seed
     _require(0 <= seed <= MAX_SEED, f"episode.seed = {seed} must be in [0, 2**63 - 1]")
+
+
+def _validate_object_model(obj: SceneObject) -> None:
+    """``scene.objects[].model``, ``file``, ``scale``, ``mass`` and ``grasp_height``."""
+    where = f"scene.objects: {obj.name!r}"
+    _require(
+        not obj.file or obj.model in (ObjectModel.AUTO, ObjectModel.FILE),
+        f'{where}: file = {obj.file!r} and model = "{obj.model}" contradict each other; '
+        'give file with model = "file" (or no model)',
+    )
+    _require(
+        obj.model is not ObjectModel.FILE or bool(obj.file),
+        f'{where}: model = "file" needs file = a .xml, .obj or .stl path',
+    )
+    if obj.file:
+        path = Path(obj.file)
+        _require(
+            path.suffix.lower() in (".xml", ".obj", ".stl"),
+            f"{where}: file = {obj.file!r} must be an MJCF (.xml) or a mesh (.obj, .stl)",
+        )
+        _require(path.is_file(), f"{where}: file = {obj.file!r} does not exist")
+    _require(
+        0 < obj.scale <= MAX_OBJECT_SCALE,
+        f"{where}: scale = {obj.scale} must be in (0, {MAX_OBJECT_SCALE}]",
+    )
+    _require(
+        0 <= obj.mass <= MAX_OBJECT_MASS,
+        f"{where}: mass = {obj.mass} must be in [0, {MAX_OBJECT_MASS}] kg (0 = the model's own)",
+    )
+    _require(
+        0 <= obj.grasp_height <= 1,
+        f"{where}: grasp_height = {obj.grasp_height} must be in [0, 1] m (0 = the model's own)",
+    )
 
 
 def _validate_reaction(config: SAConfig) -> None:

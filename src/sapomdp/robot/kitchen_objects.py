@@ -3,16 +3,19 @@
 The bowl and the spoon are composite bodies built from MuJoCo primitives; the lemon is
 robosuite's own lemon model (``objects/lemon.xml``), scaled to a real lemon's size. Every object
 is a free body (a free joint) with a plausible real mass and friction, so the Sawyer's Rethink
-gripper can pick it up by friction alone (see :mod:`sapomdp.robot.osc_grasp`).
+gripper (or any robosuite arm's) can pick it up by friction alone (see
+:mod:`sapomdp.robot.osc_grasp`).
 
 Each object says where it rests and where it is grasped (:class:`GraspableObject`):
 
 * ``rest_height_m``: height of the body origin above the table top when the object rests, m;
-* ``grasp_point_obj``: where the gripper's grip site goes at the grasp pose, in the object frame
-  (body origin, axes of the body; m). The Rethink gripper points down and its fingers close
-  along the world y axis, so every grasp point faces a feature whose width along y lies within
-  the fingers' reach (1.3 cm fully closed .. 5.9 cm open between the pads). The pads reach
-  from 1.0 cm below the grip site up to 2.3 cm above it; the fingertips reach 1.4 cm below it.
+* ``pad_point_obj``: where the midpoint of the finger pads' lower edges goes at the grasp pose,
+  in the object frame (body origin, axes of the body; m); the arm puts its grip site above it
+  by its own gripper's pad depth (:class:`~sapomdp.robot.robosuite_arm.GripperGeometry`). Every
+  gripper points down and closes its fingers along the world y axis, so every grasp point faces
+  a feature whose width along y (``grasp_width_m``) lies within the fingers' reach (the
+  Rethink gripper: 1.3 cm fully closed .. 5.9 cm open between the pads; its pads reach 3.3 cm
+  up from their lower edges, its fingertips 4 mm below them).
 
 All sizes are in m, masses in kg. Frictions are MuJoCo's (sliding, torsional m, rolling m); the
 fingers' own collision geoms have friction 0 and MuJoCo takes the larger of the two, so an
@@ -66,8 +69,13 @@ class GraspableObject(Protocol):
         ...
 
     @property
-    def grasp_point_obj(self) -> Point3:
-        """The grip site's position at the grasp pose, object frame, m."""
+    def pad_point_obj(self) -> Point3:
+        """The midpoint of the finger pads' lower edges at the grasp pose, object frame, m."""
+        ...
+
+    @property
+    def grasp_width_m(self) -> float:
+        """Width along y of what the fingers close on, m (must pass between the open pads)."""
         ...
 
     @property
@@ -240,11 +248,12 @@ class BowlObject(CompositeObject):
             "rim", (wall_top_radius - wall / 2.0, rim_z), (rim_radius, rim_z), rim_thickness, panels
         )
         inner_wall_r = wall_top_radius - wall / 2.0
-        self._grasp_point: Point3 = (
-            (0.0, 0.0, half_h - 0.006)
+        self._pad_point: Point3 = (
+            (0.0, 0.0, half_h - 0.016)
             if grasp_across
-            else (0.0, (inner_wall_r + rim_radius) / 2.0, half_h - 0.002)
+            else (0.0, (inner_wall_r + rim_radius) / 2.0, half_h - 0.012)
         )
+        self._grasp_width = 2.0 * rim_radius if grasp_across else rim_radius - inner_wall_r
         self._rest_height = half_h
         self._footprint = rim_radius
         super().__init__(
@@ -276,12 +285,16 @@ class BowlObject(CompositeObject):
         return self._rest_height
 
     @property
-    def grasp_point_obj(self) -> Point3:
-        """On the rim's +y side, halfway between the inner wall and the rim's edge, 2 mm below
-        the rim top (the pads then cover the top 1.2 cm of the wall and the whole rim edge);
-        taken across, over the centre 6 mm below the rim top (the pads cover the rim's edges
-        and the top of the outer wall)."""
-        return self._grasp_point
+    def pad_point_obj(self) -> Point3:
+        """On the rim's +y side, halfway between the inner wall and the rim's edge, the pads'
+        lower edges 1.2 cm below the rim top (they cover the top 1.2 cm of the wall and the
+        whole rim edge); taken across, over the centre, 1.6 cm below the rim top (the pads
+        cover the rim's edges and the top of the outer wall)."""
+        return self._pad_point
+
+    @property
+    def grasp_width_m(self) -> float:
+        return self._grasp_width
 
     @property
     def footprint_radius_m(self) -> float:
@@ -350,8 +363,10 @@ class SpoonObject(CompositeObject):
         )
         grasp_x = neck[0] - grasp_from_neck * math.cos(slope)
         grasp_z = neck[1] - grasp_from_neck * math.sin(slope)
-        # The pads' lower edge 1.5 mm below the handle's edge; the fingertips 6 mm over the table.
-        self._grasp_point: Point3 = (grasp_x - origin[0], 0.0, grasp_z + 0.006 - origin[1])
+        # The pads' lower edge 1.5 mm below the handle's edge (with the Rethink fingertips 6 mm
+        # over the table).
+        self._pad_point: Point3 = (grasp_x - origin[0], 0.0, grasp_z - 0.004 - origin[1])
+        self._grasp_width = handle_width
         self._rest_height = origin[1]
         half_length, half_width = (hx - end[0]) / 2.0, max(hy, handle_width / 2.0)
         self._footprint = math.hypot(half_length, half_width)
@@ -384,9 +399,13 @@ class SpoonObject(CompositeObject):
         )
 
     @property
-    def grasp_point_obj(self) -> Point3:
-        """Over the handle's centre line, ``grasp_from_neck`` behind the neck, m."""
-        return self._grasp_point
+    def pad_point_obj(self) -> Point3:
+        """Under the handle's centre line, ``grasp_from_neck`` behind the neck, m."""
+        return self._pad_point
+
+    @property
+    def grasp_width_m(self) -> float:
+        return self._grasp_width
 
     @property
     def footprint_radius_m(self) -> float:
@@ -424,6 +443,7 @@ class LemonObject(MujocoXMLObject):
                 geom.set("friction", " ".join(str(f) for f in LEMON_FRICTION))
         self._rest_height = self._HALF_HEIGHT * scale
         self._footprint = self.HALF_LENGTH * scale
+        self._grasp_width = 2.0 * self._HALF_HEIGHT * scale  # round across its long axis
 
     @classmethod
     def compact(cls, name: str, footprint_radius: float) -> LemonObject:
@@ -441,10 +461,14 @@ class LemonObject(MujocoXMLObject):
         return self._rest_height
 
     @property
-    def grasp_point_obj(self) -> Point3:
-        """2 mm above the lemon's centre: the pads close on its widest part, the palm stays
-        clear of its top."""
-        return (0.0, 0.0, 0.002)
+    def pad_point_obj(self) -> Point3:
+        """The pads' lower edges 8 mm below the lemon's centre: they close on its widest part,
+        the Rethink palm stays clear of its top."""
+        return (0.0, 0.0, -0.008)
+
+    @property
+    def grasp_width_m(self) -> float:
+        return self._grasp_width
 
 
 class MarkerObject(BoxObject):
@@ -461,6 +485,7 @@ class MarkerObject(BoxObject):
         )
         self._rest_height = half_size
         self._footprint = math.sqrt(2.0) * half_size
+        self._grasp_width = 2.0 * half_size
 
     @classmethod
     def compact(cls, name: str, footprint_radius: float) -> MarkerObject:
@@ -476,5 +501,10 @@ class MarkerObject(BoxObject):
         return self._rest_height
 
     @property
-    def grasp_point_obj(self) -> Point3:
-        return (0.0, 0.0, 0.0)
+    def pad_point_obj(self) -> Point3:
+        """The pads' lower edges 1 cm below the cube's centre."""
+        return (0.0, 0.0, -0.01)
+
+    @property
+    def grasp_width_m(self) -> float:
+        return self._grasp_width

@@ -1,14 +1,23 @@
-"""A simulated Sawyer behind the :class:`~sapomdp.autonomy.arm.ArmBackend` protocol (robosuite).
+"""A simulated robosuite arm behind the :class:`~sapomdp.autonomy.arm.ArmBackend` protocol.
 
-robosuite provides the Sawyer model and meshes, the Rethink gripper and the operational-space
-controller (OSC, position only, inside robosuite's ``BASIC`` composite controller). The scene —
-table, robosuite's lemon, and a bowl and a spoon built from primitives — is
+robosuite provides the arm (:class:`~sapomdp.autonomy.config.RobotName`: Sawyer, Panda, UR5e,
+Kinova3, IIWA, Jaco), its meshes and default gripper, and the operational-space controller (OSC,
+position only, inside robosuite's ``BASIC`` composite controller). The scene — table, robosuite's
+lemon, a bowl and a spoon built from primitives, or library and user objects — is
 :class:`~sapomdp.robot.table_env.SapomdpTableEnv`.
 
-Frames: the arm's public API is in the SAPOMDP workspace frame (m). :data:`SAWYER_TABLE_FRAME`
-puts the workspace origin on the floor directly below the Sawyer base, axes aligned with
-robosuite's world (x away from the robot over the table, y left, z up), so
-``p_ws = p_world + (0.56, 0, 0)``; the table top is at z = 0.80 m in both frames.
+Frames: the arm's public API is in the SAPOMDP workspace frame (m). :func:`table_frame` puts the
+workspace origin on the floor directly below the arm's base (where robosuite's model puts it for
+the table), axes aligned with robosuite's world (x away from the robot over the table, y left,
+z up); for every arm robosuite models that is :data:`TABLE_FRAME`, ``p_ws = p_world + (0.56, 0,
+0)``; the table top is at z = 0.80 m in both frames.
+
+What is derived from the arm's model rather than configured (:class:`GripperGeometry`, measured
+at construction with the fingers open and the gripper pointing down): how far the fingertips and
+the pads' lower edges reach beyond the grip site (the lowest grip-site height over the table,
+and where the grip site goes for a grasp), the fingers' closing axis (turned to the world y
+axis), their opening (the widest object feature they close on) and the arm's reach (its chain
+of joint anchors from the shoulder; an object beyond it is a one-line error).
 
 Control: one :meth:`RobosuiteArm.apply` is one control step of ``dt`` (``control_freq =
 1/dt``, 50 physics substeps of 2 ms at the default 0.1 s). The arm keeps a *target* position;
@@ -26,6 +35,7 @@ reopens the gripper and puts them back where they started.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -36,6 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sapomdp.autonomy.arm import Vec3
+from sapomdp.autonomy.config import RobotName
 from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
@@ -43,22 +54,69 @@ from sapomdp.robot.osc_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:
     from sapomdp.autonomy.config import SAConfig
+    from sapomdp.autonomy.config import SceneObject as ObjectSpec
     from sapomdp.robot.table_env import SapomdpTableEnv
-
-#: The workspace frame of the Sawyer table scene: origin on the floor below the robot base.
-SAWYER_TABLE_FRAME = WorkspaceFrame(origin_world=(-0.56, 0.0, 0.0))
 
 #: Table footprint and top in the world frame (robosuite's Lift table), m.
 _TABLE_HALF_X, _TABLE_HALF_Y, _TABLE_TOP_Z = 0.4, 0.4, 0.8
-#: How far the Rethink fingertips reach below the grip site, m (``rethink_gripper.xml``), and
-#: the gap kept between them and the table top while grasping, m.
-_FINGERTIP_BELOW_GRIP_SITE, _FINGERTIP_TABLE_GAP = 0.014, 0.002
+#: The workspace frame of the table scene for every arm robosuite models: origin on the floor
+#: below the base, which robosuite's ``base_xpos_offset["table"]`` puts 0.16 m behind the
+#: table's edge (:func:`table_frame` reads it from the arm's model).
+TABLE_FRAME = WorkspaceFrame(origin_world=(-0.16 - _TABLE_HALF_X, 0.0, 0.0))
+#: The gap kept between the fingertips and the table top while grasping, m.
+_FINGERTIP_TABLE_GAP = 0.002
 #: Fingers slower than this (m/s) have stopped closing.
 _FINGERS_STOPPED_SPEED = 0.005
+#: The open pads must clear an object's grasp width by this much in all, m.
+_OPENING_MARGIN = 0.005
+#: The slowest a gripper command may sweep its whole range, s: robosuite ramps it by the
+#: gripper's ``speed`` per control step, tuned to its own control rate (the Rethink's 0.2 per
+#: step is 1 s at 10 Hz; the JACO hand's 0.01 would be 20 s), so a slower gripper is sped up to
+#: this (:meth:`RobosuiteArm._quicken_gripper`).
+GRIPPER_SWEEP_S = 1.0
+#: Control steps a reset may take to settle (the Kinova3 wanders up to 8 mm for 5 s near the
+#: far side of the paper's table before it settles).
+_SETTLE_STEPS = 150
+#: Orientation error (rad) within which the gripper counts as pointing down, fingers along y.
+_ALIGNED_RAD = math.radians(0.5)
+
+
+def table_frame(robot: RobotName | str) -> WorkspaceFrame:
+    """The workspace frame of ``robot`` at the table: origin on the floor below its base (where
+    its robosuite model puts the base for the table), axes along the world's."""
+    from sapomdp.robot.table_env import table_base_world
+
+    x, y, _ = table_base_world(str(robot))
+    return WorkspaceFrame(origin_world=(x, y, 0.0))
+
+
+@dataclass(frozen=True)
+class GripperGeometry:
+    """What the grasp needs to know about an arm's gripper, measured from its model with the
+    fingers open and the gripper pointing down (m, along the pointing direction from the grip
+    site unless said otherwise).
+
+    Attributes:
+        tip_depth_m: how far the lowest finger geom reaches below the grip site, open or at any
+            point of closing (hinged fingers curl down).
+        pad_depth_m: how far the finger pads' lower edges reach below the grip site.
+        pad_length_m: the pads' extent along the pointing direction.
+        opening_m: distance between the open pads' inner faces along the closing axis.
+        reach_m: the length of the arm's chain of joint anchors from its shoulder (the second
+            joint) to the grip site: no grip-site position farther from the shoulder is reachable.
+        shoulder_world: the shoulder joint's anchor, world frame, m.
+    """
+
+    tip_depth_m: float
+    pad_depth_m: float
+    pad_length_m: float
+    opening_m: float
+    reach_m: float
+    shoulder_world: tuple[float, float, float]
 
 
 def _table_top_ws(x: float, y: float) -> tuple[float, float, float]:
-    p = SAWYER_TABLE_FRAME.to_workspace((x, y, _TABLE_TOP_Z))
+    p = TABLE_FRAME.to_workspace((x, y, _TABLE_TOP_Z))
     return (round(float(p[0]), 6), round(float(p[1]), 6), round(float(p[2]), 6))
 
 
@@ -99,16 +157,19 @@ class CameraView:
 
 
 class RobosuiteArm:
-    """robosuite's Sawyer as an :class:`~sapomdp.autonomy.arm.ArmBackend` and
+    """A robosuite arm as an :class:`~sapomdp.autonomy.arm.ArmBackend` and
     :class:`~sapomdp.autonomy.arm.RenderableArm`.
 
     Args:
         objects: object name → object centre in the workspace frame, m (must lie over the table).
+        object_specs: object name → its config entry (model, file, scale, mass, grasp height);
+            an object without one gets its model by name (``model = "auto"``).
+        robot: which robosuite arm (with its default gripper).
         workspace_low: lower corner of the workspace box, workspace frame, m.
         workspace_high: upper corner of the workspace box, m.
         dt: control period, s (robosuite ``control_freq = 1/dt``).
         space: ``"2d"`` or ``"3d"`` (see :class:`MotionSpace`).
-        frame: world ↔ workspace transform; the default matches the table scene.
+        frame: world ↔ workspace transform; the default is :func:`table_frame` of ``robot``.
         table_clearance: lowest grip-site height above the table top, m (keeps the fingers off
             the table).
         max_lead: largest distance the commanded target may run ahead of the achieved
@@ -118,6 +179,10 @@ class RobosuiteArm:
         kp: OSC stiffness (robosuite's default is 150; 300 is the top of its range and halves
             the tracking lag).
         grasp: speeds and tolerances of :meth:`grasp_steps`.
+
+    Raises:
+        UserError: a bad argument, an object off the table, out of the arm's reach, wider than
+            its open fingers, or whose model does not load.
     """
 
     def __init__(
@@ -127,7 +192,9 @@ class RobosuiteArm:
         workspace_high: ArrayLike = (2.0, 1.0, 2.0),
         dt: float = 0.1,
         space: MotionSpace | str = MotionSpace.THREE_D,
-        frame: WorkspaceFrame = SAWYER_TABLE_FRAME,
+        frame: WorkspaceFrame | None = None,
+        object_specs: Mapping[str, ObjectSpec] | None = None,
+        robot: RobotName | str = RobotName.SAWYER,
         table_clearance: float = 0.03,
         max_lead: float = 0.05,
         render_size: tuple[int, int] = (480, 360),
@@ -144,7 +211,12 @@ class RobosuiteArm:
             self.space = MotionSpace(space)
         except ValueError:
             raise UserError(f"space = {space!r} is not one of '2d', '3d'") from None
-        self.frame = frame
+        try:
+            self.robot = RobotName(robot)
+        except ValueError:
+            valid = ", ".join(repr(r.value) for r in RobotName)
+            raise UserError(f"robot = {robot!r} is not one of {valid}") from None
+        self.frame = frame if frame is not None else table_frame(self.robot)
         self.dt = float(dt)
         self.workspace_low = np.asarray(workspace_low, dtype=np.float64)
         self.workspace_high = np.asarray(workspace_high, dtype=np.float64)
@@ -156,25 +228,34 @@ class RobosuiteArm:
         self.objects_ws: dict[str, Vec3] = {
             name: np.asarray(pos, dtype=np.float64) for name, pos in objects.items()
         }
+        self.object_specs = dict(object_specs or {})
         self._check_objects_on_table()
         # Reachable box for the target: the workspace box, above the table.
         self._target_low = self.workspace_low.copy()
-        table_top_ws = self.frame.to_workspace((0.0, 0.0, _TABLE_TOP_Z))[2]
-        self._target_low[2] = max(self._target_low[2], table_top_ws + self.table_clearance)
+        self._table_top_ws = float(self.frame.to_workspace((0.0, 0.0, _TABLE_TOP_Z))[2])
+        self._target_low[2] = max(self._target_low[2], self._table_top_ws + self.table_clearance)
         self._target_high = self.workspace_high.copy()
-        self._grasp_low = self._target_low.copy()
-        self._grasp_low[2] = table_top_ws + _FINGERTIP_BELOW_GRIP_SITE + _FINGERTIP_TABLE_GAP
 
         self._env: SapomdpTableEnv = self._make_env(kp)
         self._renderer: Any = None
         self._closed = False
         self._target_ws = np.zeros(3)
         self._controller: Any = None
+        self._goal_ori = np.eye(3)
         self._reset_height_ws = 0.0
         self._base_rgba: dict[str, tuple[NDArray[np.float32], NDArray[np.float32]]] = {}
         self._gripper_closed = False
         self._grasp_outcome: GraspOutcome | None = None
-        self._setup_handles()
+        self._grasp_low = self._target_low.copy()
+        try:
+            self._setup_handles()
+            self.gripper = self._measure_gripper()
+            tip_low = self._table_top_ws + self.gripper.tip_depth_m + _FINGERTIP_TABLE_GAP
+            self._grasp_low[2] = tip_low
+            self._check_objects_graspable()
+        except BaseException:
+            self.close()
+            raise
 
     @classmethod
     def from_config(cls, config: SAConfig, **kwargs: Any) -> RobosuiteArm:
@@ -183,6 +264,8 @@ class RobosuiteArm:
         scene = config.scene
         return cls(
             objects={o.name: o.position for o in scene.objects},
+            object_specs={o.name: o for o in scene.objects},
+            robot=config.robot.name,
             workspace_low=scene.workspace_low,
             workspace_high=scene.workspace_high,
             dt=config.model.dt,
@@ -212,7 +295,8 @@ class RobosuiteArm:
         suite = import_robosuite()
         from sapomdp.robot.table_env import SapomdpTableEnv
 
-        config = suite.load_composite_controller_config(controller="BASIC", robot="Sawyer")
+        robot = self.robot.value
+        config = suite.load_composite_controller_config(controller="BASIC", robot=robot)
         right = dict(config["body_parts"]["right"])
         right.update(
             type="OSC_POSITION",
@@ -229,9 +313,10 @@ class RobosuiteArm:
             positions_world[name] = (x, y, z)
         return SapomdpTableEnv(
             object_positions_world=positions_world,
-            robots="Sawyer",
+            object_specs=self.object_specs,
+            robots=robot,
             controller_configs=config,
-            gripper_types="default",  # the Rethink gripper
+            gripper_types="default",  # the arm's own: Rethink, Panda, Robotiq 85/140, JACO
             initialization_noise=None,
             use_camera_obs=False,
             has_renderer=False,
@@ -248,6 +333,7 @@ class RobosuiteArm:
         model = env.sim.model
         self._gripper = env.robots[0].gripper["right"]
         self._gripper_dof = self._gripper.dof
+        self._quicken_gripper()
         self._grip_site = model.site_name2id(self._gripper.important_sites["grip_site"])
         self._object_geoms: dict[str, list[int]] = {
             name: [model.geom_name2id(g) for g in obj.visual_geoms]
@@ -267,25 +353,150 @@ class RobosuiteArm:
         self._table_geom = model.geom_name2id("table_collision")
         self._setup_fingers()
 
+    def _quicken_gripper(self) -> None:
+        """Make the gripper command sweep its range within :data:`GRIPPER_SWEEP_S`: a gripper
+        whose robosuite ``speed`` (command change per control step) is slower gets a subclass
+        with the speed that does (the JACO hand: 0.01 → 0.2 at 10 Hz)."""
+        gripper = self._gripper
+        fastest = 2.0 * self.dt / GRIPPER_SWEEP_S
+        if float(gripper.speed) < fastest:
+            base = type(gripper)
+            gripper.__class__ = type(
+                f"Quick{base.__name__}", (base,), {"speed": property(lambda _self: fastest)}
+            )
+
     def _setup_fingers(self) -> None:
         """Finger joints and their open and closed positions: the ends of the range both the
-        joint and its position actuator reach, the open end being the one away from the other
-        finger (the finger body's offset in the gripper base)."""
+        joint and its position actuator reach, the open end being the one robosuite's gripper
+        command drives it to when opening (its ``format_action`` saturated at open)."""
         m = self.mj_model
         self._finger_qpos: list[int] = []
         self._finger_qvel: list[int] = []
         self._finger_open_closed: list[tuple[float, float]] = []
-        self._finger_joints: list[int] = []
-        for actuator in self._gripper.actuators:
+        opening = np.zeros(self._gripper_dof)
+        for _ in range(math.ceil(2.0 / float(self._gripper.speed)) + 1):
+            opening = np.asarray(self._gripper.format_action(-np.ones(self._gripper_dof)))
+        self._gripper.current_action = np.zeros_like(self._gripper.current_action)
+        for actuator, command in zip(self._gripper.actuators, opening, strict=True):
             a = self._env.sim.model.actuator_name2id(actuator)
             j = int(m.actuator_trnid[a, 0])
             lo = max(float(m.jnt_range[j, 0]), float(m.actuator_ctrlrange[a, 0]))
             hi = min(float(m.jnt_range[j, 1]), float(m.actuator_ctrlrange[a, 1]))
-            outward = float(np.dot(m.jnt_axis[j], m.body_pos[m.jnt_bodyid[j]])) > 0.0
-            self._finger_joints.append(j)
             self._finger_qpos.append(int(m.jnt_qposadr[j]))
             self._finger_qvel.append(int(m.jnt_dofadr[j]))
-            self._finger_open_closed.append((hi, lo) if outward else (lo, hi))
+            self._finger_open_closed.append((lo, hi) if command < 0 else (hi, lo))
+        names = self._gripper.important_geoms
+        self._pad_geoms = [
+            [self._env.sim.model.geom_name2id(g) for g in names[side]]
+            for side in ("left_fingerpad", "right_fingerpad")
+        ]
+
+    def _site_frame(self) -> tuple[Vec3, NDArray[np.float64]]:
+        """The grip site's position (world, m) and rotation (world from site, 3×3); its z axis
+        is the gripper's pointing direction."""
+        data = self.mj_data
+        rot = np.asarray(data.site_xmat[self._grip_site], dtype=np.float64).reshape(3, 3)
+        return np.array(data.site_xpos[self._grip_site], dtype=np.float64), rot
+
+    def _geom_corners_site(self, geoms: Sequence[int]) -> NDArray[np.float64]:
+        """The corners of the geoms' bounding boxes in the grip-site frame, m (N×3)."""
+        model, data = self.mj_model, self.mj_data
+        origin, rot = self._site_frame()
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        out = []
+        for g in geoms:
+            centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            geom_rot = np.asarray(data.geom_xmat[g]).reshape(3, 3)
+            world = (signs * half + centre) @ geom_rot.T + data.geom_xpos[g]
+            out.append((world - origin) @ rot)
+        return np.concatenate(out)
+
+    def _closing_axis_site(self) -> Vec3:
+        """Unit vector (grip-site frame, perpendicular to its z axis) from the left finger pads
+        toward the right ones."""
+        left, right = (self._geom_corners_site(g).mean(axis=0) for g in self._pad_geoms)
+        axis = right - left
+        axis[2] = 0.0
+        return axis / float(np.linalg.norm(axis))
+
+    def _down_orientation(self) -> NDArray[np.float64]:
+        """The grip site's goal rotation (world from site): pointing straight down, fingers
+        closing along the world y axis, the one of the two such rotations nearer the current."""
+        _, rot = self._site_frame()
+        c = self._closing_axis_site()
+        z = np.array([0.0, 0.0, 1.0])
+        side = 1.0 if float((rot @ c)[1]) >= 0.0 else -1.0
+        site_basis = np.column_stack([c, z, np.cross(c, z)])
+        world_basis = np.column_stack(
+            [[0.0, side, 0.0], [0.0, 0.0, -1.0], np.cross([0.0, side, 0.0], [0.0, 0.0, -1.0])]
+        )
+        return np.asarray(world_basis @ site_basis.T, dtype=np.float64)
+
+    def _orientation_error(self) -> float:
+        """Angle between the grip site's rotation and the held goal rotation, rad."""
+        _, rot = self._site_frame()
+        cos = (float(np.trace(self._goal_ori.T @ rot)) - 1.0) / 2.0
+        return math.acos(min(1.0, max(-1.0, cos)))
+
+    def _measure_gripper(self) -> GripperGeometry:
+        """Settle the arm where robosuite's reset posture puts the grip site, pointing down with
+        the fingers open, and measure :class:`GripperGeometry` there (the fingertips' depth
+        over a closing in the air too). Needs a :meth:`reset` before use."""
+        self._env.reset()
+        self._controller = self._env.robots[0].part_controllers["right"]
+        self._settle(self.ee_position(), what="its reset posture")
+        fingers = sorted(set().union(*self._finger_geoms))
+        pads = [self._geom_corners_site(g) for g in self._pad_geoms]
+        axis = self._closing_axis_site()
+        # Close in the air: hinged fingers (the JACO hand's) reach deepest on the way.
+        tip_depth = float(self._geom_corners_site(fingers)[:, 2].max())
+        for _ in range(self.grasp_motion.max_close_steps):
+            self.step_to(self._target_ws, close_gripper=True)
+            tip_depth = max(tip_depth, float(self._geom_corners_site(fingers)[:, 2].max()))
+            if self.gripper_settled():
+                break
+        pad_depth = float(min(p[:, 2].max() for p in pads))
+        pad_length = pad_depth - float(max(p[:, 2].min() for p in pads))
+        left_inner = float((pads[0] @ axis).max())
+        right_inner = float((pads[1] @ axis).min())
+        data = self.mj_data
+        joints = [int(j) for j in self._env.robots[0].joint_indexes]
+        anchors = [np.asarray(data.xanchor[j], dtype=np.float64) for j in joints[1:]]
+        anchors.append(self._site_frame()[0])
+        reach = sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(anchors))
+        x, y, z = (float(v) for v in anchors[0])
+        return GripperGeometry(
+            tip_depth_m=tip_depth,
+            pad_depth_m=pad_depth,
+            pad_length_m=pad_length,
+            opening_m=right_inner - left_inner,
+            reach_m=reach,
+            shoulder_world=(x, y, z),
+        )
+
+    def _check_objects_graspable(self) -> None:
+        """Every object's grasp is within the arm's reach and its grasp width passes between
+        the open pads."""
+        geometry = self.gripper
+        shoulder = np.asarray(geometry.shoulder_world)
+        for name in self.objects_ws:
+            obj = self._env.scene_objects[name]
+            width = float(obj.grasp_width_m)
+            if width > geometry.opening_m - _OPENING_MARGIN:
+                raise UserError(
+                    f"scene object {name!r} is {100 * width:.1f} cm wide where it is grasped "
+                    f"(along y); the {self.robot.value}'s gripper opens "
+                    f"{100 * geometry.opening_m:.1f} cm: scale it down"
+                )
+            grasp_world = self.frame.to_world(self.grasp_point_ws(name))
+            distance = float(np.linalg.norm(grasp_world - shoulder))
+            if distance > geometry.reach_m:
+                p_ws = self.objects_ws[name].round(3).tolist()
+                raise UserError(
+                    f"scene object {name!r} at {p_ws} m is out of the {self.robot.value}'s reach: "
+                    f"its grasp is {distance:.2f} m from the shoulder, the arm reaches "
+                    f"{geometry.reach_m:.2f} m"
+                )
 
     # ------------------------------------------------------------------ raw simulator access
 
@@ -341,8 +552,9 @@ class RobosuiteArm:
         """Reset the simulation and drive the grip site to ``ee_start_ws`` (m, workspace frame).
 
         The target moves at most 2 cm per control step, then the arm settles (within 1 mm, or
-        stopped within 2 mm: joint friction leaves up to about 1 mm of steady-state error in
-        parts of the workspace) with the fingers open and closing along y; up to 100 steps.
+        nearly stopped within 2 mm: joint friction leaves up to about 1 mm of steady-state error
+        in parts of the workspace) pointing down with the fingers open and closing along y; up
+        to 150 steps.
         The objects are back at their start poses. Returns the achieved position.
 
         Raises:
@@ -353,51 +565,46 @@ class RobosuiteArm:
             raise UserError(f"ee_start must be 3 finite numbers in m, got {start.tolist()}")
         if (start < self._target_low - 1e-9).any() or (start > self._target_high + 1e-9).any():
             raise UserError(
-                f"ee_start {start.tolist()} m is outside the Sawyer's box "
+                f"ee_start {start.tolist()} m is outside the {self.robot.value}'s box "
                 f"{self._target_low.round(3).tolist()}..{self._target_high.round(3).tolist()} m "
                 f"(workspace frame; at least {self.table_clearance} m above the table)"
             )
         self._env.reset()  # also puts the objects back at their start poses
-        # robosuite rebuilds the controllers on reset: fetch the new one, and make it update goals
-        # from the previous goal so the initial (downward) orientation is held.
         self._controller = self._env.robots[0].part_controllers["right"]
+        return self._settle(start, what=f"ee_start {start.tolist()} m")
+
+    def _settle(self, start: Vec3, what: str) -> Vec3:
+        """After an ``env.reset``: point the gripper down with the fingers along y, open them
+        and drive the grip site to ``start`` (m, workspace frame); returns where it got.
+
+        Raises:
+            UserError: it did not get there within :data:`_SETTLE_STEPS` control steps.
+        """
+        # robosuite rebuilds the controllers on reset: make the new one update goals from the
+        # previous goal so the orientation set here is held.
         self._controller.set_goal_update_mode("desired")
-        self._align_fingers_with_y()
+        self._goal_ori = self._down_orientation()
+        self._controller.goal_ori = self._goal_ori.copy()
         self._gripper_closed = False
         self._grasp_outcome = None
         self._reset_height_ws = float(start[2])
         self._target_ws = self.ee_position()
-        for _ in range(100):
+        for _ in range(_SETTLE_STEPS):
             error = start - self._target_ws
             dist = float(np.linalg.norm(error))
             self._target_ws = self._target_ws + (error if dist <= 0.02 else error * 0.02 / dist)
             self._control_step()
             achieved = self.ee_position()
             off, speed = float(np.linalg.norm(achieved - start)), self.ee_speed()
-            settled = (off < 1e-3 and speed < 5e-3) or (off < 2e-3 and speed < 1e-4)
-            aligned = abs(self._finger_yaw_error()) < math.radians(0.5)
+            settled = (off < 1e-3 and speed < 5e-3) or (off < 2e-3 and speed < 1e-3)
+            aligned = self._orientation_error() < _ALIGNED_RAD
             if dist == 0.0 and settled and aligned and self.gripper_closure() < 0.02:
                 return achieved
         raise UserError(
-            f"the Sawyer could not reach ee_start {start.tolist()} m (got within "
-            f"{np.linalg.norm(self.ee_position() - start):.3f} m); choose a point above the table"
+            f"the {self.robot.value} could not reach {what} (got within "
+            f"{np.linalg.norm(self.ee_position() - start):.3f} m, "
+            f"{math.degrees(self._orientation_error()):.1f} deg); choose a point above the table"
         )
-
-    def _finger_yaw_error(self) -> float:
-        """Angle about the vertical from the fingers' closing axis to the world y axis, rad
-        (in [-π/2, π/2))."""
-        axis = np.asarray(self.mj_data.xaxis[self._finger_joints[0]])
-        yaw = math.atan2(float(axis[1]), float(axis[0]))
-        return (math.pi - yaw) % math.pi - math.pi / 2.0
-
-    def _align_fingers_with_y(self) -> None:
-        """Turn the OSC's held orientation about the vertical so the fingers close along the
-        world y axis (robosuite's reset posture has them about 10° off); the grip axis stays
-        pointing down."""
-        turn = self._finger_yaw_error()
-        c, s = math.cos(turn), math.sin(turn)
-        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        self._controller.goal_ori = rz @ np.asarray(self._controller.goal_ori)
 
     def ee_speed(self) -> float:
         """Speed of the grip site, m/s."""
@@ -474,14 +681,15 @@ class RobosuiteArm:
         return np.array(xmat[:, 2], dtype=np.float64)
 
     def grasp_point_ws(self, name: str) -> Vec3:
-        """Where the grip site goes to grasp object ``name``: its ``grasp_point_obj`` on the
-        body's current position and heading (yaw), workspace frame, m."""
+        """Where the grip site goes to grasp object ``name``: its ``pad_point_obj`` on the
+        body's current position and heading (yaw), raised by the gripper's pad depth (the
+        pads' lower edges then are at the pad point), workspace frame, m."""
         body = self._object_bodies[name]
         xmat = np.asarray(self.mj_data.xmat[body]).reshape(3, 3)
         yaw = math.atan2(float(xmat[1, 0]), float(xmat[0, 0]))
-        gx, gy, gz = self._env.scene_objects[name].grasp_point_obj
+        gx, gy, gz = self._env.scene_objects[name].pad_point_obj
         c, s = math.cos(yaw), math.sin(yaw)
-        offset = np.array([c * gx - s * gy, s * gx + c * gy, gz])
+        offset = np.array([c * gx - s * gy, s * gx + c * gy, gz + self.gripper.pad_depth_m])
         return self.frame.to_workspace(self.object_position_world(name) + offset)
 
     def gripper_closure(self) -> float:
