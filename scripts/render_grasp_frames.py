@@ -1,4 +1,4 @@
-"""Render a robosuite arm's grasp to PNG frames, to check by eye that the fingers close on the object.
+"""Render a robosuite arm's grasp to PNG frames, to check by eye that the fingers close on it.
 
 Usage (from the repository root)::
 

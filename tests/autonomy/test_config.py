@@ -68,6 +68,38 @@ BAD = [
         ["belief.press_when_progressing=0.95"],
         "belief.press_when_progressing = 0.95 must be below belief.press_when_stalled = 0.9",
     ),
+    (
+        ['robot.name="Franka"'],
+        "robot.name = 'Franka' is not one of 'Sawyer', 'Panda', 'UR5e', 'Kinova3', 'IIWA', 'Jaco'",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="mug"}]'],
+        "scene.objects[0].model = 'mug' is not one of 'auto', 'bowl'",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], file="no/such/cup.stl"}]'],
+        "scene.objects: 'cup': file = 'no/such/cup.stl' does not exist",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], file="cup.ply"}]'],
+        "scene.objects: 'cup': file = 'cup.ply' must be an MJCF (.xml) or a mesh (.obj, .stl)",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="file"}]'],
+        "scene.objects: 'cup': model = \"file\" needs file = a .xml, .obj or .stl path",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="can", file="c.stl"}]'],
+        "file = 'c.stl' and model = \"can\" contradict each other",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="can", scale=0}]'],
+        "scene.objects: 'cup': scale = 0.0 must be in (0, 10.0]",
+    ),
+    (
+        ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="can", mass=-1}]'],
+        "scene.objects: 'cup': mass = -1.0 must be in [0, 5.0] kg",
+    ),
 ]
 
 
@@ -120,6 +152,8 @@ def test_overrides_apply(paper_config_path: Path) -> None:
         ["--set", "model.discount=1.5"],
         ["--planner", "nosuch"],
         ["--config", "/nonexistent.toml"],
+        ["--set", 'robot.name="Franka"'],
+        ["--set", 'scene.objects=[{name="cup", position=[0.6, 0, 0.83], file="no/such/cup.stl"}]'],
     ],
 )
 def test_cli_reports_bad_input_on_one_line_with_status_2(args: list[str], tmp_path: Path) -> None:

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sapomdp.robot.frames import WorkspaceFrame
-from sapomdp.robot.robosuite_arm import SAWYER_TABLE_FRAME
+from sapomdp.robot.robosuite_arm import TABLE_FRAME, table_frame
 
 coord = st.floats(min_value=-5.0, max_value=5.0, allow_nan=False)
 points = st.tuples(coord, coord, coord)
@@ -37,11 +37,17 @@ def test_distances_are_preserved(
     assert d_world == pytest.approx(d_ws, abs=1e-9)
 
 
-def test_sawyer_table_frame_is_a_shift_along_x() -> None:
-    # Workspace origin on the floor below the Sawyer base (world x = -0.56); table top z = 0.8.
-    np.testing.assert_allclose(SAWYER_TABLE_FRAME.to_world((0.0, 0.0, 0.0)), (-0.56, 0.0, 0.0))
-    np.testing.assert_allclose(SAWYER_TABLE_FRAME.to_workspace((0.0, 0.0, 0.8)), (0.56, 0.0, 0.8))
-    np.testing.assert_allclose(SAWYER_TABLE_FRAME.vector_to_world((0.01, 0.0, 0.0)), (0.01, 0, 0))
+def test_table_frame_is_a_shift_along_x() -> None:
+    # Workspace origin on the floor below the arm's base (world x = -0.56); table top z = 0.8.
+    np.testing.assert_allclose(TABLE_FRAME.to_world((0.0, 0.0, 0.0)), (-0.56, 0.0, 0.0))
+    np.testing.assert_allclose(TABLE_FRAME.to_workspace((0.0, 0.0, 0.8)), (0.56, 0.0, 0.8))
+    np.testing.assert_allclose(TABLE_FRAME.vector_to_world((0.01, 0.0, 0.0)), (0.01, 0, 0))
+
+
+@pytest.mark.parametrize("robot", ["Sawyer", "Panda", "UR5e", "Kinova3", "IIWA", "Jaco"])
+def test_each_arm_frame_comes_from_its_robosuite_model(robot: str) -> None:
+    # robosuite puts every one of these arms' bases at the same place for the table.
+    assert table_frame(robot) == TABLE_FRAME
 
 
 def test_quarter_turn_yaw_maps_x_to_y() -> None:
@@ -53,4 +59,4 @@ def test_rejects_bad_input() -> None:
     with pytest.raises(ValueError, match="3 finite numbers"):
         WorkspaceFrame(origin_world=(0.0, 0.0, float("nan")))
     with pytest.raises(ValueError, match="3 finite numbers"):
-        SAWYER_TABLE_FRAME.to_world((1.0, 2.0))
+        TABLE_FRAME.to_world((1.0, 2.0))

@@ -107,7 +107,9 @@ class Rollout(StrEnum):
 
 class ArmKind(StrEnum):
     KINEMATIC = "kinematic"
-    ROBOSUITE = "robosuite"  #: a robosuite arm in MuJoCo (``robot.name``; sapomdp.robot.robosuite_arm)
+    ROBOSUITE = (
+        "robosuite"  #: a robosuite arm in MuJoCo (``robot.name``; sapomdp.robot.robosuite_arm)
+    )
 
 
 class RobotName(StrEnum):

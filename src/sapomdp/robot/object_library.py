@@ -16,6 +16,7 @@ imports robosuite at import time; import it only through :mod:`sapomdp.robot.tab
 
 from __future__ import annotations
 
+import copy
 import math
 import tempfile
 import xml.etree.ElementTree as ET
@@ -105,8 +106,8 @@ class ModelObject(MujocoXMLObject):
         )
         what = what or xml_path
         try:
-            compiled = self.get_model()
-            body = mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, "object")
+            compiled = self._compile_without_joints()
+            body = mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, self.root_body)
             low, high = _collision_extent(compiled, body)
         except ValueError as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
@@ -123,6 +124,15 @@ class ModelObject(MujocoXMLObject):
         self._footprint = max(math.hypot(x, y) for x, y in corners_xy)
         self._grasp_width = float(high[1] - low[1])
         self._height = height
+
+    def _compile_without_joints(self) -> Any:
+        """The model on its own as a ``mujoco.MjModel`` (its free joint, nested in robosuite's
+        wrapper body, would not compile)."""
+        root = copy.deepcopy(self.root)
+        for parent in root.iter():
+            for joint in [c for c in parent if c.tag in ("joint", "freejoint")]:
+                parent.remove(joint)
+        return mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
 
     def _set_mass(self, mass: float, model_mass: float) -> None:
         """Scale the collision geoms' densities (or masses) so the body weighs ``mass`` kg."""
@@ -235,7 +245,9 @@ def _mjcf_parts(name: str, path: Path) -> tuple[list[ET.Element], list[ET.Elemen
     return asset, children
 
 
-def file_object(name: str, path: Path, scale: float, mass: float, grasp_height: float) -> ModelObject:
+def file_object(
+    name: str, path: Path, scale: float, mass: float, grasp_height: float
+) -> ModelObject:
     """An object from a user's mesh (``.obj``, ``.stl``) or MJCF (``.xml``) file; a mesh gets
     :data:`FILE_FRICTION` and, without a mass, :data:`FILE_DEFAULT_MASS`."""
     if not path.is_file():
