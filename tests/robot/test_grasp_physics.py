@@ -83,6 +83,8 @@ def test_reset_after_a_grasp_restores_the_scene(arm: RobosuiteArm, paper: SAConf
     for _ in arm.grasp_steps("lemon"):
         pass
     assert arm.grasp_outcome().held
+    # the live pose, not the configured one: the lemon is up in the gripper
+    assert arm.object_positions_ws()["lemon"][2] > arm.objects_ws["lemon"][2] + 0.05
     arm.reset(start)
     with pytest.raises(RuntimeError, match="no finished grasp"):
         arm.grasp_outcome()

@@ -675,6 +675,14 @@ class RobosuiteArm:
         """The current position of object ``name``'s MuJoCo body, world frame, m."""
         return np.array(self.mj_data.xpos[self._object_bodies[name]], dtype=np.float64)
 
+    def object_positions_ws(self) -> dict[str, Vec3]:
+        """Every object's current body position (its live MuJoCo pose, not the configured
+        one), workspace frame, m."""
+        return {
+            name: self.frame.to_workspace(self.object_position_world(name))
+            for name in self.objects_ws
+        }
+
     def object_up_axis_world(self, name: str) -> Vec3:
         """Object ``name``'s body z axis in the world frame (unit vector; (0, 0, 1) = upright)."""
         xmat = np.asarray(self.mj_data.xmat[self._object_bodies[name]]).reshape(3, 3)

@@ -1,0 +1,139 @@
+"""Each robosuite arm on the paper's table: reach, grasps of the shipped objects, real-time factor.
+
+For every arm (``--robots``, default all of :class:`~sapomdp.autonomy.config.RobotName`), with
+``configs/paper.toml`` and ``robot.name`` set:
+
+- reach: the grip site, pointing down at z = 0.90 m (workspace frame, 10 cm over the table) on
+  the centre line y = 0 (reached from ``scene.ee_start``, 0.50 m out), is pushed along +x 1 cm per
+  control step until it stops
+  following (less than 2 mm gained over 5 steps); the farthest x it got to, and its distance
+  from the shoulder;
+- grasps: from each shipped object's goal point (``hover_height`` above it) the arm's grasp
+  primitive runs; held or not, and the object's lift height, m;
+- physics + OSC alone: control steps/s of ``apply`` (50 substeps of 2 ms each);
+- the closed loop without video (operator → arbitration → OSC + physics → belief → POMCP), the
+  paper's default episode for seeds 0..N-1: simulated time / wall time, reset included.
+
+Run: ``MUJOCO_GL=egl PYTHONPATH=src nice python benchmarks/arms.py [--robots Panda UR5e]
+[--episodes 2] [--json out.json]``; prints a Markdown table and the load average.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sapomdp.robot.gl_backend import select_gl_backend
+
+CONFIG = Path(__file__).resolve().parents[1] / "configs" / "paper.toml"
+OBJECTS = ("bowl", "spoon", "lemon")
+
+
+def _reach(arm: Any, start: np.ndarray, height: float) -> float:
+    """Farthest workspace x (m) the grip site follows to along y = 0 at ``height`` m, from a
+    reset at ``start`` (m) and a descent to ``height``."""
+    arm.reset(start)
+    for _ in range(round(abs(start[2] - height) / 0.01) + 5):
+        arm.apply(
+            np.array([0.0, 0.0, float(np.clip(height - arm.target_position[2], -0.01, 0.01))])
+        )
+    best = [float(arm.ee_position()[0])]
+    for _ in range(80):
+        best.append(float(arm.apply(np.array([0.01, 0.0, 0.0]))[0]))
+        if len(best) > 5 and best[-1] - best[-6] < 0.002:
+            break
+    return max(best)
+
+
+def measure(robot: str, episodes: int) -> dict[str, Any]:
+    from sapomdp.assembly import run_config
+    from sapomdp.autonomy.config import load_config
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
+
+    base = [f'robot.name="{robot}"', "episode.backend=robosuite"]
+    config = load_config(CONFIG, base)
+    t0 = time.perf_counter()
+    arm = RobosuiteArm.from_config(config)
+    build_s = time.perf_counter() - t0
+    out: dict[str, Any] = {"robot": robot, "build_s": build_s, "reach_bound_m": arm.gripper.reach_m}
+    try:
+        reach_x = _reach(arm, np.asarray(config.scene.ee_start), 0.90)
+        shoulder_ws = arm.frame.to_workspace(arm.gripper.shoulder_world)
+        out["reach_x_m"] = reach_x
+        out["reach_from_shoulder_m"] = float(
+            np.linalg.norm(np.array([reach_x, 0.0, 0.90]) - shoulder_ws)
+        )
+        for name in OBJECTS:
+            position = next(o.position for o in config.scene.objects if o.name == name)
+            arm.reset(np.asarray(position) + np.array([0.0, 0.0, config.scene.hover_height]))
+            steps = sum(1 for _ in arm.grasp_steps(name))
+            outcome = arm.grasp_outcome()
+            out[name] = {"held": outcome.held, "lift_m": outcome.lift_height_m, "steps": steps}
+        arm.reset(np.asarray(config.scene.ee_start))
+        t0 = time.perf_counter()
+        n = 100
+        for k in range(n):
+            direction = 1.0 if (k // 25) % 2 == 0 else -1.0
+            arm.apply(np.array([0.0, 0.004 * direction, 0.0]))
+        out["physics_rtf"] = n * config.model.dt / (time.perf_counter() - t0)
+        sim_s = wall_s = 0.0
+        for seed in range(episodes):
+            cfg = load_config(CONFIG, [*base, f"episode.seed={seed}"])
+            t0 = time.perf_counter()
+            result = run_config(cfg, None, arm=arm)
+            wall_s += time.perf_counter() - t0
+            sim_s += len(result.records) * cfg.model.dt
+        out["loop_rtf"] = sim_s / wall_s
+        out["loop_steps"] = round(sim_s / config.model.dt)
+    finally:
+        arm.close()
+    return out
+
+
+def main() -> None:
+    from sapomdp.autonomy.config import RobotName
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", nargs="+", default=[r.value for r in RobotName])
+    parser.add_argument("--episodes", type=int, default=2, help="closed-loop episodes per arm")
+    parser.add_argument("--json", type=Path, help="also write the measurements here")
+    args = parser.parse_args()
+    select_gl_backend()  # before MuJoCo is imported
+    load_before = os.getloadavg()
+    rows = []
+    for robot in args.robots:
+        row = measure(robot, args.episodes)
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    load_after = os.getloadavg()
+    print()
+    print(
+        "| arm | reach x at z 0.90 (from shoulder) | bowl | spoon | lemon | physics RTF "
+        "| closed-loop RTF |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        cells = []
+        for name in OBJECTS:
+            g = r[name]
+            lift = g["lift_m"] if g["lift_m"] is not None else 0.0
+            cells.append(f"{'held' if g['held'] else 'not held'}, {100 * lift:.1f} cm")
+        print(
+            f"| {r['robot']} | {r['reach_x_m']:.2f} m ({r['reach_from_shoulder_m']:.2f} m) | "
+            + " | ".join(cells)
+            + f" | {r['physics_rtf']:.1f}x | {r['loop_rtf']:.2f}x ({r['loop_steps']} steps) |"
+        )
+    print(f"\nload average (1, 5, 15 min): before {load_before}, after {load_after}")
+    if args.json is not None:
+        payload = {"rows": rows, "load_before": load_before, "load_after": load_after}
+        args.json.write_text(json.dumps(payload, indent=2))
+
+
+if __name__ == "__main__":
+    main()
