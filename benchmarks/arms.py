@@ -14,6 +14,9 @@ For every arm (``--robots``, default all of :class:`~sapomdp.autonomy.config.Rob
 - the closed loop without video (operator → arbitration → OSC + physics → belief → POMCP), the
   paper's default episode for seeds 0..N-1: simulated time / wall time, reset included.
 
+Both rates are also given per CPU second of this process (``time.process_time``): on a shared
+machine the wall-clock rate measures the load, the CPU rate what one core delivers.
+
 Run: ``MUJOCO_GL=egl PYTHONPATH=src nice python benchmarks/arms.py [--robots Panda UR5e]
 [--episodes 2] [--json out.json]``; prints a Markdown table and the load average.
 """
@@ -76,20 +79,23 @@ def measure(robot: str, episodes: int) -> dict[str, Any]:
             outcome = arm.grasp_outcome()
             out[name] = {"held": outcome.held, "lift_m": outcome.lift_height_m, "steps": steps}
         arm.reset(np.asarray(config.scene.ee_start))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         n = 100
         for k in range(n):
             direction = 1.0 if (k // 25) % 2 == 0 else -1.0
             arm.apply(np.array([0.0, 0.004 * direction, 0.0]))
         out["physics_rtf"] = n * config.model.dt / (time.perf_counter() - t0)
-        sim_s = wall_s = 0.0
+        out["physics_rtf_cpu"] = n * config.model.dt / (time.process_time() - c0)
+        sim_s = wall_s = cpu_s = 0.0
         for seed in range(episodes):
             cfg = load_config(CONFIG, [*base, f"episode.seed={seed}"])
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             result = run_config(cfg, None, arm=arm)
             wall_s += time.perf_counter() - t0
+            cpu_s += time.process_time() - c0
             sim_s += len(result.records) * cfg.model.dt
         out["loop_rtf"] = sim_s / wall_s
+        out["loop_rtf_cpu"] = sim_s / cpu_s
         out["loop_steps"] = round(sim_s / config.model.dt)
     finally:
         arm.close()
@@ -114,8 +120,8 @@ def main() -> None:
     load_after = os.getloadavg()
     print()
     print(
-        "| arm | reach x at z 0.90 (from shoulder) | bowl | spoon | lemon | physics RTF "
-        "| closed-loop RTF |"
+        "| arm | reach x at z 0.90 (from shoulder) | bowl | spoon | lemon | physics RTF wall "
+        "(CPU) | closed-loop RTF wall (CPU) |"
     )
     print("|---|---|---|---|---|---|---|")
     for r in rows:
@@ -127,7 +133,8 @@ def main() -> None:
         print(
             f"| {r['robot']} | {r['reach_x_m']:.2f} m ({r['reach_from_shoulder_m']:.2f} m) | "
             + " | ".join(cells)
-            + f" | {r['physics_rtf']:.1f}x | {r['loop_rtf']:.2f}x ({r['loop_steps']} steps) |"
+            + f" | {r['physics_rtf']:.2f}x ({r['physics_rtf_cpu']:.1f}x) | {r['loop_rtf']:.2f}x "
+            f"({r['loop_rtf_cpu']:.1f}x; {r['loop_steps']} steps) |"
         )
     print(f"\nload average (1, 5, 15 min): before {load_before}, after {load_after}")
     if args.json is not None:

@@ -552,9 +552,9 @@ class RobosuiteArm:
         """Reset the simulation and drive the grip site to ``ee_start_ws`` (m, workspace frame).
 
         The target moves at most 2 cm per control step, then the arm settles (within 1 mm, or
-        nearly stopped within 2 mm: joint friction leaves up to about 1 mm of steady-state error
-        in parts of the workspace) pointing down with the fingers open and closing along y; up
-        to 150 steps.
+        stopped within 2 mm: joint friction leaves up to about 1 mm of steady-state error in
+        parts of the workspace; after 100 steps, nearly stopped within 2 mm) pointing down with
+        the fingers open and closing along y; up to 150 steps.
         The objects are back at their start poses. Returns the achieved position.
 
         Raises:
@@ -589,14 +589,16 @@ class RobosuiteArm:
         self._grasp_outcome = None
         self._reset_height_ws = float(start[2])
         self._target_ws = self.ee_position()
-        for _ in range(_SETTLE_STEPS):
+        for k in range(_SETTLE_STEPS):
             error = start - self._target_ws
             dist = float(np.linalg.norm(error))
             self._target_ws = self._target_ws + (error if dist <= 0.02 else error * 0.02 / dist)
             self._control_step()
             achieved = self.ee_position()
             off, speed = float(np.linalg.norm(achieved - start)), self.ee_speed()
-            settled = (off < 1e-3 and speed < 5e-3) or (off < 2e-3 and speed < 1e-3)
+            settled = (off < 1e-3 and speed < 5e-3) or (off < 2e-3 and speed < 1e-4)
+            # after 10 s, an arm still creeping within 2 mm (the Kinova3's nullspace) will do
+            settled = settled or (k >= _SETTLE_STEPS * 2 // 3 and off < 2e-3 and speed < 1e-3)
             aligned = self._orientation_error() < _ALIGNED_RAD
             if dist == 0.0 and settled and aligned and self.gripper_closure() < 0.02:
                 return achieved
