@@ -30,8 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import SAConfig, load_config
 from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.config import SAConfig, load
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 
 CLI = "import sys; from sapomdp.cli import main; sys.exit(main(sys.argv[1:]))"
@@ -77,7 +77,7 @@ def _cpu_run(config: SAConfig, out: Path, observers: list[_FileRecorder]) -> tup
 
 def recording_overhead(backend: str, pairs: int) -> list[Pair]:
     """One :class:`Pair` per pair of runs."""
-    config = load_config(None, [f'episode.backend="{backend}"'])
+    config = load(None, [f'episode.backend="{backend}"'])
     out: list[Pair] = []
     with tempfile.TemporaryDirectory() as tmp:
         run_config(config, Path(tmp) / "warm")  # compile / load the kernels

@@ -30,12 +30,12 @@ def main() -> None:
     args = parser.parse_args()
     gl = select_gl_backend()  # before MuJoCo is imported
 
-    from sapomdp.autonomy.config import load_config
     from sapomdp.autonomy.episode import run_episode
+    from sapomdp.config import load
     from sapomdp.robot.sawyer import RobosuiteSawyerArm
     from sapomdp.robot.video import belief_lines, belief_tints
 
-    config = load_config(CONFIG, ["episode.backend=robosuite"])
+    config = load(CONFIG, ["episode.backend=robosuite"])
     arm = RobosuiteSawyerArm.from_config(config)
     dt = config.model.dt
     start = np.asarray(config.scene.ee_start)
@@ -54,7 +54,7 @@ def main() -> None:
     sim_s = wall_s = 0.0
     plan_ms: list[float] = []
     for seed in range(args.episodes):
-        cfg = load_config(CONFIG, ["episode.backend=robosuite", f"episode.seed={seed}"])
+        cfg = load(CONFIG, ["episode.backend=robosuite", f"episode.seed={seed}"])
         result = run_episode(cfg, None, arm=arm)
         wall_s += result.summary["wall_time_s"]  # the control steps; reset is in setup_s
         sim_s += len(result.records) * dt

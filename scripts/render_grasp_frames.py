@@ -17,7 +17,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 
-from sapomdp.autonomy.config import load_config
+from sapomdp.config import load
 from sapomdp.robot.sawyer import CameraView, RobosuiteSawyerArm
 
 
@@ -28,7 +28,7 @@ def main() -> None:
     parser.add_argument("--config", type=Path, default=Path("configs/paper.toml"))
     parser.add_argument("--azimuth", type=float, default=180.0, help="camera azimuth, deg")
     args = parser.parse_args()
-    config = load_config(args.config, [])
+    config = load(args.config, [])
     position_ws = np.asarray(
         next(o.position for o in config.scene.objects if o.name == args.object), dtype=np.float64
     )

@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from sapomdp.assembly import build
-from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.loop import SharedControlLoop
+from sapomdp.config import load
 from sapomdp.core.tabular import TabularPOMDP
 
 #: No wall-clock limits: on a loaded machine (2 cores shared with other work) an example or its
@@ -64,6 +64,6 @@ def paper_config_path() -> Path:
 def kinematic_loop(*overrides: str) -> SharedControlLoop:
     """The shared-control loop of the default config on the kinematic arm, with ``--set``
     style ``overrides``."""
-    config = load_config(None, ['episode.backend="kinematic"', *overrides])
+    config = load(None, ['episode.backend="kinematic"', *overrides])
     run = build(config)
     return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)

@@ -2,13 +2,16 @@
 
 core (protocols, beliefs, metrics, simulate; pure NumPy) < solvers < problems < autonomy <
 robot < assembly (the composition root) < teleop, ros, experiments, envs < commands < cli.
-``errors``, ``resources`` and ``registration`` (the Gymnasium ids) sit below everything.
+``errors``, ``resources``, ``registration`` (the Gymnasium ids) and ``config`` (the run's
+configuration and its one loader) sit below everything; ``config`` imports nothing of sapomdp
+but ``errors`` and ``resources``, and of third parties only NumPy.
 Imports inside functions and under ``TYPE_CHECKING`` count too: a lazy import is still a dependency.
 """
 
 from __future__ import annotations
 
 import ast
+import sys
 from pathlib import Path
 
 import pytest
@@ -19,6 +22,7 @@ LAYERS: dict[str, int] = {
     "errors": 0,
     "resources": 0,
     "registration": 0,
+    "config": 0,
     "core": 1,
     "solvers": 2,
     "problems": 3,
@@ -35,6 +39,10 @@ LAYERS: dict[str, int] = {
     "__main__": 9,
     "__init__": 9,
 }
+
+#: what config may import of sapomdp (it sits at the bottom with them) and of third parties
+CONFIG_ALLOWED = ("sapomdp.config", "sapomdp.errors", "sapomdp.resources")
+CONFIG_THIRD_PARTY = ("numpy",)
 
 #: third-party packages core may not import (it stays pure NumPy / SciPy)
 CORE_FORBIDDEN = ("numba", "mujoco", "robosuite", "matplotlib", "rospy")
@@ -83,3 +91,14 @@ def test_imports_point_down(path: Path) -> None:
 def test_core_needs_no_simulator_or_compiler(path: Path) -> None:
     bad = [m for m in _imports(path) if m.split(".")[0] in CORE_FORBIDDEN]
     assert not bad, f"core/{path.name} imports {bad}"
+
+
+@pytest.mark.parametrize("path", sorted((SRC / "config").rglob("*.py")), ids=lambda p: p.name)
+def test_config_imports_only_the_stdlib_numpy_errors_and_resources(path: Path) -> None:
+    imports = _imports(path)
+    ours = [m for m in imports if m.split(".")[0] == "sapomdp"]
+    bad = [m for m in ours if not m.startswith(CONFIG_ALLOWED)]
+    assert not bad, f"config/{path.name} imports {bad}"
+    third = {m.split(".")[0] for m in imports} - {"sapomdp", "__future__"}
+    foreign = sorted(t for t in third if t not in sys.stdlib_module_names)
+    assert set(foreign) <= set(CONFIG_THIRD_PARTY), f"config/{path.name} imports {foreign}"

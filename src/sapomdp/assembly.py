@@ -13,13 +13,13 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.arm import ArmBackend
-from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.autonomy.episode import EpisodeResult, StepObserver, run_episode
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import make_operator
 from sapomdp.autonomy.planners import ArbitrationMode, make_policy
 from sapomdp.autonomy.run import RandomStreams, Run
 from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.config import ArmKind, SAConfig
 from sapomdp.core.policy import Policy
 from sapomdp.robot.kinematic import KinematicArm
 

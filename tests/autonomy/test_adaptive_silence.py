@@ -12,13 +12,13 @@ from hypothesis import strategies as st
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space, load_config
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.autonomy.silence import ReactiveSilence
+from sapomdp.config import Space, load
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.errors import UserError
 
@@ -125,7 +125,7 @@ def test_presses_while_the_robot_goes_the_operators_way_say_open_loop() -> None:
 def test_the_planners_state_carries_the_kind() -> None:
     """``sample`` draws (kind, goal) from the joint; the model's open-loop operator presses at
     ``input_probability`` whatever the motion, the reactive one from the motion seen."""
-    config = load_config(None, ['belief.silence="adaptive"'])
+    config = load(None, ['belief.silence="adaptive"'])
     model = SharedAutonomyPOMDP.from_config(config)
     assert model.silence is not None and model.silence.adaptive
     belief = GoalBelief.from_prior(
@@ -172,7 +172,7 @@ def test_the_loop_infers_a_reactive_operator_and_an_open_loop_one(
 ) -> None:
     """The whole loop on the kinematic arm (paper scene, hindsight): a reactive operator is
     recognised as reactive, a switching (open-loop) one as not, within the episode."""
-    config = load_config(
+    config = load(
         None,
         [
             'episode.backend="kinematic"',
@@ -192,6 +192,6 @@ def test_the_loop_infers_a_reactive_operator_and_an_open_loop_one(
 
 def test_pbvi_refuses_adaptive_silence_in_one_line() -> None:
     with pytest.raises(UserError, match=r"pbvi.*adaptive"):
-        load_config(None, ['belief.silence="adaptive"', 'planner.kind="pbvi"'])
+        load(None, ['belief.silence="adaptive"', 'planner.kind="pbvi"'])
     with pytest.raises(UserError, match="reactive_prior"):
-        load_config(None, ["belief.reactive_prior=1.5"])
+        load(None, ["belief.reactive_prior=1.5"])

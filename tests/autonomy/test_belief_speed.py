@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood, key_log_prob, key_log_probs
+from sapomdp.config import Space
 from sapomdp.core.belief import CategoricalBelief, log_normalize
 
 DIRS = directions(Space.THREE_D)

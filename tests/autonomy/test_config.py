@@ -7,12 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from sapomdp.autonomy.config import SAConfig, load_config
+from sapomdp.config import SAConfig, load
 from sapomdp.errors import UserError
 
 
 def test_paper_toml_holds_table_one_and_matches_the_defaults(paper_config_path: Path) -> None:
-    c = load_config(paper_config_path)
+    c = load(paper_config_path)
     assert c.model.discount == 0.7
     assert c.planner.max_depth == 100
     assert c.model.goal_threshold == 0.02
@@ -36,7 +36,8 @@ BAD = [
     ),
     (['teleop.terminal_keys={quit=""}'], "teleop.terminal_keys.quit = '' must be one printable"),
     (["teleop.hold_steps=0"], "teleop.hold_steps = 0 must be in [1, 100]"),
-    (["planner.budget_simulations=100000000000"], "must be in [1, 1000000]"),
+    (["planner.budget_simulations=100000000000"], "must be in [1, 1000000000]"),
+    (["planner.budget_simulations=2000000"], "must be in [1, 1000000] (or up to 1000000000"),
     (["planner.max_depth=100000"], "planner.max_depth = 100000 must be in [1, 10000]"),
     (["planner.pbvi_resolution=0.0001"], "planner.pbvi_resolution = 0.0001 must be >= 0.005 m"),
     (["planner.pbvi_beliefs=1000000"], "planner.pbvi_beliefs = 1000000 must be in [1, 10000]"),
@@ -76,7 +77,7 @@ def test_invalid_values_name_the_key_and_what_is_allowed(
     paper_config_path: Path, overrides: list[str], message: str
 ) -> None:
     with pytest.raises(UserError, match=None) as info:
-        load_config(paper_config_path, overrides)
+        load(paper_config_path, overrides)
     assert message in str(info.value)
 
 
@@ -89,26 +90,26 @@ def _write_objects(tmp_path: Path, objects: str) -> Path:
 def test_object_outside_workspace(tmp_path: Path) -> None:
     path = _write_objects(tmp_path, '[[scene.objects]]\nname = "a"\nposition = [3.0, 0.0, 0.5]\n')
     with pytest.raises(UserError, match=r"'a' at \[3.0, 0.0, 0.5\] is outside the workspace"):
-        load_config(path)
+        load(path)
 
 
 def test_duplicate_object_names(tmp_path: Path) -> None:
     obj = '[[scene.objects]]\nname = "a"\nposition = [0.5, 0.0, 0.8]\n'
     with pytest.raises(UserError, match="duplicate object name"):
-        load_config(_write_objects(tmp_path, obj + obj))
+        load(_write_objects(tmp_path, obj + obj))
 
 
 def test_malformed_toml_and_missing_file(tmp_path: Path) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text("[scene\n")
     with pytest.raises(UserError, match="is not valid TOML"):
-        load_config(bad)
+        load(bad)
     with pytest.raises(UserError, match="does not exist"):
-        load_config(tmp_path / "missing.toml")
+        load(tmp_path / "missing.toml")
 
 
 def test_overrides_apply(paper_config_path: Path) -> None:
-    c = load_config(paper_config_path, ["belief.likelihood=seed", 'scene.space="2d"'])
+    c = load(paper_config_path, ["belief.likelihood=seed", 'scene.space="2d"'])
     assert c.belief.likelihood.value == "seed" and c.scene.space.value == "2d"
     assert dataclasses.replace(c.belief, temperature=0.5).temperature == 0.5
 

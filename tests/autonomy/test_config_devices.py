@@ -5,18 +5,18 @@ from __future__ import annotations
 
 import pytest
 
-from sapomdp.autonomy.config import (
+from sapomdp.config import (
     ControllerAxis,
     ControllerButton,
     SpaceMouseAxis,
-    load_config,
+    load,
 )
 from sapomdp.errors import UserError
 from sapomdp.resources import paper_config
 
 
 def test_paper_toml_holds_the_device_defaults() -> None:
-    config = load_config(paper_config())
+    config = load(paper_config())
     assert config.teleop.gamepad.axis_x is ControllerAxis.LEFTY
     assert config.teleop.gamepad.button_grasp is ControllerButton.A
     assert config.teleop.spacemouse.axis_x is SpaceMouseAxis.Y
@@ -41,7 +41,7 @@ BAD = [
     ),
     (
         "teleop.spacemouse={button_grasp=40}",
-        "teleop.spacemouse.button_grasp = 40 must be -1 (unbound)",
+        "teleop.spacemouse.button_grasp = 40 must be in [-1, 31]",
     ),
     ("teleop.gamepad={invert_x=1}", "teleop.gamepad.invert_x = 1 must be true or false"),
 ]
@@ -50,10 +50,10 @@ BAD = [
 @pytest.mark.parametrize(("override", "message"), BAD)
 def test_bad_device_settings_are_one_line_errors(override: str, message: str) -> None:
     with pytest.raises(UserError) as err:
-        load_config(None, [override])
+        load(None, [override])
     assert str(err.value).startswith(message) and "\n" not in str(err.value)
 
 
 def test_two_unbound_spacemouse_buttons_are_fine() -> None:
-    config = load_config(None, ["teleop.spacemouse={button_assistance=-1}"])
+    config = load(None, ["teleop.spacemouse={button_assistance=-1}"])
     assert config.teleop.spacemouse.button_assistance == config.teleop.spacemouse.button_reset

@@ -13,7 +13,6 @@ from hypothesis import strategies as st
 from scipy import integrate
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.direction_likelihood import (
     RANDOM_DIRECTION_LOG_DENSITY,
     DirectionLikelihood,
@@ -24,6 +23,7 @@ from sapomdp.autonomy.direction_likelihood import (
 )
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood, key_log_prob
+from sapomdp.config import Space
 from sapomdp.core.belief import CategoricalBelief
 
 DIRS = directions(Space.THREE_D)

@@ -9,8 +9,8 @@ import pytest
 from tests.processes import die_with_parent
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
 from sapomdp.cli import main
+from sapomdp.config import load
 
 KINEMATIC = 'episode.backend="kinematic"'
 
@@ -19,7 +19,7 @@ KINEMATIC = 'episode.backend="kinematic"'
 def test_switching_operator_bowl_to_lemon_ends_at_lemon(
     paper_config_path: Path, space: str
 ) -> None:
-    config = load_config(paper_config_path, [KINEMATIC, f'scene.space="{space}"'])
+    config = load(paper_config_path, [KINEMATIC, f'scene.space="{space}"'])
     result = run_config(config)
     s = result.summary
     assert s.success and s.grasped == "lemon" and s.reached == "lemon"
@@ -34,7 +34,7 @@ def test_silent_operator_is_taken_to_the_default_goal_and_a_vetoable_pomcp_grasp
 ) -> None:
     """With ``model.robot_grasp = "vetoable"`` POMCP grasps on the prior (bowl 0.6): its model
     counts on a key pressed with a wrong grasp to cancel it (docs/planning-diagnosis.md)."""
-    config = load_config(
+    config = load(
         paper_config_path, [KINEMATIC, 'operator.kind="silent"', 'model.robot_grasp="vetoable"']
     )
     result = run_config(config)
@@ -50,7 +50,7 @@ def test_silent_operator_planners_hover_at_the_default_goal_without_committing(
     # With no input the belief stays at the prior (bowl 0.6): below hindsight's break-even
     # (grasp beats waiting once b·R − (1 − b)·P > γ·b·R, b > 0.77), blend's 0.9 and POMCP's
     # (robot_grasp = "final": no chance key will rescue a wrong grasp, ~0.8).
-    config = load_config(
+    config = load(
         paper_config_path,
         [KINEMATIC, 'operator.kind="silent"', f'planner.kind="{planner}"', "episode.max_steps=150"],
     )
@@ -61,7 +61,7 @@ def test_silent_operator_planners_hover_at_the_default_goal_without_committing(
 
 
 def test_silent_operator_with_teleop_goes_nowhere(paper_config_path: Path) -> None:
-    config = load_config(
+    config = load(
         paper_config_path,
         [KINEMATIC, 'operator.kind="silent"', 'planner.kind="teleop"', "episode.max_steps=30"],
     )
@@ -73,7 +73,7 @@ def test_silent_operator_with_teleop_goes_nowhere(paper_config_path: Path) -> No
 def test_inconsistent_operator_keeps_belief_broad_and_robot_uncommitted(
     paper_config_path: Path, seed: int
 ) -> None:
-    config = load_config(
+    config = load(
         paper_config_path,
         [
             KINEMATIC,
@@ -101,8 +101,8 @@ def test_reactive_operator_presses_less_under_pomcp_than_under_teleop(
     for seed in (0, 1, 2):
         common = [KINEMATIC, 'operator.kind="reactive"', f'belief.silence="{silence}"']
         common.append(f"episode.seed={seed}")
-        assisted = run_config(load_config(paper_config_path, common)).summary
-        teleop = run_config(load_config(paper_config_path, [*common, 'planner.kind="teleop"']))
+        assisted = run_config(load(paper_config_path, common)).summary
+        teleop = run_config(load(paper_config_path, [*common, 'planner.kind="teleop"']))
         assert assisted.success and teleop.summary.success
         assert assisted.user_inputs < 0.6 * teleop.summary.user_inputs
 
@@ -114,14 +114,14 @@ def test_reactive_episodes_are_reproducible_and_the_operator_state_does_not_leak
     from sapomdp.autonomy.episode import run_episode
 
     overrides = [KINEMATIC, 'operator.kind="corrective"', 'belief.silence="reactive"']
-    config = load_config(paper_config_path, overrides)
+    config = load(paper_config_path, overrides)
     a, b = run_config(config).records, run_config(config).records
     assert [(r.operator_input, r.ee_position) for r in a] == [
         (r.operator_input, r.ee_position) for r in b
     ]
     # one run, two episodes (teleop: the planner keeps no random state between them); the
     # operator remembers what it saw, and starts afresh with the second episode
-    teleop = load_config(paper_config_path, [*overrides, 'planner.kind="teleop"'])
+    teleop = load(paper_config_path, [*overrides, 'planner.kind="teleop"'])
     with build(teleop) as run:
         first = [r.operator_input for r in run_episode(run).records]
         second = [r.operator_input for r in run_episode(run).records]

@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 from tests.conftest import kinematic_loop
 
 from sapomdp.assembly import build
-from sapomdp.autonomy.config import SAConfig, load_config
 from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.likelihood import GRASP_MISTAKE, grasp_request_log_likelihood
 from sapomdp.autonomy.loop import SharedControlLoop
+from sapomdp.config import SAConfig, load
 
 KINEMATIC = 'episode.backend="kinematic"'
 
@@ -91,7 +91,7 @@ def test_grasp_evidence_is_finite_and_singles_out_one_goal(
 
 
 def test_simulated_operators_request_the_grasp_at_their_goal() -> None:
-    config = load_config(None, [KINEMATIC, 'operator.kind="rational"', 'operator.goal="spoon"'])
+    config = load(None, [KINEMATIC, 'operator.kind="rational"', 'operator.goal="spoon"'])
     run = build(config)
     goal = run.model.environment.goals[1]
     rng = np.random.default_rng(0)

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.grid import GridPBVISolver, WorkspaceGrid, discretise
 from sapomdp.autonomy.model import Environment, SharedAutonomyPOMDP
 from sapomdp.cli import main
+from sapomdp.config import Space
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.solvers.momdp_pbvi import GridMOMDP, MOMDPPBVISolver
 
@@ -170,11 +170,11 @@ def test_demo_pbvi_2d(tmp_path: Path, operator: str, goal: str) -> None:
 def test_reactive_silence_in_the_grid_silence_over_an_object_is_evidence_against_it() -> None:
     """The memoryless part of reactive silence: within reach of g the grasp request comes with
     press_when_stalled (0.9); elsewhere the grid keeps input_probability (module docstring)."""
-    from sapomdp.autonomy.config import load_config
     from sapomdp.autonomy.grid import operator_input_probs
+    from sapomdp.config import load
 
-    ignore = SharedAutonomyPOMDP.from_config(load_config())
-    reactive = SharedAutonomyPOMDP.from_config(load_config(None, ['belief.silence="reactive"']))
+    ignore = SharedAutonomyPOMDP.from_config(load())
+    reactive = SharedAutonomyPOMDP.from_config(load(None, ['belief.silence="reactive"']))
     goals = reactive.environment.goals
     points = np.array([goals[0], (0.5, 0.0, 1.0)])
     for model in (ignore, reactive):

@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood, SeedLikelihood, key_log_probs
+from sapomdp.config import Space
 from sapomdp.core.belief import CategoricalBelief
 
 GOALS = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])

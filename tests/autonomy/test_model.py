@@ -3,8 +3,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import SAConfig, SceneObject, Space, load_config
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
+from sapomdp.config import SAConfig, SceneObject, Space, load
 from sapomdp.core.pomdp import GenerativePOMDP
 
 
@@ -21,7 +21,7 @@ def test_from_objects_maps_objects_to_the_paper_tuple() -> None:
 
 @pytest.mark.parametrize("space", [Space.TWO_D, Space.THREE_D])
 def test_action_and_observation_spaces(space: Space) -> None:
-    m = SharedAutonomyPOMDP.from_config(load_config(None, [f'scene.space="{space.value}"']))
+    m = SharedAutonomyPOMDP.from_config(load(None, [f'scene.space="{space.value}"']))
     n = 5 if space is Space.TWO_D else 7  # stay/none and the directions
     assert m.n_actions == n + 1 and m.n_observations == n + 1  # and the grasp
     assert m.action_names()[0] == "stay" and m.observation_names()[0] == "none"
@@ -77,7 +77,7 @@ def test_a_key_cancels_the_models_robot_grasp_only_when_vetoable(robot_grasp: st
     """At the bowl with the operator wanting the lemon and always pressing: a key cancels the
     robot's wrong grasp in the vetoable model (a move follows) and not in the final one
     (the penalty); the loop's own rule (``grasp_outcome``) is the vetoable one either way."""
-    m = SharedAutonomyPOMDP.from_config(load_config(None, [f'model.robot_grasp="{robot_grasp}"']))
+    m = SharedAutonomyPOMDP.from_config(load(None, [f'model.robot_grasp="{robot_grasp}"']))
     m.input_probability = 1.0
     rng = np.random.default_rng(0)
     at_bowl = m.environment.goals[0].copy()

@@ -6,10 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import SAConfig, load_config
 from sapomdp.autonomy.geometry import directions, goal_points, reached_index
 from sapomdp.autonomy.operators import ReactiveOperator, make_operator, wants_grasp
-from sapomdp.experiments.scenarios import load_scenario
+from sapomdp.config import SAConfig, load
 
 STEP = 0.01  # model.step_size, m
 PLUS_X, MINUS_X, PLUS_Y = 1, 2, 3  # input indices of +x, −x, +y (geometry.directions)
@@ -24,7 +23,7 @@ def _config(*overrides: str) -> SAConfig:
         "operator.press_probability=1.0",
         "operator.rationality=0.0001",  # practically the best key
     ]
-    return load_config(None, [*base, *overrides])
+    return load(None, [*base, *overrides])
 
 
 def _operator(*overrides: str) -> ReactiveOperator:
@@ -146,7 +145,7 @@ def test_grasp_asked_only_when_the_goal_is_the_object_the_loop_would_grasp(kind:
     within the 2 cm threshold of both. There the operator moves closer to the lemon first, as
     a person would (the loop grasps the nearest object), and asks for the grasp once the lemon
     is the nearest."""
-    config = load_scenario(
+    config = load(
         "clutter",
         [
             f'operator.kind="{kind}"',

@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.run_directory import (
     EPISODE_FILE,
     EpisodeSummary,
@@ -16,11 +15,12 @@ from sapomdp.autonomy.run_directory import (
     read_steps,
     read_summary,
 )
+from sapomdp.config import load
 from sapomdp.errors import UserError
 
 
 def test_an_episode_reads_back_as_written(tmp_path: Path) -> None:
-    config = load_config(overrides=['episode.backend="kinematic"', "episode.max_steps=25"])
+    config = load(overrides=['episode.backend="kinematic"', "episode.max_steps=25"])
     result = run_config(config, tmp_path)
     steps = read_steps(tmp_path)
     assert [s.to_json() for s in steps] == [r.to_json() for r in result.records]
@@ -29,7 +29,7 @@ def test_an_episode_reads_back_as_written(tmp_path: Path) -> None:
 
 
 def test_a_malformed_step_names_its_line(tmp_path: Path) -> None:
-    config = load_config(overrides=['episode.backend="kinematic"', "episode.max_steps=3"])
+    config = load(overrides=['episode.backend="kinematic"', "episode.max_steps=3"])
     run_config(config, tmp_path)
     lines = (tmp_path / EPISODE_FILE).read_text().splitlines()
     broken = json.loads(lines[1])
@@ -46,7 +46,7 @@ def test_a_summary_without_a_field_is_named() -> None:
 
 
 def test_a_step_with_a_wrong_type_is_one_line(tmp_path: Path) -> None:
-    config = load_config(overrides=['episode.backend="kinematic"', "episode.max_steps=1"])
+    config = load(overrides=['episode.backend="kinematic"', "episode.max_steps=1"])
     line = run_config(config).records[0].to_json()
     line["ee_position"] = "here"
     with pytest.raises(UserError, match="line 7: malformed step"):
@@ -55,7 +55,7 @@ def test_a_step_with_a_wrong_type_is_one_line(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("field", ["ee_position", "belief", "entropy_bits"])
 def test_a_step_with_a_nan_is_malformed(field: str) -> None:
-    config = load_config(overrides=['episode.backend="kinematic"', "episode.max_steps=1"])
+    config = load(overrides=['episode.backend="kinematic"', "episode.max_steps=1"])
     line = run_config(config).records[0].to_json()
     if field == "ee_position":
         line[field] = [float("nan"), 0.0, 1.0]

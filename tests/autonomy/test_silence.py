@@ -7,11 +7,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space, load_config
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood, key_log_probs
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.silence import ReactiveSilence
+from sapomdp.config import Space, load
 from sapomdp.core.belief import CategoricalBelief
 
 DIRS = directions(Space.THREE_D)
@@ -31,10 +31,10 @@ point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) 
 
 
 def test_the_config_selects_the_model_and_ignore_means_none() -> None:
-    assert ReactiveSilence.from_config(load_config()) is None
-    model = SharedAutonomyPOMDP.from_config(load_config())
+    assert ReactiveSilence.from_config(load()) is None
+    model = SharedAutonomyPOMDP.from_config(load())
     assert model.silence is None and model.compiled_model().state_size == 3
-    reactive = ReactiveSilence.from_config(load_config(None, ['belief.silence="reactive"']))
+    reactive = ReactiveSilence.from_config(load(None, ['belief.silence="reactive"']))
     assert reactive is not None
     assert reactive.delay_steps == 2 and reactive.history_length == 3
     assert reactive.tolerance == 0.5 * STEP

@@ -9,13 +9,13 @@ import pytest
 
 from sapomdp.assembly import run_config
 from sapomdp.cli import main
-from sapomdp.experiments.scenarios import load_scenario
+from sapomdp.config import load
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("export") / "run"
-    run_config(load_scenario("paper", ['episode.backend="kinematic"']), out)
+    run_config(load("paper", ['episode.backend="kinematic"']), out)
     return out
 
 

@@ -84,10 +84,10 @@ BAD_PATHS = (
 def inputs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     """Real inputs: a recorded demo run and a sweep results file."""
     from sapomdp.assembly import run_config
-    from sapomdp.experiments.scenarios import load_scenario
+    from sapomdp.config import load
 
     root = tmp_path_factory.mktemp("inputs")
-    run_config(load_scenario("paper", ['episode.backend="kinematic"']), root / "run")
+    run_config(load("paper", ['episode.backend="kinematic"']), root / "run")
     results = root / "results.csv"
     results.write_text("config_id,seed,success\nabc,0,1\n", encoding="utf-8")
     return {"run": str(root / "run"), "tiger": str(TIGER), "results": str(results)}

@@ -18,9 +18,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import sapomdp.envs
+from sapomdp.config import load
 from sapomdp.envs.shared_autonomy import SharedAutonomyEnv
 from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import load_scenario
 
 
 def _env(**kwargs: object) -> SharedAutonomyEnv:
@@ -85,7 +85,7 @@ def test_reward_is_the_models_on_the_real_transition() -> None:
 
 
 def _silent(max_steps: int = 300) -> object:
-    config = load_scenario("paper", ["operator.kind='silent'"])
+    config = load("paper", ["operator.kind='silent'"])
     return config.replace(episode=dataclasses.replace(config.episode, max_steps=max_steps))
 
 
@@ -127,7 +127,7 @@ def test_continuous_actions_move_by_direction_and_grasp() -> None:
 
 
 def test_options_goal_and_uniform_sampling() -> None:
-    rational_config = load_scenario("paper", ["operator.kind='rational'"])
+    rational_config = load("paper", ["operator.kind='rational'"])
     env = _env(config=rational_config, goal_sampling="uniform")
     goals = {env.reset(seed=s)[1]["true_goal"] for s in range(20)}
     assert goals == {"bowl", "spoon", "lemon"}

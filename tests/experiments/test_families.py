@@ -11,19 +11,18 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sapomdp.autonomy.config import SAConfig, Space
 from sapomdp.cli import main
-from sapomdp.errors import UserError
-from sapomdp.experiments.families import (
+from sapomdp.config import SAConfig, Space, load
+from sapomdp.config.families import (
     FamilySpec,
     GoalChoice,
     family_spec,
 )
-from sapomdp.experiments.scenarios import (
-    load_scenario,
+from sapomdp.config.scenarios import (
     read_scenario_mapping,
     resolve_scenario_path,
 )
+from sapomdp.errors import UserError
 from sapomdp.experiments.spec import expand, load_spec, tasks
 from tests.experiments.conftest import cli_command, cli_env, write_spec
 
@@ -97,20 +96,20 @@ def _check_invariants(config: SAConfig, spec: FamilySpec) -> None:
 @RELAXED
 @given(seed=st.integers(0, 2**31 - 1))
 def test_every_drawn_layout_keeps_the_family_invariants(name: str, seed: int) -> None:
-    _check_invariants(load_scenario(name, {"episode.seed": seed}), _family(name))
+    _check_invariants(load(name, {"episode.seed": seed}), _family(name))
 
 
 @pytest.mark.parametrize("name", FAMILIES)
 def test_the_same_seed_draws_the_same_table_and_another_seed_a_new_one(name: str) -> None:
-    a = load_scenario(name, {"episode.seed": 7})
-    assert a == load_scenario(name, {"episode.seed": 7})
-    tables = {load_scenario(name, {"episode.seed": s}).scene.objects for s in range(8)}
+    a = load(name, {"episode.seed": 7})
+    assert a == load(name, {"episode.seed": 7})
+    tables = {load(name, {"episode.seed": s}).scene.objects for s in range(8)}
     assert len(tables) == 8
 
 
 def test_the_layout_does_not_depend_on_the_planner_or_operator() -> None:
-    base = load_scenario("family-clutter", {"episode.seed": 3})
-    other = load_scenario(
+    base = load("family-clutter", {"episode.seed": 3})
+    other = load(
         "family-clutter",
         {"episode.seed": 3, "planner.kind": "teleop", "operator.kind": "switching"},
     )
@@ -151,7 +150,7 @@ def test_random_families_either_keep_their_invariants_or_refuse_in_one_line(
     overrides = {f"family.{k}": v for k, v in family.items()}
     overrides |= {"episode.seed": seed, "scene.space": "2d" if planar else "3d"}
     try:
-        config = load_scenario("family-spread", overrides)
+        config = load("family-spread", overrides)
     except UserError as exc:
         assert "\n" not in str(exc) and "cannot place" in str(exc)
         return
@@ -178,7 +177,7 @@ def test_random_families_either_keep_their_invariants_or_refuse_in_one_line(
 )
 def test_bad_families_are_refused_in_one_line(override: dict[str, object], message: str) -> None:
     with pytest.raises(UserError) as info:
-        load_scenario("family-clutter", override)
+        load("family-clutter", override)
     text = str(info.value)
     assert message in text and "\n" not in text
 
@@ -237,7 +236,7 @@ def test_a_sweep_over_a_family_pairs_planners_on_the_same_tables(tmp_path: Path)
 
 def test_the_shipped_families_reach_their_sizes() -> None:
     counts = {
-        name: {len(load_scenario(name, {"episode.seed": s}).scene.objects) for s in range(40)}
+        name: {len(load(name, {"episode.seed": s}).scene.objects) for s in range(40)}
         for name in FAMILIES
     }
     assert counts["family-spread"] == {3}
@@ -247,9 +246,9 @@ def test_the_shipped_families_reach_their_sizes() -> None:
     assert len(counts["family-many"]) > 10
     switched = [
         (c.operator.goal != c.operator.initial_goal)
-        for c in (load_scenario("family-spread", {"episode.seed": s}) for s in range(40))
+        for c in (load("family-spread", {"episode.seed": s}) for s in range(40))
     ]
     assert 5 < sum(switched) < 35
-    inline = [load_scenario("family-inline", {"episode.seed": s}) for s in range(10)]
+    inline = [load("family-inline", {"episode.seed": s}) for s in range(10)]
     assert all(c.operator.goal == c.operator.initial_goal == "o1" for c in inline)
     assert all(c.scene.default_goal == "o2" for c in inline)

@@ -8,14 +8,14 @@ import math
 import pytest
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
+from sapomdp.config import load
 from sapomdp.experiments.metrics import corrections, episode_metrics, path_length_m
 
 OPPOSITE = ({"+x", "-x"}, {"+y", "-y"}, {"+z", "-z"})
 
 
 def test_path_length_corrections_and_input_fraction() -> None:
-    config = load_config(None, ['episode.backend="kinematic"', 'operator.kind="inconsistent"'])
+    config = load(None, ['episode.backend="kinematic"', 'operator.kind="inconsistent"'])
     result = run_config(config)
     records = result.records
     hops = [math.dist(a.ee_position, b.ee_position) for a, b in itertools.pairwise(records)]

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from sapomdp.autonomy.config import Space
 from sapomdp.cli import main
+from sapomdp.config import Space
 from sapomdp.errors import UserError
 from sapomdp.experiments.scaling import (
     ROWS_NAME,

@@ -10,17 +10,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sapomdp.autonomy.config import ArmKind, OperatorKind, Space
 from sapomdp.autonomy.geometry import goal_points
-from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import (
+from sapomdp.config import ArmKind, OperatorKind, Space, load
+from sapomdp.config.scenarios import (
     GenerateSpec,
     available_scenarios,
     generate_objects,
-    load_scenario,
     pairwise_distances,
     scenario_description,
 )
+from sapomdp.errors import UserError
 from tests.experiments.conftest import SCENARIOS
 
 FILES = sorted(SCENARIOS.glob("*.toml"))
@@ -35,8 +34,8 @@ def test_the_documented_scenarios_exist() -> None:
 
 @pytest.mark.parametrize("path", FILES, ids=[p.stem for p in FILES])
 def test_scenario_file_loads_validates_and_is_described(path: Path) -> None:
-    by_path = load_scenario(path)
-    by_name = load_scenario(path.stem)
+    by_path = load(path)
+    by_name = load(path.stem)
     assert by_path == by_name
     assert scenario_description(path.stem).startswith(path.stem.split("-")[0])
 
@@ -44,17 +43,17 @@ def test_scenario_file_loads_validates_and_is_described(path: Path) -> None:
 def test_paper_scenario_is_the_paper_config_on_the_kinematic_arm(
     paper_config_path: Path,
 ) -> None:
-    from sapomdp.autonomy.config import load_config
+    from sapomdp.config import load
 
-    paper = load_config(paper_config_path, ['episode.backend="kinematic"'])
-    assert load_scenario("paper") == paper
+    paper = load(paper_config_path, ['episode.backend="kinematic"'])
+    assert load("paper") == paper
     for name in available_scenarios():
-        assert load_scenario(name).episode.backend is ArmKind.KINEMATIC, name
+        assert load(name).episode.backend is ArmKind.KINEMATIC, name
 
 
 @pytest.mark.parametrize("n", [5, 10, 20])
 def test_n_objects_places_n_separated_objects_inside_the_region(n: int) -> None:
-    config = load_scenario(f"n-objects-{n}")
+    config = load(f"n-objects-{n}")
     assert config.object_names == tuple(f"o{i + 1}" for i in range(n))
     assert min(pairwise_distances(config)) >= 0.05
     pos = np.array([o.position for o in config.scene.objects])
@@ -62,24 +61,24 @@ def test_n_objects_places_n_separated_objects_inside_the_region(n: int) -> None:
 
 
 def test_generation_is_deterministic_in_its_seed_and_prefix_stable() -> None:
-    a = load_scenario("n-objects-5", {"generate.seed": 3})
-    b = load_scenario("n-objects-5", {"generate.seed": 3})
-    c = load_scenario("n-objects-5", {"generate.seed": 4})
+    a = load("n-objects-5", {"generate.seed": 3})
+    b = load("n-objects-5", {"generate.seed": 3})
+    c = load("n-objects-5", {"generate.seed": 4})
     assert a == b
     assert a.scene.objects != c.scene.objects
     # More objects from the same seed keep the first ones where they were.
-    ten = load_scenario("n-objects-5", {"generate.seed": 3, "generate.n_objects": 10})
+    ten = load("n-objects-5", {"generate.seed": 3, "generate.n_objects": 10})
     assert ten.scene.objects[:5] == a.scene.objects
 
 
 def test_clutter_objects_are_3_to_6_cm_apart() -> None:
     for name in ("clutter", "clutter-2d"):
-        d = pairwise_distances(load_scenario(name))
+        d = pairwise_distances(load(name))
         assert all(0.03 <= x <= 0.06 for x in d), d
 
 
 def test_ambiguous_far_goal_is_on_a_ray_from_the_start_and_near_one_beside_it() -> None:
-    config = load_scenario("ambiguous")
+    config = load("ambiguous")
     start = np.array(config.scene.ee_start)
     near, far = goal_points(config)
     direction = (far - start) / np.linalg.norm(far - start)
@@ -92,14 +91,14 @@ def test_ambiguous_far_goal_is_on_a_ray_from_the_start_and_near_one_beside_it() 
 
 @pytest.mark.parametrize("name", ["paper-2d", "clutter-2d", "ambiguous-2d"])
 def test_2d_variants_differ_from_3d_only_in_space(name: str) -> None:
-    flat = load_scenario(name)
-    full = load_scenario(name.removesuffix("-2d"))
+    flat = load(name)
+    full = load(name.removesuffix("-2d"))
     assert flat.scene.space is Space.TWO_D and full.scene.space is Space.THREE_D
     assert flat.replace(scene=full.scene) == full
 
 
 def test_inconsistent_scenario_uses_the_random_key_operator() -> None:
-    assert load_scenario("inconsistent").operator.kind is OperatorKind.INCONSISTENT
+    assert load("inconsistent").operator.kind is OperatorKind.INCONSISTENT
 
 
 @pytest.mark.parametrize(
@@ -120,7 +119,7 @@ def test_bad_scenarios_raise_one_line_user_errors(tmp_path: Path, text: str, mes
     path = tmp_path / "bad.toml"
     path.write_text(text + "\n", encoding="utf-8")
     with pytest.raises(UserError, match=message) as info:
-        load_scenario(path)
+        load(path)
     assert "\n" not in str(info.value)
 
 
@@ -128,20 +127,20 @@ def test_base_cycles_and_unknown_names_are_reported(tmp_path: Path) -> None:
     (tmp_path / "a.toml").write_text('base = "b.toml"\n')
     (tmp_path / "b.toml").write_text('base = "a.toml"\n')
     with pytest.raises(UserError, match="cycle"):
-        load_scenario(tmp_path / "a.toml")
+        load(tmp_path / "a.toml")
     with pytest.raises(UserError, match=r"unknown scenario 'nope'; available: .*paper"):
-        load_scenario("nope")
+        load("nope")
 
 
 def test_overrides_apply_before_generation_and_as_strings() -> None:
-    config = load_scenario("n-objects-5", ["generate.n_objects=7", "planner.kind=teleop"])
+    config = load("n-objects-5", ["generate.n_objects=7", "planner.kind=teleop"])
     assert len(config.scene.objects) == 7
     assert config.planner.kind.value == "teleop"
 
 
 def test_generated_positions_are_pairwise_distinct_for_many_seeds() -> None:
     for seed in range(5):
-        config = load_scenario("n-objects-20", {"generate.seed": seed})
+        config = load("n-objects-20", {"generate.seed": seed})
         pts = [o.position for o in config.scene.objects]
         assert all(a != b for a, b in itertools.combinations(pts, 2))
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
 from sapomdp.cli import main
+from sapomdp.config import load
 from sapomdp.explorer.live import LiveExplorer
 from sapomdp.explorer.viewer import free_port
 from tests.explorer.test_web_viewer import CLI, _check_explorer_page, _look
@@ -41,7 +41,7 @@ def test_a_live_demo_shows_in_the_web_viewer(tmp_path: Path) -> None:
 
 
 def test_each_reset_starts_a_recording(tmp_path: Path) -> None:
-    config = load_config(None, ['episode.backend="kinematic"', "episode.max_steps=4"])
+    config = load(None, ['episode.backend="kinematic"', "episode.max_steps=4"])
     live = LiveExplorer(config, "test", 0)
     run_config(config, tmp_path / "a", observers=[live])
     run_config(config, tmp_path / "b", observers=[live])  # t starts again at 1
@@ -71,7 +71,7 @@ def test_a_teleop_replay_streams_live(tmp_path: Path) -> None:
     from sapomdp.teleop.keymap import Action
     from sapomdp.teleop.session import TeleopSession
 
-    config = load_config(None, ['episode.backend="kinematic"', 'planner.kind="hindsight"'])
+    config = load(None, ['episode.backend="kinematic"', 'planner.kind="hindsight"'])
     recorded = tmp_path / "recorded"
     session = TeleopSession(config, make_arm(config), recorded)
     for frame in [InputFrame((Action.MOVE_POS_Y,))] + [InputFrame()] * 5:

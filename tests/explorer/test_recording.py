@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import PlannerKind
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import RunWriter, summarize
 from sapomdp.cli import main
+from sapomdp.config import PlannerKind
 from sapomdp.explorer import recording as rec
 from sapomdp.explorer.episodes import find_episodes
 from sapomdp.explorer.readback import read_recording
@@ -163,12 +163,12 @@ def test_the_camera_video_is_on_the_step_timeline(demo_run: Path, tmp_path: Path
 def test_a_teleop_session_with_assistance_switched_off(tmp_path: Path) -> None:
     """The robot's share is 0 while the person drives alone."""
     from sapomdp.assembly import make_arm
-    from sapomdp.autonomy.config import load_config
+    from sapomdp.config import load
     from sapomdp.teleop.devices import InputFrame
     from sapomdp.teleop.keymap import Action
     from sapomdp.teleop.session import TeleopSession
 
-    config = load_config(None, ['episode.backend="kinematic"'])
+    config = load(None, ['episode.backend="kinematic"'])
     session_dir = tmp_path / "session"
     session = TeleopSession(config, make_arm(config), session_dir)
     frames = [InputFrame((Action.MOVE_POS_X,))] + [InputFrame()] * 3

@@ -11,9 +11,9 @@ from typing import Any
 import pytest
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.cli import main
+from sapomdp.config import load
 
 
 def _lines(run_dir: Path, name: str) -> dict[int, dict[str, Any]]:
@@ -41,7 +41,7 @@ def test_the_replayed_tree_is_the_recorded_decision(
     tree = _tree(demo_run, step, capsys, "--depth", "2")
     root = tree["root"]
     assert root["visits"] == tree["simulations"] == timings[step]["simulations"] == 1000
-    actions = SharedAutonomyPOMDP.from_config(load_config()).action_names()
+    actions = SharedAutonomyPOMDP.from_config(load()).action_names()
     rows = zip(actions, timings[step]["visits"], timings[step]["q_values"], strict=True)
     recorded = {a: (n, pytest.approx(q)) for a, n, q in rows if n}
     assert {a["action"]: (a["visits"], a["q"]) for a in root["children"]} == recorded
@@ -113,7 +113,7 @@ def test_planners_without_a_tree_and_missing_runs(
 ) -> None:
     hindsight = tmp_path / "hindsight"
     run_config(
-        load_config(None, ['episode.backend="kinematic"', 'planner.kind="hindsight"',
+        load(None, ['episode.backend="kinematic"', 'planner.kind="hindsight"',
                            "episode.max_steps=5"]), hindsight,
     )  # fmt: skip
     assert main(["tree", str(hindsight), "--step", "1"]) == 2
@@ -131,7 +131,7 @@ def test_a_teleop_session_replays_from_its_inputs(
     from sapomdp.teleop.keymap import Action
     from sapomdp.teleop.session import TeleopSession
 
-    config = load_config(None, ['episode.backend="kinematic"'])
+    config = load(None, ['episode.backend="kinematic"'])
     session_dir = tmp_path / "session"
     session = TeleopSession(config, make_arm(config), session_dir)
     frames = [InputFrame((Action.MOVE_POS_Y,))] + [InputFrame()] * 3

@@ -11,16 +11,15 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.config import SAConfig, load
 from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import load_scenario
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 from sapomdp.robot.sawyer_env import FOOTPRINT_GAP, MIN_ROOM, make_scene_object, object_rooms
 
 
 @pytest.fixture(scope="module")
 def clutter() -> SAConfig:
-    return load_scenario("clutter")
+    return load("clutter")
 
 
 def test_rooms_keep_footprints_apart(clutter: SAConfig) -> None:
@@ -39,7 +38,7 @@ def _full_footprints(positions: dict[str, tuple[float, float, float]]) -> dict[s
 
 @pytest.mark.parametrize("scenario", ["paper", "ambiguous", "n-objects-10"])
 def test_objects_with_room_keep_their_full_size(scenario: str) -> None:
-    positions = {o.name: o.position for o in load_scenario(scenario).scene.objects}
+    positions = {o.name: o.position for o in load(scenario).scene.objects}
     rooms = object_rooms(positions, _full_footprints(positions))
     assert all(math.isinf(room) for room in rooms.values())
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import SAConfig, load_config
 from sapomdp.autonomy.grasp import GraspingArm, GraspPhase, GraspStep
+from sapomdp.config import SAConfig, load
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 
 pytestmark = pytest.mark.slow
@@ -19,7 +19,7 @@ PHASES = [GraspPhase.APPROACH, GraspPhase.DESCEND, GraspPhase.CLOSE, GraspPhase.
 
 @pytest.fixture(scope="module")
 def paper() -> SAConfig:
-    return load_config(Path(__file__).resolve().parents[2] / "configs" / "paper.toml", [])
+    return load(Path(__file__).resolve().parents[2] / "configs" / "paper.toml", [])
 
 
 @pytest.fixture(scope="module")

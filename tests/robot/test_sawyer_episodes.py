@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.episode import EpisodeResult
 from sapomdp.autonomy.geometry import goal_points
+from sapomdp.config import load
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
 from sapomdp.robot.video import EpisodeVideoWriter, VideoObserver
 
@@ -29,14 +29,14 @@ def _episode(
     out: Path,
     observers: tuple[VideoObserver, ...] = (),
 ) -> EpisodeResult:
-    config = load_config(config_path, ["episode.backend=robosuite", *overrides])
+    config = load(config_path, ["episode.backend=robosuite", *overrides])
     return run_config(config, out, arm=arm, observers=observers)
 
 
 def _decision_distance(result: EpisodeResult, config_path: Path, goal: str) -> float:
     """Distance (m) from the gripper to ``goal``'s goal point on the step that decided the
     grasp."""
-    config = load_config(config_path)
+    config = load(config_path)
     decided = next(r for r in result.records if r.grasp is not None)
     point = goal_points(config)[config.object_names.index(goal)]
     return float(np.linalg.norm(np.array(decided.ee_position) - point))

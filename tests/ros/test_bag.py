@@ -11,8 +11,8 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import load_config
 from sapomdp.cli import main
+from sapomdp.config import load
 from sapomdp.ros._rospy import load_ros
 from sapomdp.ros.bag import BagFormat, export_bag, load_episode
 from sapomdp.ros.bridge import TOPIC_TYPES, Topic, parse_belief_label, topic_name
@@ -30,7 +30,7 @@ def _read(path: Path) -> dict[str, list[tuple[int, object]]]:
 @pytest.fixture
 def real_run(tmp_path: Path) -> Path:
     """A real episode from the core's runner (hindsight planner, seconds)."""
-    config = load_config(None, ["planner.kind=hindsight", "episode.max_steps=40"])
+    config = load(None, ["planner.kind=hindsight", "episode.max_steps=40"])
     run_config(config, tmp_path / "run")
     return tmp_path / "run"
 

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from sapomdp.experiments.scenarios import load_scenario, resolve_scenario_path
+from sapomdp.config import load
+from sapomdp.config.scenarios import resolve_scenario_path
 from tests.ros.conftest import NodeProcess, RosMaster, run_probe
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -26,7 +27,7 @@ def _config_arg(kind: str, tmp_path: Path) -> str:
 
 @pytest.mark.parametrize("kind", ["name", "file with base"])
 def test_the_node_runs_a_shipped_scenario(ros_master: RosMaster, tmp_path: Path, kind: str) -> None:
-    clutter = load_scenario("clutter")
+    clutter = load("clutter")
     lemon = next(o.position for o in clutter.scene.objects if o.name == "lemon")
     target = ",".join(f"{v:.3f}" for v in (lemon[0], lemon[1], lemon[2] + 0.05))
     node = NodeProcess(

@@ -14,10 +14,10 @@ import pytest
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import make_policy
+from sapomdp.config import load
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.errors import UserError
 from sapomdp.problems.tiger import LISTEN, OPEN_RIGHT, Tiger
@@ -34,7 +34,7 @@ from sapomdp.solvers.random_stream import UniformStream
 
 
 def _sa_model_and_belief(*overrides: str) -> tuple[SharedAutonomyPOMDP, GoalBelief]:
-    config = load_config(None, overrides)
+    config = load(None, overrides)
     model = SharedAutonomyPOMDP.from_config(config)
     belief = GoalBelief.from_prior(
         np.asarray(config.scene.ee_start),
@@ -226,15 +226,15 @@ def test_invalid_configurations_are_rejected() -> None:
     with pytest.raises(TypeError, match="python POMCP backend"):
         compile_model(Opaque())
     with pytest.raises(UserError, match=r"planner\.backend"):
-        load_config(overrides=["planner.backend=cuda"])
+        load(overrides=["planner.backend=cuda"])
 
 
 def test_make_policy_uses_the_compiled_backend_by_default() -> None:
-    config = load_config()
+    config = load()
     model = SharedAutonomyPOMDP.from_config(config)
     policy, _ = make_policy(config, model, seed=0)
     assert isinstance(policy, FastPOMCPPlanner)
-    python_config = load_config(overrides=["planner.backend=python"])
+    python_config = load(overrides=["planner.backend=python"])
     python_policy, _ = make_policy(python_config, model, seed=0)
     assert not isinstance(python_policy, FastPOMCPPlanner)
 
@@ -244,6 +244,6 @@ def test_make_policy_uses_the_compiled_backend_by_default() -> None:
 )
 def test_episodes_are_identical_on_both_backends(extra: tuple[str, ...]) -> None:
     common = ["planner.budget_simulations=150", "episode.max_steps=8", *extra]
-    numba = run_config(load_config(overrides=[*common, "planner.backend=numba"]))
-    python = run_config(load_config(overrides=[*common, "planner.backend=python"]))
+    numba = run_config(load(overrides=[*common, "planner.backend=numba"]))
+    python = run_config(load(overrides=[*common, "planner.backend=python"]))
     assert [r.to_json() for r in numba.records] == [r.to_json() for r in python.records]

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sapomdp.autonomy.config import GamepadConfig, SpaceMouseConfig
+from sapomdp.config import GamepadConfig, SpaceMouseConfig
 from sapomdp.teleop.devices import KeyQueue, apply_deadband
 from sapomdp.teleop.gamepad import gamepad_keymap
 from sapomdp.teleop.keymap import VIEWER_KEYMAP, Action

@@ -16,7 +16,7 @@ from tests.teleop.conftest import run_sapomdp
 from tests.teleop.virtual_gamepad import VirtualGamepad
 
 from sapomdp.assembly import make_arm
-from sapomdp.autonomy.config import ControllerAxis, GamepadConfig, load_config
+from sapomdp.config import ControllerAxis, GamepadConfig, load
 from sapomdp.teleop.gamepad import SDL_AXES, SDL_BUTTONS, Gamepad, gamepad_velocity
 from sapomdp.teleop.keymap import Action
 from sapomdp.teleop.session import TeleopSession
@@ -86,7 +86,7 @@ def _steer_to_lemon(pad: VirtualGamepad, session: TeleopSession) -> None:
 def test_a_gamepad_session_grasps_the_lemon_and_replays_byte_for_byte(
     pad: VirtualGamepad, tmp_path: Path
 ) -> None:
-    config = load_config(None, ['episode.backend="kinematic"'])
+    config = load(None, ['episode.backend="kinematic"'])
     gamepad = Gamepad(config.teleop.gamepad)
     recorded = tmp_path / "recorded"
     session = TeleopSession(config, make_arm(config), recorded)

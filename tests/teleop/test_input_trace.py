@@ -9,7 +9,7 @@ import pytest
 from tests.teleop.conftest import run_sapomdp
 
 from sapomdp.assembly import make_arm
-from sapomdp.autonomy.config import load_config
+from sapomdp.config import load
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputFrame
 from sapomdp.teleop.input_trace import INPUTS_FILE, read_trace, replay_trace
@@ -21,7 +21,7 @@ OVERRIDES = ['episode.backend="kinematic"', 'planner.kind="hindsight"']
 
 def _record(out: Path) -> None:
     """A session with keys, an analog push, a reset and a quit after the last step."""
-    config = load_config(None, OVERRIDES)
+    config = load(None, OVERRIDES)
     session = TeleopSession(config, make_arm(config), out)
     frames = [InputFrame((Action.MOVE_POS_Y,))] + [InputFrame()] * 4
     frames += [InputFrame(velocity_mps=(0.08, 0.06, -0.05))] * 6
@@ -38,7 +38,7 @@ def test_a_replay_reproduces_episode_jsonl_byte_for_byte(tmp_path: Path) -> None
     _record(tmp_path / "recorded")
     lines = read_trace(tmp_path / "recorded" / INPUTS_FILE)
     assert len(lines) == 16 and not lines[-1].step and lines[-1].frame.actions == (Action.QUIT,)
-    config = load_config(None, OVERRIDES)
+    config = load(None, OVERRIDES)
     session = TeleopSession(config, make_arm(config), tmp_path / "replayed")
     assert replay_trace(session, lines) == 15
     session.close()
@@ -102,7 +102,7 @@ def test_an_empty_trace_is_refused(tmp_path: Path) -> None:
 
 
 def test_a_reset_drops_the_held_analog_command(tmp_path: Path) -> None:
-    config = load_config(None, OVERRIDES)
+    config = load(None, OVERRIDES)
     session = TeleopSession(config, make_arm(config), tmp_path / "s")
     session.apply(InputFrame(velocity_mps=(0.08, 0.0, 0.0)))
     session.step()

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from sapomdp.assembly import make_arm
-from sapomdp.autonomy.config import load_config
+from sapomdp.config import load
 from sapomdp.teleop.keymap import TERMINAL_KEYMAP, VIEWER_KEYMAP, Action, terminal_keymap
 from sapomdp.teleop.session import TeleopSession
 from sapomdp.teleop.status import REFUSAL_SHOWN_S, session_status
@@ -17,7 +17,7 @@ OVER_LEMON = "scene.ee_start=[0.7, 0.16, 0.88]"
 
 
 def _session(tmp_path: Path, *overrides: str) -> TeleopSession:
-    config = load_config(None, ['episode.backend="kinematic"', 'planner.kind="teleop"', *overrides])
+    config = load(None, ['episode.backend="kinematic"', 'planner.kind="teleop"', *overrides])
     return TeleopSession(config, make_arm(config), tmp_path)
 
 
@@ -81,7 +81,7 @@ def test_the_status_says_when_the_robot_waits_for_the_first_input(tmp_path: Path
 
 
 def test_the_terminal_keys_come_from_the_config() -> None:
-    config = load_config(None, ['teleop.terminal_keys={grasp="e", quit="z"}'])
+    config = load(None, ['teleop.terminal_keys={grasp="e", quit="z"}'])
     keymap = terminal_keymap(config.teleop.terminal_keys)
     assert keymap.action_for("e") is Action.GRASP and keymap.action_for("z") is Action.QUIT
     assert keymap.action_for("g") is None and keymap.action_for("w") is Action.MOVE_POS_X

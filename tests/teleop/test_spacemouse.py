@@ -15,7 +15,7 @@ import pytest
 from tests.teleop.conftest import run_sapomdp
 
 from sapomdp.assembly import make_arm
-from sapomdp.autonomy.config import SpaceMouseConfig, load_config
+from sapomdp.config import SpaceMouseConfig, load
 from sapomdp.teleop.keymap import Action
 from sapomdp.teleop.session import TeleopSession
 from sapomdp.teleop.spacemouse import SpaceMouse, SpaceMouseState, spacemouse_velocity
@@ -67,7 +67,7 @@ def test_buttons_are_pressed_on_their_down_edge() -> None:
 
 def test_a_recorded_push_toward_the_lemon_gets_it_grasped(tmp_path: Path) -> None:
     states = [json.loads(line) for line in TRACE.read_text().splitlines()]
-    config = load_config(None, ['episode.backend="kinematic"'])
+    config = load(None, ['episode.backend="kinematic"'])
     mouse = SpaceMouse(config.teleop.spacemouse, read=_reader(states))
     session = TeleopSession(config, make_arm(config), tmp_path / "recorded")
     for _ in states:

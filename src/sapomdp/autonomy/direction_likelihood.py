@@ -37,8 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.geometry import FloatArray
+from sapomdp.config import Space
 
 #: The 2D circle's quadrature: ``CIRCLE_ORDER``-point Gauss–Legendre on ``CIRCLE_LEVELS + 1``
 #: intervals of the angle, halving toward the goal's direction (248 angles).

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from sapomdp.autonomy.config import SAConfig, Space
+from sapomdp.config import SAConfig, Space
 
 FloatArray = NDArray[np.float64]
 

@@ -57,9 +57,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sapomdp.autonomy.arbitration import fixed_blend
-from sapomdp.autonomy.config import RobotGrasp, Space
 from sapomdp.autonomy.geometry import REACH_TOLERANCE, FloatArray
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.config import RobotGrasp, Space
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.solvers.assistance import GoalBeliefLike
 from sapomdp.solvers.momdp_pbvi import (

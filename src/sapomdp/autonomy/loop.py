@@ -23,7 +23,6 @@ import numpy as np
 from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import AssistFrom, Likelihood, Prior, SAConfig, Space
 from sapomdp.autonomy.direction_likelihood import (
     RANDOM_DIRECTION_LOG_DENSITY,
     DirectionLikelihood,
@@ -34,6 +33,7 @@ from sapomdp.autonomy.likelihood import IntentLikelihood, ProgressLikelihood, Se
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.config import AssistFrom, Likelihood, Prior, SAConfig, Space
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
 from sapomdp.core.policy import Policy

@@ -40,7 +40,6 @@ from typing import NamedTuple
 import numpy as np
 
 from sapomdp.autonomy.arbitration import fixed_blend
-from sapomdp.autonomy.config import RobotGrasp, SAConfig, SceneObject, Space
 from sapomdp.autonomy.geometry import (
     REACH_TOLERANCE,
     FloatArray,
@@ -54,6 +53,7 @@ from sapomdp.autonomy.geometry import (
 )
 from sapomdp.autonomy.likelihood import key_log_probs
 from sapomdp.autonomy.silence import ReactiveSilence
+from sapomdp.config import RobotGrasp, SAConfig, SceneObject, Space
 from sapomdp.core.pomdp import Step
 from sapomdp.solvers.compiled_model import CompiledModel
 

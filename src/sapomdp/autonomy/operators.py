@@ -29,7 +29,6 @@ from typing import Protocol
 
 import numpy as np
 
-from sapomdp.autonomy.config import OperatorKind, SAConfig, steps_of
 from sapomdp.autonomy.geometry import (
     FloatArray,
     directions,
@@ -38,6 +37,7 @@ from sapomdp.autonomy.geometry import (
     reached_index,
 )
 from sapomdp.autonomy.likelihood import key_log_probs
+from sapomdp.config import OperatorKind, SAConfig, steps_of
 
 
 def wants_grasp(ee: FloatArray, goal: int, goals: FloatArray, threshold: float) -> bool:

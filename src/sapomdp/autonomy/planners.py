@@ -5,9 +5,9 @@ from __future__ import annotations
 from enum import StrEnum
 from typing import Any
 
-from sapomdp.autonomy.config import PlannerBackend, PlannerKind, Rollout, SAConfig
 from sapomdp.autonomy.grid import GridPBVISolver
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.config import PlannerBackend, PlannerKind, Rollout, SAConfig
 from sapomdp.core.policy import Policy
 from sapomdp.solvers.assistance import BlendSolver, HindsightSolver, TeleopSolver
 from sapomdp.solvers.momdp_pbvi import MOMDPPBVISolver

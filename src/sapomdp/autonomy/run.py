@@ -9,10 +9,10 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.arm import ArmBackend
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator
 from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.config import SAConfig
 from sapomdp.core.policy import Policy
 
 

@@ -5,7 +5,9 @@ is written, so an interrupted run keeps every finished step), ``timings.jsonl`` 
 planning time per step and the decision's root statistics, :data:`PLANNER_INFO_KEYS`; kept
 apart so ``episode.jsonl`` is reproducible), ``summary.json`` (an
 :class:`EpisodeSummary`, or a teleop session's list of them) and ``config.json`` (the exact
-configuration). Demo, sweeps, teleop, bag export and dataset export all go through here.
+configuration, as :func:`sapomdp.config.config_to_json` writes it and
+:func:`sapomdp.config.read_run_config` reads it back). Demo, sweeps, teleop, bag export and
+dataset export all go through here.
 """
 
 from __future__ import annotations
@@ -15,19 +17,17 @@ import json
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from enum import Enum
 from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.config import CONFIG_FILE, SAConfig, config_to_json
 from sapomdp.errors import UserError
 
 EPISODE_FILE = "episode.jsonl"
 TIMINGS_FILE = "timings.jsonl"
 SUMMARY_FILE = "summary.json"
-CONFIG_FILE = "config.json"
 #: What ``timings.jsonl`` keeps of a decision's planner info, when the planner reports it:
 #: POMCP's simulations and per-root-action visits and mean values (action order of the
 #: model), and the blend policy's arbitration weight (the robot's share).
@@ -271,21 +271,6 @@ def summarize(
         objects=[{"name": o.name, "position": list(o.position)} for o in config.scene.objects],
         interrupted=interrupted,
     )
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Enum):
-        return value.value
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, tuple | list):
-        return [_jsonable(v) for v in value]
-    return value
-
-
-def config_to_json(config: SAConfig) -> dict[str, Any]:
-    """The configuration as ``config.json`` holds it (enums as their values)."""
-    return dict(_jsonable(config))
 
 
 class RunWriter:

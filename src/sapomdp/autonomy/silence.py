@@ -45,8 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig, Silence, steps_of
 from sapomdp.autonomy.geometry import REACH_TOLERANCE, FloatArray, distances
+from sapomdp.config import SAConfig, Silence, steps_of
 
 
 @dataclass(frozen=True)

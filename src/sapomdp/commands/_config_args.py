@@ -4,11 +4,8 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
-from pathlib import Path
 
-from sapomdp.autonomy.config import SAConfig
-from sapomdp.experiments.scenarios import load_scenario
-from sapomdp.resources import paper_config
+from sapomdp.config import SAConfig, load
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,11 +24,6 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def config_path(args: argparse.Namespace) -> Path | str:
-    """``--config``, else the shipped ``configs/paper.toml``."""
-    return paper_config() if args.config is None else args.config
-
-
 #: The defaults of the commands a person drives (``teleop``, ``ros``), applied before ``--set``
 #: so that ``--set arbitration.assist_from='"start"'`` still wins: the robot waits for the
 #: person's first input. Simulated runs (demo, sweeps, studies with simulated operators, the
@@ -44,10 +36,4 @@ def config_from_args(
 ) -> SAConfig:
     """The validated config: the file or scenario (its ``base`` and ``[generate]`` applied),
     then the command's ``defaults``, then ``--set`` overrides, then ``extra`` ones."""
-    return load_scenario(config_path(args), [*defaults, *args.overrides, *extra])
-
-
-def load_config_or_scenario(path_or_name: str | None, overrides: Sequence[str]) -> SAConfig:
-    """A TOML path or a shipped scenario name (``None``: the paper's config), with
-    ``overrides``: the loader every command uses, handed to the ROS node for ``~config``."""
-    return load_scenario(paper_config() if path_or_name is None else path_or_name, overrides)
+    return load(args.config, [*defaults, *args.overrides, *extra])

@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING, cast
 
 from sapomdp.assembly import make_arm, run_config
 from sapomdp.autonomy.arm import RenderableArm
-from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.autonomy.episode import EpisodeInterrupted, EpisodeResult, StepObserver
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.commands._config_args import add_config_arguments, config_from_args
@@ -23,6 +22,7 @@ from sapomdp.commands.view import (
     keep_serving,
     open_live,
 )
+from sapomdp.config import ArmKind, SAConfig
 from sapomdp.experiments.episode_figures import write_episode_figures
 
 if TYPE_CHECKING:

@@ -5,11 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from sapomdp.commands._config_args import (
-    PERSON_FACING_DEFAULTS,
-    add_config_arguments,
-    load_config_or_scenario,
-)
+from sapomdp.commands._config_args import PERSON_FACING_DEFAULTS, add_config_arguments
 from sapomdp.commands.view import (
     add_live_arguments,
     check_live_arguments,
@@ -19,8 +15,8 @@ from sapomdp.commands.view import (
 from sapomdp.errors import UserError
 
 if TYPE_CHECKING:
-    from sapomdp.autonomy.config import SAConfig
     from sapomdp.autonomy.episode import StepObserver
+    from sapomdp.config import SAConfig
 
 NAME = "ros"
 HELP = (
@@ -98,14 +94,14 @@ def run(args: argparse.Namespace) -> int:
     )
     check_live_arguments(args)
     if not args.live:
-        return run_node(settings, load_config_or_scenario)
+        return run_node(settings)
     lives: list[StepObserver] = []
 
     def live_explorer(config: SAConfig) -> StepObserver:
         lives.append(open_live(args, config, "ros", NAME))
         return lives[-1]
 
-    status = run_node(settings, load_config_or_scenario, live_explorer)
+    status = run_node(settings, live_explorer)
     if lives:
         keep_serving(args, NAME)
     return status

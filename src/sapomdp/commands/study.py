@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
-from sapomdp.autonomy.config import OperatorKind
 from sapomdp.commands._output_paths import OutputKind, require_writable
+from sapomdp.config import OperatorKind
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.drivers import Driver, PersonDriver, SimulatedDriver, StudyIO
 from sapomdp.experiments.userstudy.person import ParticipantInput

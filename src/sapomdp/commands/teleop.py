@@ -11,13 +11,10 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import json
 import math
 import sys
 from pathlib import Path
 
-from sapomdp.autonomy.config import ArmKind, SAConfig, config_from_mapping
-from sapomdp.autonomy.run_directory import CONFIG_FILE
 from sapomdp.commands._config_args import (
     PERSON_FACING_DEFAULTS,
     add_config_arguments,
@@ -25,6 +22,7 @@ from sapomdp.commands._config_args import (
 )
 from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.commands.view import add_live_arguments, keep_serving, open_live
+from sapomdp.config import ArmKind, read_run_config
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputSource
 
@@ -78,22 +76,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _recorded_config(trace: Path) -> SAConfig:
-    """The ``config.json`` recorded beside ``trace``."""
-    path = trace.parent / CONFIG_FILE
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise UserError(
-            f"{path} is missing: a replay needs the recorded session's config"
-        ) from None
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read JSON ({exc})") from None
-    if not isinstance(raw, dict):
-        raise UserError(f"{path}: expected a JSON object")
-    return config_from_mapping(raw)
-
-
 def _session_dir(args: argparse.Namespace, source: InputSource) -> Path:
     stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     return args.out or Path("runs") / f"teleop-{source.value}-{stamp}"
@@ -116,7 +98,9 @@ def run(args: argparse.Namespace) -> int:
         from sapomdp.teleop.runner import run_replay
 
         lines = read_trace(args.trace)
-        config = _recorded_config(args.trace)
+        config = read_run_config(
+            args.trace.parent, needed_for="a replay needs the recorded session's config"
+        )
         live = open_live(args, config, f"teleop {out_dir.name}", NAME)
         observers = [] if live is None else [live]
         summary = run_replay(config, out_dir, lines, observers)

@@ -15,7 +15,7 @@ from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
 
 if TYPE_CHECKING:
-    from sapomdp.autonomy.config import SAConfig
+    from sapomdp.config import SAConfig
 
 NAME = "view"
 HELP = "Open a run (or a study, episode by episode) in the timeline explorer, or --save it."

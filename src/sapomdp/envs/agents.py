@@ -21,9 +21,9 @@ from typing import Any, Protocol
 import numpy as np
 
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import PlannerKind
 from sapomdp.autonomy.planners import make_policy
 from sapomdp.autonomy.run import RandomStreams
+from sapomdp.config import PlannerKind
 from sapomdp.core.policy import Policy
 from sapomdp.envs.options import ActionKind, parse_option
 from sapomdp.envs.shared_autonomy import SharedAutonomyEnv

@@ -7,9 +7,9 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any, TypeVar
 
-from sapomdp.autonomy.config import SAConfig, config_from_mapping
+from sapomdp.config import SAConfig, config_from_mapping, load
+from sapomdp.config.scenarios import available_scenarios
 from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import available_scenarios, load_scenario
 
 E = TypeVar("E", bound=StrEnum)
 
@@ -62,10 +62,10 @@ def resolve_config(
             raise UserError(
                 f"config = {config!r} must be an SAConfig, a TOML path or a config mapping"
             )
-        return load_scenario(Path(config))
+        return load(Path(config))
     if scenario is None:
-        return load_scenario("paper")
+        return load("paper")
     if scenario not in available_scenarios():
         known = ", ".join(available_scenarios())
         raise UserError(f"scenario = {scenario!r} is not one of {known}")
-    return load_scenario(scenario)
+    return load(scenario)

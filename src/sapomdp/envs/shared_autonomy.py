@@ -39,12 +39,12 @@ from numpy.typing import NDArray
 
 from sapomdp.assembly import build
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import ArmKind, OperatorKind, SAConfig
 from sapomdp.autonomy.loop import RobotAction, SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator, make_operator
 from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.autonomy.run import Run
+from sapomdp.config import ArmKind, OperatorKind, SAConfig
 from sapomdp.core.metrics import entropy_bits
 from sapomdp.core.policy import Policy
 from sapomdp.envs.options import (

@@ -43,6 +43,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from sapomdp.config.scenarios import check_key
 from sapomdp.errors import UserError
 from sapomdp.experiments.paired import (
     BinaryComparison,
@@ -52,7 +53,6 @@ from sapomdp.experiments.paired import (
     holm,
 )
 from sapomdp.experiments.results import Results, Row
-from sapomdp.experiments.scenarios import check_key
 from sapomdp.experiments.spec import SCENARIO_KEY, SweepSpec, format_value, spec_from_mapping
 from sapomdp.experiments.stats import Interval, mean_interval, wilson_interval
 from sapomdp.resources import ConfigKind, resolve_config

@@ -37,10 +37,10 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.episode import EpisodeResult
 from sapomdp.autonomy.geometry import action_names, directions
 from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.config import Space
 
 #: Belief probability treated as "the robot is sure" (time-to-confident, wrong commitments).
 CONFIDENT = 0.9

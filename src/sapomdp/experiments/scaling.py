@@ -33,14 +33,13 @@ import numpy as np
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood
+from sapomdp.config import Space, load
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.errors import UserError
 from sapomdp.experiments.bench.machine import machine
 from sapomdp.experiments.metrics import episode_metrics
-from sapomdp.experiments.scenarios import load_scenario
 from sapomdp.experiments.stats import mean_interval, wilson_interval
 
 SCENARIO = "family-load"
@@ -106,7 +105,7 @@ def run_episode(space: Space, n: int, planner: str, seed: int, decision_s: float
     }
     if planner == "pomcp":
         overrides |= {"planner.budget_seconds": decision_s, "planner.budget_simulations": UNCAPPED}
-    config = load_scenario(SCENARIO, overrides)
+    config = load(SCENARIO, overrides)
     result = run_config(config)
     m = episode_metrics(result, config.model.dt)
     decisions = [r for r in result.records if r.grasp_phase is None]

@@ -23,7 +23,7 @@ A spec is a TOML file::
     "planner.budget_simulations" = { low = 10, high = 60, integer = true }  # integer, inclusive
     "arbitration.weight" = [0.2, 0.3, 0.5]                              # uniform choice
 
-Keys are ``"section.key"`` of :class:`~sapomdp.autonomy.config.SAConfig` (quoted), or
+Keys are ``"section.key"`` of :class:`~sapomdp.config.SAConfig` (quoted), or
 ``generate.*`` of a scenario's object generator, ``family.*`` of a family of layouts, or
 ``scenario``; a table per section
 (``[grid.planner]``, ``kind = [...]``) means the same. With both ``[grid]`` and ``[random]`` the
@@ -52,19 +52,19 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig, config_from_mapping
-from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import (
+from sapomdp.config import SAConfig, config_from_mapping
+from sapomdp.config.scenarios import (
     apply_overrides,
     check_key,
     expand_scenario_mapping,
     read_scenario_mapping,
     resolve_scenario_path,
 )
+from sapomdp.errors import UserError
 from sapomdp.resources import ConfigKind, resolve_config
 
 SCENARIO_KEY = "scenario"
-#: The scenario table of a family of layouts (:mod:`sapomdp.experiments.families`).
+#: The scenario table of a family of layouts (:mod:`sapomdp.config.families`).
 FAMILY_KEY = "family"
 _TOP_KEYS = ("description", "scenario", "repetitions", "seed", "set", "grid", "random")
 _RANGE_KEYS = ("low", "high", "log", "integer")

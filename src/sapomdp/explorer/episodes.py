@@ -4,20 +4,18 @@ directory under a study (or any directory holding run directories), read through
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sapomdp.autonomy.config import SAConfig, config_from_mapping
 from sapomdp.autonomy.run_directory import (
-    CONFIG_FILE,
     EPISODE_FILE,
     TIMINGS_FILE,
     StepRecord,
     read_json_lines,
     read_step_lines,
 )
+from sapomdp.config import SAConfig, read_run_config
 from sapomdp.errors import UserError
 
 #: The video ``sapomdp demo`` renders on the Sawyer (:data:`sapomdp.robot.video.VIDEO_NAME`).
@@ -64,24 +62,6 @@ class Episode:
     assistance: tuple[bool, ...]
 
 
-def read_config(run_dir: Path) -> SAConfig:
-    """``config.json`` of a run directory.
-
-    Raises:
-        UserError: missing, unreadable, or not a valid configuration.
-    """
-    path = run_dir / CONFIG_FILE
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise UserError(f"{run_dir} is not a run directory: {CONFIG_FILE} is missing") from None
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read JSON ({exc})") from None
-    if not isinstance(raw, dict):
-        raise UserError(f"{path}: expected a JSON object")
-    return config_from_mapping(raw)
-
-
 def _timing(line: dict[str, Any], where: str) -> Timing:
     try:
         visits, q = line.get("visits"), line.get("q_values")
@@ -116,7 +96,7 @@ def read_run(run_dir: Path, label: str) -> list[Episode]:
     Raises:
         UserError: not a run directory, or a malformed ``episode.jsonl`` (file and line).
     """
-    config = read_config(run_dir)
+    config = read_run_config(run_dir)
     grouped: dict[int, list[StepRecord]] = {}
     assisted: dict[int, list[bool]] = {}
     for where, line in read_step_lines(run_dir):

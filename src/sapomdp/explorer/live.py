@@ -6,9 +6,9 @@ recording."""
 
 from __future__ import annotations
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.config import SAConfig
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 from sapomdp.explorer.viewer import live_stream
 

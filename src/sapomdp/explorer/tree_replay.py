@@ -27,14 +27,13 @@ import numpy as np
 
 from sapomdp.assembly import PolicyFactory, build, make_arm
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import PlannerKind, SAConfig
 from sapomdp.autonomy.episode import run_episode
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode, make_policy
 from sapomdp.autonomy.run_directory import StepRecord, read_step_lines
+from sapomdp.config import PlannerKind, SAConfig, read_run_config
 from sapomdp.core.policy import Policy
 from sapomdp.errors import UserError
-from sapomdp.explorer.episodes import read_config
 from sapomdp.solvers.pomcp import FastPOMCPPlanner, POMCPPlanner, POMCPSolver, TreeView
 from sapomdp.solvers.tree_export import ExportLimits, pomcp_particle_beliefs, pomcp_tree_json
 
@@ -123,7 +122,7 @@ def replay_decision(
         UserError: not a POMCP run, not a decision of the run, or the replay differs from
             ``episode.jsonl`` (named step).
     """
-    config = read_config(run_dir)
+    config = read_run_config(run_dir)
     _check_replayable(config)
     lines = _recorded_steps(run_dir)
     teleop = any("episode" in line for line in lines)

@@ -24,7 +24,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.explorer.episodes import Episode
 from sapomdp.explorer.recording import (

@@ -42,7 +42,7 @@ from sapomdp.robot.frames import WorkspaceFrame
 from sapomdp.robot.sawyer_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:
-    from sapomdp.autonomy.config import SAConfig
+    from sapomdp.config import SAConfig
     from sapomdp.robot.sawyer_env import SapomdpTableEnv
 
 #: The workspace frame of the Sawyer table scene: origin on the floor below the robot base.

@@ -39,7 +39,7 @@ import math
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
@@ -65,13 +65,11 @@ from sapomdp.ros.parameters import Mode, NodeSettings, apply_params
 from sapomdp.ros.watchdog import MasterWatchdog, wait_for_master
 
 if TYPE_CHECKING:
-    from sapomdp.autonomy.config import SAConfig
     from sapomdp.autonomy.episode import StepObserver
     from sapomdp.autonomy.loop import SharedControlLoop
     from sapomdp.autonomy.run_directory import StepRecord
+    from sapomdp.config import SAConfig
 
-#: Reads the node's config: ``~config`` (``None``: the paper's) and the overrides, in order.
-ConfigLoader = Callable[[str | None, Sequence[str]], "SAConfig"]
 #: Makes a step observer for the node's loaded configuration.
 ObserverFactory = Callable[["SAConfig"], "StepObserver"]
 
@@ -95,10 +93,9 @@ class SapomdpNode:
         self,
         settings: NodeSettings,
         ros: RosModules | None = None,
-        load: ConfigLoader | None = None,
         observer_factory: ObserverFactory | None = None,
     ) -> None:
-        from sapomdp.autonomy.config import Space, load_config
+        from sapomdp.config import Space, load
 
         self.ros = ros if ros is not None else load_ros()
         rospy = self.ros.rospy
@@ -111,7 +108,7 @@ class SapomdpNode:
         overrides = list(settings.overrides)
         if settings.backend is not None:
             overrides.append(f"episode.backend={settings.backend}")
-        self.config = config = (load or load_config)(settings.config_path, overrides)
+        self.config = config = load(settings.config_path, overrides)
         #: receive every step (e.g. the live run explorer), made for the loaded config
         self.observers = [] if observer_factory is None else [observer_factory(config)]
         self.names = tuple(config.object_names)
@@ -377,15 +374,14 @@ class SapomdpNode:
 
 def run_node(
     settings: NodeSettings,
-    load: ConfigLoader | None = None,
     observer_factory: ObserverFactory | None = None,
 ) -> int:
-    """Start the node and spin until shutdown; ``load`` reads ``~config`` (default
-    :func:`~sapomdp.autonomy.config.load_config`: a TOML path); ``observer_factory`` makes, for
-    the loaded config, an observer of every step. Raises UserError for bad configuration."""
+    """Start the node and spin until shutdown; ``~config`` (a TOML path or a scenario name,
+    default the paper's) is read by :func:`sapomdp.config.load`; ``observer_factory`` makes,
+    for the loaded config, an observer of every step. Raises UserError for bad configuration."""
     ros = load_ros()
     try:
-        node = SapomdpNode(settings, ros, load, observer_factory)
+        node = SapomdpNode(settings, ros, observer_factory)
     except BaseException:
         ros.rospy.signal_shutdown("sapomdp node failed to start")
         raise

@@ -3,7 +3,7 @@
 SDL maps every known pad (Xbox, PlayStation, Switch Pro, most generic USB pads; more with
 ``SDL_GAMECONTROLLERCONFIG``) onto one layout: two sticks (−1…1), two triggers (0…1) and named
 buttons. ``[teleop.gamepad]`` says which axis drives x, y and z and which button does what
-(:class:`~sapomdp.autonomy.config.GamepadConfig`); the command is
+(:class:`~sapomdp.config.GamepadConfig`); the command is
 ``max_speed_mps · (x, y, z)`` with the stick's radial deadband and the triggers' own.
 
 No window is opened: SDL runs with the dummy video driver unless ``SDL_VIDEODRIVER`` is set,
@@ -17,7 +17,7 @@ import os
 from collections.abc import Mapping
 from typing import Any
 
-from sapomdp.autonomy.config import ControllerAxis, ControllerButton, GamepadConfig
+from sapomdp.config import ControllerAxis, ControllerButton, GamepadConfig
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputFrame, Velocity, apply_deadband
 from sapomdp.teleop.keymap import Action, KeyBinding, KeyMap

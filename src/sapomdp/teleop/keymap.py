@@ -17,7 +17,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 
-from sapomdp.autonomy.config import TerminalKeys
+from sapomdp.config import TerminalKeys
 
 
 class Action(StrEnum):
@@ -140,7 +140,7 @@ VIEWER_KEYMAP = KeyMap(
     )
 )
 
-#: The terminal key of each action: :class:`~sapomdp.autonomy.config.TerminalKeys` field names.
+#: The terminal key of each action: :class:`~sapomdp.config.TerminalKeys` field names.
 _TERMINAL_FIELDS: dict[str, Action] = {
     "plus_x": Action.MOVE_POS_X,
     "minus_x": Action.MOVE_NEG_X,

@@ -10,8 +10,8 @@ from pathlib import Path
 from typing import Any
 
 from sapomdp.assembly import make_arm
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.episode import StepObserver
+from sapomdp.config import SAConfig
 from sapomdp.teleop.devices import InputDevice, InputSource, TerminalKeyboard
 from sapomdp.teleop.input_trace import TraceLine, replay_trace
 from sapomdp.teleop.keymap import KeyMap, terminal_keymap

@@ -19,13 +19,13 @@ from typing import Any
 
 from sapomdp.assembly import PolicyFactory, build
 from sapomdp.autonomy.arm import ArmBackend
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.planners import ArbitrationMode, make_policy
 from sapomdp.autonomy.run_directory import RunWriter, StepRecord
+from sapomdp.config import SAConfig
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
 from sapomdp.teleop.devices import InputFrame, Velocity

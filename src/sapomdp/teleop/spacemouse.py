@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple
 
-from sapomdp.autonomy.config import SpaceMouseAxis, SpaceMouseConfig
+from sapomdp.config import SpaceMouseAxis, SpaceMouseConfig
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputFrame, Velocity, apply_deadband
 from sapomdp.teleop.keymap import Action, KeyBinding, KeyMap

@@ -22,8 +22,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.episode import StepObserver
+from sapomdp.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.robot.sawyer import CameraView
 from sapomdp.robot.video import belief_tints

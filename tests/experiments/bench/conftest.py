@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from sapomdp.autonomy.config import SAConfig, load_config
+from sapomdp.config import SAConfig, load
 from sapomdp.experiments.bench.paper import PAPER, with_overrides
 from sapomdp.experiments.bench.settings import BenchSettings
 
@@ -29,7 +29,7 @@ TINY = BenchSettings(
 @pytest.fixture(scope="session")
 def paper() -> SAConfig:
     """``configs/paper.toml`` as the bench reads it."""
-    return load_config(PAPER)
+    return load(PAPER)
 
 
 @pytest.fixture(scope="session")

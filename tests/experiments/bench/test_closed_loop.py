@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import make_policy
+from sapomdp.config import SAConfig
 from sapomdp.experiments.bench.closed_loop import closed_loop_episode, step_reward
 
 

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import math
 
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.config import SAConfig
 from sapomdp.experiments.bench.decision_quality import decision_quality
 from tests.experiments.bench.conftest import TINY
 

@@ -2,8 +2,8 @@ from __future__ import annotations
 
 import math
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.planners import make_policy
+from sapomdp.config import SAConfig
 from sapomdp.experiments.bench.model_episode import model_episode
 
 

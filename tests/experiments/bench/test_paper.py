@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from sapomdp.autonomy.config import ArmKind, SAConfig
+from sapomdp.config import ArmKind, SAConfig
 from sapomdp.experiments.bench.paper import PAPER, with_overrides
 
 

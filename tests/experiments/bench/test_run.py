@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from sapomdp.autonomy.config import ArmKind
 from sapomdp.cli import main
+from sapomdp.config import ArmKind
 from sapomdp.experiments.bench.settings import QUICK
 
 KEYS = {

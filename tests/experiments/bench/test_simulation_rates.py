@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.config import SAConfig
 from sapomdp.experiments.bench.simulation_rates import median_rate, sa_rates, sa_setup, tiger_rates
 from sapomdp.solvers.pomcp import POMCPSolver
 from tests.experiments.bench.conftest import TINY

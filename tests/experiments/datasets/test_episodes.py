@@ -12,9 +12,9 @@ import pytest
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import read_steps, read_summary
+from sapomdp.config import load
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import IntentSource, read_episodes, read_run_episodes
-from sapomdp.experiments.scenarios import load_scenario
 
 
 def test_a_demo_is_one_episode_matching_its_records(demo_run: Path) -> None:
@@ -68,7 +68,7 @@ def test_a_sweeps_results_are_refused_with_the_exportable_kinds(tmp_path: Path) 
 
 
 def test_runs_of_different_scenes_are_refused(demo_run: Path, tmp_path: Path) -> None:
-    run_config(load_scenario("paper-2d", ['episode.backend="kinematic"']), tmp_path / "2d")
+    run_config(load("paper-2d", ['episode.backend="kinematic"']), tmp_path / "2d")
     with pytest.raises(UserError, match=r"6 actions differ from .*8\); export runs of one scene"):
         read_episodes([demo_run, tmp_path / "2d"])
 

@@ -8,9 +8,9 @@ import time
 import numpy as np
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood
+from sapomdp.config import Space
 from sapomdp.core.belief import CategoricalBelief
 
 

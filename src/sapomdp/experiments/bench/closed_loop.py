@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from sapomdp.assembly import build
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.geometry import distances
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator
+from sapomdp.config import SAConfig
 from sapomdp.experiments.bench.policy_factory import PolicyFactory
 
 

@@ -13,7 +13,7 @@ start = time.perf_counter()
 import numpy as np
 from sapomdp.solvers import pomcp_numba
 from sapomdp.autonomy.likelihood import key_log_probs
-from sapomdp.autonomy.config import SAConfig
+from sapomdp.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.problems.tiger import Tiger
 pomcp_numba.warm_up(Tiger().compiled_model())

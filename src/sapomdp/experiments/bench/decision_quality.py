@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.planners import make_policy
+from sapomdp.config import SAConfig
 from sapomdp.experiments.bench.closed_loop import closed_loop_episode
 from sapomdp.experiments.bench.model_episode import model_episode
 from sapomdp.experiments.bench.paper import with_overrides

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.loop import initial_goal_belief, make_likelihood
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
+from sapomdp.config import SAConfig
 from sapomdp.core.policy import Policy
 from sapomdp.experiments.bench.policy_factory import PolicyFactory
 

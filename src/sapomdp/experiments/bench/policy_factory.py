@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.config import SAConfig
 from sapomdp.core.policy import Policy
 from sapomdp.solvers.pomcp import POMCPSolver
 

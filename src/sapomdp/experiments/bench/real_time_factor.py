@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from sapomdp.assembly import make_arm, run_config
-from sapomdp.autonomy.config import ArmKind, SAConfig
+from sapomdp.config import ArmKind, SAConfig
 from sapomdp.experiments.bench.paper import with_overrides
 
 

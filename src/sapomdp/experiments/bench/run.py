@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from sapomdp.autonomy.config import PlannerBackend, load_config
+from sapomdp.config import PlannerBackend, load
 from sapomdp.experiments.bench.belief_update import belief_update_ms
 from sapomdp.experiments.bench.compile_timer import compile_times
 from sapomdp.experiments.bench.decision_quality import decision_quality
@@ -25,7 +25,7 @@ from sapomdp.experiments.bench.toolkit_rates import rocksample_rates, tag_rates
 def run_bench(quick: bool, progress: Callable[[str], None] = print) -> dict[str, Any]:
     """Every measurement; returns the JSON object ``--json`` writes."""
     s = QUICK if quick else FULL
-    config = load_config(PAPER)
+    config = load(PAPER)
     if config.planner.backend is not PlannerBackend.NUMBA:
         raise ValueError(f"{PAPER} must select planner.backend = numba")
     start = time.perf_counter()

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.config import SAConfig
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.experiments.bench.settings import BenchSettings
 from sapomdp.problems.tiger import Tiger

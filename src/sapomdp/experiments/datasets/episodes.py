@@ -21,7 +21,6 @@ workspace frame, m.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
@@ -31,17 +30,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sapomdp.autonomy.config import SAConfig, config_from_mapping
 from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import (
-    CONFIG_FILE,
     EPISODE_FILE,
     StepRecord,
     read_step_lines,
     read_summary,
     summary_says_interrupted,
 )
+from sapomdp.config import SAConfig, read_run_config
 from sapomdp.errors import UserError
 from sapomdp.robot.video import VIDEO_NAME
 
@@ -105,17 +103,6 @@ def _belief_row(record: StepRecord, names: Sequence[str], where: str) -> list[fl
     return [record.belief[g] for g in names]
 
 
-def _read_config(run_dir: Path) -> SAConfig:
-    path = run_dir / CONFIG_FILE
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise UserError(f"{run_dir} is not a run directory: {CONFIG_FILE} is missing") from None
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read JSON ({exc})") from None
-    return config_from_mapping(raw)
-
-
 def _check_exportable(run_dir: Path) -> None:
     if run_dir.is_file() or (run_dir.is_dir() and not (run_dir / EPISODE_FILE).exists()):
         csvs = [run_dir] if run_dir.suffix == ".csv" else sorted(run_dir.glob("*.csv"))
@@ -136,7 +123,7 @@ def read_run_episodes(run_dir: Path) -> list[DatasetEpisode]:
         UserError: not a run directory (e.g. a sweep's results), or a malformed file.
     """
     _check_exportable(run_dir)
-    config = _read_config(run_dir)
+    config = read_run_config(run_dir)
     interrupted = summary_says_interrupted(read_summary(run_dir))  # finished or interrupted
     grouped: dict[int, list[StepRecord]] = {}
     for where, line in read_step_lines(run_dir):

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sapomdp.autonomy.config import ArmKind
+from sapomdp.config import ArmKind
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import DatasetEpisode
 

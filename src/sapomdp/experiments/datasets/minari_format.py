@@ -23,9 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.autonomy.run_directory import config_to_json
+from sapomdp.config import SAConfig, config_to_json
 from sapomdp.envs import DISCRETE_ID
 from sapomdp.envs.spaces import discrete_action_space, observation_space
 from sapomdp.errors import UserError

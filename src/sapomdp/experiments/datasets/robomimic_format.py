@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sapomdp.autonomy.run_directory import config_to_json
+from sapomdp.config import config_to_json
 from sapomdp.envs import DISCRETE_ID
 from sapomdp.errors import UserError
 from sapomdp.experiments.datasets.episodes import DatasetEpisode, summary_of

@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import OperatorKind, SAConfig
 from sapomdp.autonomy.run_directory import EpisodeSummary
+from sapomdp.config import OperatorKind, SAConfig
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.person import (
     ParticipantInput,
@@ -39,7 +39,7 @@ class SimulatedDriver:
         return {"operator.kind": self.kind}
 
     def check(self) -> None:
-        """``kind`` must be an :class:`~sapomdp.autonomy.config.OperatorKind` value."""
+        """``kind`` must be an :class:`~sapomdp.config.OperatorKind` value."""
         kinds = [k.value for k in OperatorKind]
         if self.kind not in kinds:
             raise UserError(

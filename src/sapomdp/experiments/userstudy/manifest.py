@@ -29,8 +29,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import IO, Any
 
-from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.run_directory import config_to_json
+from sapomdp.config import SAConfig, config_to_json
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.schedule import TrialSpec
 

@@ -23,7 +23,6 @@ from enum import StrEnum
 from pathlib import Path
 from typing import TextIO
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.run_directory import (
     SUMMARY_FILE,
     TIMINGS_FILE,
@@ -32,6 +31,7 @@ from sapomdp.autonomy.run_directory import (
     read_step_lines,
     summarize,
 )
+from sapomdp.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.teleop.keymap import VIEWER_KEYMAP, Action, terminal_keymap
 

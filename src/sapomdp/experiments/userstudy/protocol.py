@@ -40,15 +40,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sapomdp.autonomy.config import PlannerKind, SAConfig, config_from_mapping
-from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import (
+from sapomdp.config import PlannerKind, SAConfig, config_from_mapping
+from sapomdp.config.scenarios import (
     apply_overrides,
     check_key,
     expand_scenario_mapping,
     read_scenario_mapping,
     resolve_scenario_path,
 )
+from sapomdp.errors import UserError
 from sapomdp.resources import ConfigKind, resolve_config
 
 _TOP_KEYS = (

@@ -34,8 +34,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.run_directory import SUMMARY_FILE, EpisodeSummary
+from sapomdp.config import SAConfig
 from sapomdp.errors import UserError
 from sapomdp.experiments.userstudy.counterbalancing import balanced_latin_square
 from sapomdp.experiments.userstudy.drivers import Driver, StudyIO

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sapomdp.autonomy.config import SAConfig, config_from_mapping
+from sapomdp.config import SAConfig, config_from_mapping
+from sapomdp.config.scenarios import apply_overrides
 from sapomdp.errors import UserError
-from sapomdp.experiments.scenarios import apply_overrides
 from sapomdp.experiments.userstudy.protocol import MAX_TRIALS_PER_PARTICIPANT, StudyProtocol
 
 #: Seeds of consecutive participant indices are this far apart (≥ trials per condition).

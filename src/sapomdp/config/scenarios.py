@@ -1,6 +1,6 @@
 """Scenarios: named, validated shared-autonomy setups in ``configs/scenarios/*.toml``.
 
-A scenario file is an :class:`~sapomdp.autonomy.config.SAConfig` TOML file with three optional
+A scenario file is an :class:`~sapomdp.config.SAConfig` TOML file with four optional
 extras on top:
 
 - ``base = "../paper.toml"`` (top level): start from another scenario or config file (path
@@ -9,7 +9,7 @@ extras on top:
   Bases may chain; a cycle is an error.
 - ``description = "..."`` (top level): one line saying what the scenario is for.
 - ``[family]``: a family of random layouts instead of one: ``episode.seed`` draws the objects,
-  the default goal and the operator's goals (:mod:`sapomdp.experiments.families`), so every
+  the default goal and the operator's goals (:mod:`sapomdp.config.families`), so every
   seed is a new table.
 - ``[generate]``: replace ``scene.objects`` by ``n_objects`` objects at seeded random positions
   (see :class:`GenerateSpec`). Generated objects are named ``o1 .. oN`` unless ``names`` is
@@ -18,7 +18,9 @@ extras on top:
 
 Overrides (``"section.key" = value``, as in sweeps) are applied after the merge and before
 generation, so ``generate.n_objects`` and ``generate.seed`` (or ``family.*``) can be swept like
-any config key.
+any config key. :func:`sapomdp.config.load` reads a scenario this way; sweeps and user
+studies, which apply many override sets to one scenario, use the steps below
+(:func:`read_scenario_mapping`, :func:`apply_overrides`, :func:`expand_scenario_mapping`).
 """
 
 from __future__ import annotations
@@ -29,14 +31,16 @@ import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from sapomdp.autonomy import overrides as overrides_module
-from sapomdp.autonomy.config import SAConfig, config_from_mapping, config_keys
+from sapomdp.config import overrides as overrides_module
+from sapomdp.config.families import FamilySpec, expand_family
+from sapomdp.config.sa_config import SAConfig
+from sapomdp.config.settings import Section, setting
+from sapomdp.config.tables import config_keys
 from sapomdp.errors import UserError
-from sapomdp.experiments.families import FamilySpec, expand_family
 from sapomdp.resources import ConfigKind, available, resolve_config
 
 #: Top-level keys a scenario file may have besides the SAConfig sections.
@@ -54,7 +58,7 @@ def resolve_scenario_path(path_or_name: str | Path, relative_to: Path | None = N
 
 
 @dataclass(frozen=True)
-class GenerateSpec:
+class GenerateSpec(Section):
     """Seeded random object placement (the ``[generate]`` table). Positions in m.
 
     Objects are drawn uniformly in the box ``region_low .. region_high`` one at a time; a draw
@@ -63,14 +67,49 @@ class GenerateSpec:
     Coordinates are rounded to 0.1 mm so configs and CSVs stay readable.
     """
 
-    n_objects: int
-    seed: int = 0
-    region_low: tuple[float, float, float] = (0.40, -0.35, 0.81)
-    region_high: tuple[float, float, float] = (0.85, 0.35, 0.85)
-    min_separation: float = 0.05
-    max_separation: float = 0.0
-    names: tuple[str, ...] = ()
-    max_attempts: int = 100_000
+    KEY: ClassVar[str] = "generate"
+
+    n_objects: int = setting(doc="How many objects to place (required).", bounds="[1, inf)")
+    seed: int = setting(
+        0, doc="The seed of the placement (the same seed, the same positions).", bounds="[0, inf)"
+    )
+    region_low: tuple[float, float, float] = setting(
+        (0.40, -0.35, 0.81), doc="Lower corner of the box the objects are placed in.", unit="m"
+    )
+    region_high: tuple[float, float, float] = setting(
+        (0.85, 0.35, 0.85), doc="Upper corner of the box the objects are placed in.", unit="m"
+    )
+    min_separation: float = setting(
+        0.05, doc="Every two objects are at least this far apart.", unit="m", bounds="[0, inf)"
+    )
+    max_separation: float = setting(
+        0.0,
+        doc="Every object is at most this far from each earlier one (0: no limit).",
+        unit="m",
+        bounds="[0, inf)",
+    )
+    names: tuple[str, ...] = setting(
+        (), doc="The objects' names, one per object (default: o1 .. oN)."
+    )
+    max_attempts: int = setting(
+        100_000, doc="Draws in all before the placement gives up.", bounds="[1, inf)"
+    )
+
+    def check(self) -> None:
+        if any(lo > hi for lo, hi in zip(self.region_low, self.region_high, strict=True)):
+            raise UserError(
+                f"generate.region_low = {list(self.region_low)} must not exceed "
+                f"generate.region_high = {list(self.region_high)}"
+            )
+        if 0 < self.max_separation < self.min_separation:
+            raise UserError(
+                f"generate.max_separation = {self.max_separation} is below "
+                f"generate.min_separation = {self.min_separation}"
+            )
+        if self.names and len(self.names) != self.n_objects:
+            raise UserError(
+                f"generate.names has {len(self.names)} names for n_objects = {self.n_objects}"
+            )
 
 
 def _generate_spec(table: Mapping[str, Any]) -> GenerateSpec:
@@ -113,30 +152,7 @@ def _generate_spec(table: Mapping[str, Any]) -> GenerateSpec:
             if not isinstance(v, list | tuple) or not all(isinstance(n, str) for n in v):
                 raise UserError(f"generate.names = {v!r} must be a list of strings")
             kwargs[key] = tuple(v)
-    spec = GenerateSpec(**kwargs)
-    if spec.n_objects < 1:
-        raise UserError(f"generate.n_objects = {spec.n_objects} must be >= 1")
-    if spec.seed < 0:
-        raise UserError(f"generate.seed = {spec.seed} must be >= 0")
-    if any(lo > hi for lo, hi in zip(spec.region_low, spec.region_high, strict=True)):
-        raise UserError(
-            f"generate.region_low = {list(spec.region_low)} must not exceed "
-            f"generate.region_high = {list(spec.region_high)}"
-        )
-    if spec.min_separation < 0 or spec.max_separation < 0:
-        raise UserError("generate.min_separation and generate.max_separation must be >= 0 m")
-    if 0 < spec.max_separation < spec.min_separation:
-        raise UserError(
-            f"generate.max_separation = {spec.max_separation} is below "
-            f"generate.min_separation = {spec.min_separation}"
-        )
-    if spec.names and len(spec.names) != spec.n_objects:
-        raise UserError(
-            f"generate.names has {len(spec.names)} names for n_objects = {spec.n_objects}"
-        )
-    if spec.max_attempts < 1:
-        raise UserError(f"generate.max_attempts = {spec.max_attempts} must be >= 1")
-    return spec
+    return GenerateSpec(**kwargs)
 
 
 def generate_objects(spec: GenerateSpec) -> list[dict[str, Any]]:
@@ -258,19 +274,6 @@ def scenario_mapping(
     if not isinstance(overrides, Mapping):
         overrides = overrides_module.parse_assignments(overrides)
     return expand_scenario_mapping(apply_overrides(raw, overrides))
-
-
-def load_scenario(
-    path_or_name: str | Path,
-    overrides: Mapping[str, Any] | Sequence[str] = (),
-    relative_to: Path | None = None,
-) -> SAConfig:
-    """Load and validate a scenario by name (``"paper"``) or path.
-
-    ``overrides`` is ``{"section.key": value}`` or ``["section.key=value", ...]``; keys may
-    also be ``generate.*``. Raises :class:`~sapomdp.errors.UserError` on any problem.
-    """
-    return config_from_mapping(scenario_mapping(path_or_name, overrides, relative_to))
 
 
 def scenario_description(path_or_name: str | Path) -> str:

@@ -8,23 +8,15 @@ of its own, so the layout does not depend on the planner, the operator kind or a
 in the config: every planner of a benchmark meets the same table at the same seed (paired
 comparisons). The same seed always gives the same layout, and so the same ``episode.jsonl``.
 
-Keys (positions in the SAPOMDP workspace frame, m)::
+The keys are the fields of :class:`FamilySpec` (each with its meaning, unit and bounds);
+positions are in the SAPOMDP workspace frame, m. For example::
 
     [family]
-    arrangement = "scatter"       # "scatter": objects anywhere in the region;
-                                  # "inline": a near object on the way from ee_start to a far one
-    n_objects = [3, 6]            # a number, or [low, high] drawn uniformly (inclusive)
-    min_spacing = 0.04            # every two objects at least this far apart, m
-    max_spacing = 0.06            # every object has a neighbour at most this far, m (0: no limit)
-    region_low = [0.40, -0.35, 0.81]    # placement box for the objects' positions, m
-    region_high = [0.85, 0.35, 0.85]
-    initial_goal = "random"       # the operator's first goal: random | near | far
-    default_goal = "initial"      # the robot's default goal (prior): initial | other | random |
-                                  # near | far  ("other": a random object but the initial goal)
-    switch_probability = 0.0      # chance the operator switches to another (random) object
-    switch_step = 6               # the step of the switch: a number or [low, high] (inclusive)
-    inline_fraction = [0.4, 0.6]  # inline: where the near goal point lies on the way (share)
-    inline_offset = 0.03          # inline: the near goal point's largest distance from the line, m
+    arrangement = "inline"
+    n_objects = [3, 6]
+    min_spacing = 0.04
+    initial_goal = "far"
+    default_goal = "initial"
 
 Distances are measured in the space the arm moves in: x/y when ``scene.space = "2d"`` (the goal
 points are then the objects' x/y at ``ee_start``'s height), x/y/z otherwise. ``near``/``far``
@@ -34,7 +26,7 @@ one. The inline near object sits where its goal point is on the way (so above th
 box; it is exempt from the region's z range but not from its x/y range).
 
 The region must lie in the scene's workspace and, on the Sawyer (``episode.backend =
-"robosuite"``), on its table (:data:`sapomdp.robot.sawyer.TABLE_TOP_REGION_WS`). Objects are
+"robosuite"``), on its table (:data:`SAWYER_TABLE_TOP_WS`). Objects are
 named ``o1 .. oN`` in the order drawn. A layout that cannot be completed is started again;
 after :data:`MAX_RESTARTS` restarts the spacing is taken to be impossible in the region (a
 :class:`~sapomdp.errors.UserError`, one line).
@@ -42,17 +34,25 @@ after :data:`MAX_RESTARTS` restarts the spacing is taken to be impossible in the
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from sapomdp.autonomy.config import ArmKind, SceneConfig, Space, config_from_mapping
+from sapomdp.config.sections import ArmKind, SceneConfig, Space
+from sapomdp.config.settings import Section, setting
+from sapomdp.config.tables import config_from_mapping
 from sapomdp.errors import UserError
-from sapomdp.robot.sawyer import TABLE_TOP_REGION_WS
+
+#: The top of the Sawyer's table (robosuite's Lift table) in the workspace frame, ``(low,
+#: high)`` m: where objects can stand (x, y in the box, z at or above ``low[2]``). The arm's own
+#: statement of it, from its world frame, is ``sapomdp.robot.sawyer.TABLE_TOP_REGION_WS``
+#: (``tests/robot/test_frames.py`` checks that the two agree).
+SAWYER_TABLE_TOP_WS = ((0.16, -0.4, 0.8), (0.96, 0.4, 0.8))
 
 #: Second entropy word of the layout's seed sequence: ``SeedSequence([episode.seed, this])``.
 LAYOUT_STREAM = 0x1A_7E_57
@@ -83,21 +83,73 @@ Point = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
-class FamilySpec:
+class FamilySpec(Section):
     """A parsed, checked ``[family]`` table (see the module docstring). Lengths in m."""
 
-    arrangement: Arrangement = Arrangement.SCATTER
-    n_objects: IntRange = (3, 3)
-    min_spacing: float = 0.05
-    max_spacing: float = 0.0
-    region_low: Point = (0.40, -0.35, 0.81)
-    region_high: Point = (0.85, 0.35, 0.85)
-    initial_goal: GoalChoice = GoalChoice.RANDOM
-    default_goal: GoalChoice = GoalChoice.INITIAL
-    switch_probability: float = 0.0
-    switch_step: IntRange = (6, 6)
-    inline_fraction: tuple[float, float] = (0.4, 0.6)
-    inline_offset: float = 0.03
+    KEY: ClassVar[str] = "family"
+
+    arrangement: Arrangement = setting(
+        Arrangement.SCATTER, doc="How the objects are placed in the region."
+    )
+    n_objects: IntRange = setting(
+        (3, 3), doc="Objects per layout: a number, or [low, high] drawn uniformly (inclusive)."
+    )
+    min_spacing: float = setting(
+        0.05, doc="Every two objects are at least this far apart.", unit="m", bounds="[0, inf)"
+    )
+    max_spacing: float = setting(
+        0.0,
+        doc="Every object has a neighbour at most this far (0: no limit).",
+        unit="m",
+        bounds="[0, inf)",
+    )
+    region_low: Point = setting(
+        (0.40, -0.35, 0.81), doc="Lower corner of the box the objects are placed in.", unit="m"
+    )
+    region_high: Point = setting(
+        (0.85, 0.35, 0.85), doc="Upper corner of the box the objects are placed in.", unit="m"
+    )
+    initial_goal: GoalChoice = setting(
+        GoalChoice.RANDOM, doc="The operator's first goal: random, near or far."
+    )
+    default_goal: GoalChoice = setting(
+        GoalChoice.INITIAL,
+        doc="The robot's default goal (its prior); other: a random object but the initial goal.",
+    )
+    switch_probability: float = setting(
+        0.0, doc="Chance the operator switches to another (random) object.", bounds="[0, 1]"
+    )
+    switch_step: IntRange = setting(
+        (6, 6), doc="The step of the switch: a number or [low, high] (inclusive)."
+    )
+    inline_fraction: tuple[float, float] = setting(
+        (0.4, 0.6), doc="Inline: where the near goal point lies on the way, [low, high] in (0, 1)."
+    )
+    inline_offset: float = setting(
+        0.03,
+        doc="Inline: the near goal point's largest distance from the way.",
+        unit="m",
+        bounds="[0, inf)",
+    )
+
+    def check(self) -> None:
+        if 0 < self.max_spacing < self.min_spacing:
+            raise UserError(
+                f"family.max_spacing = {self.max_spacing} m is below "
+                f"family.min_spacing = {self.min_spacing} m"
+            )
+        if any(lo > hi for lo, hi in zip(self.region_low, self.region_high, strict=True)):
+            raise UserError(
+                f"family.region_low = {list(self.region_low)} must not exceed "
+                f"family.region_high = {list(self.region_high)}"
+            )
+        if self.arrangement is Arrangement.INLINE and self.n_objects[0] < 2:
+            raise UserError(
+                "family.arrangement = 'inline' needs n_objects >= 2 (a near and a far one)"
+            )
+        needs_two = self.switch_probability > 0 or self.default_goal is GoalChoice.OTHER
+        if needs_two and self.n_objects[0] < 2:
+            raise UserError("family: a goal switch or default_goal = 'other' needs n_objects >= 2")
 
 
 @dataclass(frozen=True)
@@ -129,7 +181,7 @@ class Layout:
         }
 
 
-_KEYS = tuple(FamilySpec.__dataclass_fields__)
+_KEYS = tuple(f.name for f in dataclasses.fields(FamilySpec))
 
 
 def _number(table: Mapping[str, Any], key: str) -> float:
@@ -206,27 +258,7 @@ def family_spec(table: Mapping[str, Any]) -> FamilySpec:
             kw[key] = (float(v[0]), float(v[1]))
         else:
             kw[key] = _number(table, key)
-    spec = FamilySpec(**kw)
-    if spec.min_spacing < 0 or spec.max_spacing < 0 or spec.inline_offset < 0:
-        raise UserError("family.min_spacing, max_spacing and inline_offset must be >= 0 m")
-    if 0 < spec.max_spacing < spec.min_spacing:
-        raise UserError(
-            f"family.max_spacing = {spec.max_spacing} m is below "
-            f"family.min_spacing = {spec.min_spacing} m"
-        )
-    if not 0.0 <= spec.switch_probability <= 1.0:
-        raise UserError(f"family.switch_probability = {spec.switch_probability} must be in [0, 1]")
-    if any(lo > hi for lo, hi in zip(spec.region_low, spec.region_high, strict=True)):
-        raise UserError(
-            f"family.region_low = {list(spec.region_low)} must not exceed "
-            f"family.region_high = {list(spec.region_high)}"
-        )
-    if spec.arrangement is Arrangement.INLINE and spec.n_objects[0] < 2:
-        raise UserError("family.arrangement = 'inline' needs n_objects >= 2 (a near and a far one)")
-    needs_two = spec.switch_probability > 0 or spec.default_goal is GoalChoice.OTHER
-    if needs_two and spec.n_objects[0] < 2:
-        raise UserError("family: a goal switch or default_goal = 'other' needs n_objects >= 2")
-    return spec
+    return FamilySpec(**kw)
 
 
 def check_region(spec: FamilySpec, scene: SceneConfig, arm: ArmKind) -> None:
@@ -240,7 +272,7 @@ def check_region(spec: FamilySpec, scene: SceneConfig, arm: ArmKind) -> None:
             f"the workspace {list(scene.workspace_low)}..{list(scene.workspace_high)} m"
         )
     if arm is ArmKind.ROBOSUITE:
-        t_low, t_high = (np.asarray(p) for p in TABLE_TOP_REGION_WS)
+        t_low, t_high = (np.asarray(p) for p in SAWYER_TABLE_TOP_WS)
         if (low[:2] < t_low[:2]).any() or (high[:2] > t_high[:2]).any() or low[2] < t_low[2]:
             raise UserError(
                 f"family region {list(spec.region_low)}..{list(spec.region_high)} m is not on "
