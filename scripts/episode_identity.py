@@ -31,6 +31,11 @@ CASES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("paper", ('belief.silence="reactive"', 'operator.kind="reactive"')),
 )
 SEEDS = (0, 1)
+#: PBVI's offline solve stops at ``planner.pbvi_time_s`` of wall-clock time, so on a loaded
+#: machine the same config solves to different values (its episodes differ run to run, on any
+#: version). Unless ``--pbvi-as-configured``, PBVI runs uncapped on a coarser grid, where the
+#: solve ends on its own iteration and tolerance rules and the episode is reproducible.
+PBVI_REPRODUCIBLE = ("planner.pbvi_time_s=3600", "planner.pbvi_resolution=0.04")
 CONFIG_SEEDS = (0, 1, 7)
 WALL_CLOCK = ("wall_time_s", "setup_s", "real_time_factor", "planning_ms_mean", "planning_ms_max")
 
@@ -57,7 +62,7 @@ def _config_json(config: Any) -> dict[str, Any]:
     return result
 
 
-def run(out: Path) -> None:
+def run(out: Path, planners: tuple[str, ...], pbvi_as_configured: bool) -> None:
     from sapomdp.assembly import run_config
     from sapomdp.resources import ConfigKind, available
 
@@ -70,7 +75,7 @@ def run(out: Path) -> None:
     (out / "configs.json").write_text(json.dumps(configs, indent=1, sort_keys=True))
     for scenario, extra in CASES:
         tag = scenario + ("-reactive" if extra else "")
-        for planner in PLANNERS:
+        for planner in planners:
             for seed in SEEDS:
                 overrides = [
                     'episode.backend="kinematic"',
@@ -78,6 +83,8 @@ def run(out: Path) -> None:
                     f"episode.seed={seed}",
                     *extra,
                 ]
+                if planner == "pbvi" and not pbvi_as_configured:
+                    overrides.extend(PBVI_REPRODUCIBLE)
                 run_dir = out / f"{tag}-{planner}-s{seed}"
                 result = run_config(load(scenario, overrides), run_dir)
                 print(f"{run_dir.name}: {result.summary.steps} steps", flush=True)
@@ -111,13 +118,16 @@ def compare(a: Path, b: Path) -> int:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="what", required=True)
-    sub.add_parser("run").add_argument("out", type=Path)
+    runner = sub.add_parser("run")
+    runner.add_argument("out", type=Path)
+    runner.add_argument("--planners", nargs="+", choices=PLANNERS, default=PLANNERS)
+    runner.add_argument("--pbvi-as-configured", action="store_true")
     cmp = sub.add_parser("compare")
     cmp.add_argument("a", type=Path)
     cmp.add_argument("b", type=Path)
     args = parser.parse_args()
     if args.what == "run":
-        run(args.out)
+        run(args.out, tuple(args.planners), args.pbvi_as_configured)
         return 0
     return compare(args.a, args.b)
 

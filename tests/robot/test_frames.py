@@ -54,3 +54,12 @@ def test_rejects_bad_input() -> None:
         WorkspaceFrame(origin_world=(0.0, 0.0, float("nan")))
     with pytest.raises(ValueError, match="3 finite numbers"):
         SAWYER_TABLE_FRAME.to_world((1.0, 2.0))
+
+
+def test_the_configs_sawyer_table_is_the_arms_table() -> None:
+    """Families check their region against the table before any arm exists
+    (``sapomdp.config.families``); it must be the table the Sawyer arm derives from its frame."""
+    from sapomdp.config.families import SAWYER_TABLE_TOP_WS
+    from sapomdp.robot.sawyer import TABLE_TOP_REGION_WS
+
+    assert SAWYER_TABLE_TOP_WS == TABLE_TOP_REGION_WS
