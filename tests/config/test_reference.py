@@ -60,9 +60,8 @@ def test_the_reference_lists_every_key_of_paper_toml_once() -> None:
     in_file = set(keys(raw, ""))
     assert len(BY_KEY) == len(ROWS), "a key is listed twice"
     assert in_file - set(BY_KEY) == set()
-    assert {"belief.silence", "teleop.gamepad.deadband", "family.n_objects", "generate.seed"} <= set(
-        BY_KEY
-    )
+    extras = {"belief.silence", "teleop.gamepad.deadband", "family.n_objects", "generate.seed"}
+    assert extras <= set(BY_KEY)
 
 
 def test_a_row_shows_type_default_unit_bounds_and_choices() -> None:
