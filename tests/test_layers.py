@@ -1,7 +1,8 @@
 """The layers point down only: a module may import its own layer and the ones below it.
 
 core (protocols, beliefs, metrics, simulate; pure NumPy) < solvers < problems < autonomy <
-robot < assembly (the composition root) < teleop, ros, experiments, envs < commands < cli.
+robot < assembly (the composition root) < teleop, ros, experiments, envs, explorer < studies,
+benchmarks, datasets, reports < commands < cli.
 ``errors``, ``resources`` and ``registration`` (the Gymnasium ids) sit below everything.
 Imports inside functions and under ``TYPE_CHECKING`` count too: a lazy import is still a dependency.
 """
@@ -30,10 +31,14 @@ LAYERS: dict[str, int] = {
     "experiments": 7,
     "envs": 7,
     "explorer": 7,
-    "commands": 8,
-    "cli": 9,
-    "__main__": 9,
-    "__init__": 9,
+    "studies": 8,
+    "benchmarks": 8,
+    "datasets": 8,
+    "reports": 8,
+    "commands": 9,
+    "cli": 10,
+    "__main__": 10,
+    "__init__": 10,
 }
 
 #: third-party packages core may not import (it stays pure NumPy / SciPy)

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 from tests.experiments.conftest import cli_command, cli_env
-from tests.experiments.userstudy.conftest import SMALL, conditions, write_protocol
 from tests.processes import die_with_parent
+from tests.studies.conftest import SMALL, conditions, write_protocol
 
 from sapomdp.cli import main
 

@@ -1,5 +1,5 @@
 """``sapomdp bench``: POMCP speed and decision quality against pomdp-py, belief-update and
-solver timings, the closed loop's real-time factor (see :mod:`sapomdp.experiments.bench`)."""
+solver timings, the closed loop's real-time factor (see :mod:`sapomdp.benchmarks.speed`)."""
 
 from __future__ import annotations
 
@@ -26,8 +26,8 @@ def run(args: argparse.Namespace) -> int:
         require_writable("--json", args.json, OutputKind.FILE)
     if importlib.util.find_spec("pomdp_py") is None:
         raise UserError("the bench compares against pomdp-py: pip install 'sapomdp[bench]'")
-    from sapomdp.experiments.bench.markdown import markdown
-    from sapomdp.experiments.bench.run import run_bench
+    from sapomdp.benchmarks.speed.markdown import markdown
+    from sapomdp.benchmarks.speed.run import run_bench
 
     result = run_bench(args.quick, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(markdown(result))

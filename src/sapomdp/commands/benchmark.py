@@ -7,10 +7,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from sapomdp.benchmarks.planning.report import run_benchmark
 from sapomdp.commands._backend_args import add_backend_arguments
 from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.experiments.backends import BackendKind, require_backend
-from sapomdp.experiments.benchmark_report import run_benchmark
 from sapomdp.resources import ConfigKind, available
 
 NAME = "benchmark"

@@ -23,7 +23,7 @@ from sapomdp.commands.view import (
     keep_serving,
     open_live,
 )
-from sapomdp.experiments.episode_figures import write_episode_figures
+from sapomdp.reports.episode_figures import write_episode_figures
 
 if TYPE_CHECKING:
     from sapomdp.robot.video import EpisodeVideoWriter

@@ -15,7 +15,7 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from sapomdp.experiments.datasets import DatasetFormat
+    from sapomdp.datasets import DatasetFormat
 
     parser.add_argument(
         "run_dirs",
@@ -35,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sapomdp.experiments.datasets import DatasetFormat, export_dataset
+    from sapomdp.datasets import DatasetFormat, export_dataset
 
     require_writable("--out", args.out, OutputKind.DIRECTORY)
     fmt = DatasetFormat(args.format)

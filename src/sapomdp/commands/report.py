@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from sapomdp.commands._output_paths import OutputKind, require_writable
-from sapomdp.experiments.report.write import write_report
+from sapomdp.reports.write import write_report
 
 NAME = "report"
 HELP = "Summarize sweep results: report.md (means with t and Wilson intervals), report.json, plots."

@@ -7,8 +7,13 @@ import argparse
 import sys
 from pathlib import Path
 
+from sapomdp.benchmarks.planning.scaling import (
+    SIZES,
+    ScalingSettings,
+    run_scaling,
+    write_scaling_report,
+)
 from sapomdp.commands._output_paths import OutputKind, require_writable
-from sapomdp.experiments.scaling import SIZES, ScalingSettings, run_scaling, write_scaling_report
 
 NAME = "scaling"
 HELP = (

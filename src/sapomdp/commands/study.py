@@ -17,11 +17,11 @@ from typing import TextIO
 from sapomdp.autonomy.config import OperatorKind
 from sapomdp.commands._output_paths import OutputKind, require_writable
 from sapomdp.errors import UserError
-from sapomdp.experiments.userstudy.drivers import Driver, PersonDriver, SimulatedDriver, StudyIO
-from sapomdp.experiments.userstudy.person import ParticipantInput
-from sapomdp.experiments.userstudy.report import write_report
-from sapomdp.experiments.userstudy.runner import run_study
 from sapomdp.resources import ConfigKind, available
+from sapomdp.studies.drivers import Driver, PersonDriver, SimulatedDriver, StudyIO
+from sapomdp.studies.person import ParticipantInput
+from sapomdp.studies.report import write_report
+from sapomdp.studies.runner import run_study
 
 NAME = "study"
 HELP = "Run a participant through a user-study protocol (resumable), or report a study."

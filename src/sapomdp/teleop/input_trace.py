@@ -25,15 +25,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, Any, Protocol
 
 from sapomdp.autonomy.run_directory import read_json_lines
 from sapomdp.errors import UserError
 from sapomdp.teleop.devices import InputFrame, Velocity
 from sapomdp.teleop.keymap import Action
-
-if TYPE_CHECKING:
-    from sapomdp.teleop.session import TeleopSession
 
 INPUTS_FILE = "inputs.jsonl"
 
@@ -114,7 +111,15 @@ def read_trace(path: Path) -> list[TraceLine]:
     return lines
 
 
-def replay_trace(session: TeleopSession, lines: Sequence[TraceLine]) -> int:
+class ReplayTarget(Protocol):
+    """What a trace is replayed into (a :class:`~sapomdp.teleop.session.TeleopSession`)."""
+
+    def apply(self, frame: InputFrame) -> None: ...
+
+    def step(self) -> object: ...
+
+
+def replay_trace(session: ReplayTarget, lines: Sequence[TraceLine]) -> int:
     """Feed ``lines`` to ``session`` as recorded (no waiting); returns the control steps run."""
     steps = 0
     for line in lines:

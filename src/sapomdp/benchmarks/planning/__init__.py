@@ -1,0 +1,1 @@
+"""Planning-quality benchmarks: named suites with paired comparisons, and the scaling study."""
