@@ -38,6 +38,11 @@ def _wait(predicate: object, what: str, timeout_s: float = 120) -> None:
     raise AssertionError(f"timed out waiting for {what}")
 
 
+def _moved(study: Path) -> bool:
+    """Whether a trial under ``study`` has recorded a ``+x`` input (files are flushed per step)."""
+    return any('"+x"' in path.read_text() for path in study.rglob("episode.jsonl"))
+
+
 def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> None:
     spec = write_protocol(tmp_path, PROTOCOL)
     study = tmp_path / "study"
@@ -65,7 +70,10 @@ def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> 
             for _ in range(6):
                 xdotool(xvfb, "key", "KP_8")  # +x
                 time.sleep(0.25)
-            xdotool(xvfb, "key", "KP_Subtract")  # end the first trial
+            # end the first trial only once its moves are on file: on a busy machine the keys
+            # wait in the viewer's queue, and an early end would drop them
+            _wait(lambda: _moved(study), "the first trial's +x steps in episode.jsonl")
+            xdotool(xvfb, "key", "KP_Subtract")
             # the second trial (blend) ends by itself after trial_seconds
             assert app.wait(timeout=180) == 0, log.read_text()[-3000:]
         finally:

@@ -82,6 +82,9 @@ def run_viewer_teleop(
 ) -> dict[str, object]:
     """Run a session until quit, the window closes, or ``max_seconds`` (wall clock) pass.
 
+    ``max_seconds`` counts from the moment the window is shown: a participant's trial does not
+    lose the viewer's start-up (seconds under software GL on a busy machine).
+
     ``device`` (a gamepad or SpaceMouse, named in the overlay by ``device_keymap``) is polled
     once per control step beside the keypad. Prints the key help first and the frame rate the
     viewer was given at the end. Returns the session summary (also written to
@@ -99,7 +102,7 @@ def run_viewer_teleop(
     print("sapomdp teleop keys:\n" + shown_keymap.help_text(), flush=True)
     dt = config.model.dt
     frames = 0
-    start = shown_at = time.monotonic()
+    shown_at = time.monotonic()
     try:
         with mujoco.viewer.launch_passive(
             arm.mj_model,
@@ -114,7 +117,7 @@ def run_viewer_teleop(
             next_tick = shown_at = time.monotonic()
             while viewer.is_running() and not session.quit_requested:
                 now = time.monotonic()
-                if max_seconds is not None and now - start > max_seconds:
+                if max_seconds is not None and now - shown_at > max_seconds:
                     break
                 frame = keys.poll()
                 session.apply(frame)
