@@ -15,7 +15,6 @@ theme:
   font: false          # no Google Fonts: the site builds and reads offline
   features:
     - navigation.sections
-    - navigation.indexes
     - navigation.top
     - content.code.copy
     - search.highlight

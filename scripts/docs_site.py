@@ -177,18 +177,23 @@ def config_page(rows: list[ConfigRow]) -> str:
             if section is not None:
                 lines.append("")
             section = head
-            lines += [
-                f"## `[{section}]`",
-                "",
-                "| key | type | default | unit | bounds | meaning |",
-                "| --- | --- | --- | --- | --- | --- |",
-            ]
-        kind = row.type
+            lines += [f"## `[{section}]`", "", "| key | default | meaning |", "| --- | --- | --- |"]
+        facts = [f"unit: {row.unit}"] if row.unit else []
+        facts += [f"bounds: {row.bounds}"] if row.bounds else []
         if row.choices:
-            kind += ": one of " + ", ".join(_code(c) for c in row.choices)
-        cells = (_code(row.key), kind, _code(row.default), row.unit, row.bounds, row.doc)
-        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
+            facts.append("one of " + ", ".join(_code(c) for c in row.choices))
+        meaning = " — ".join(part for part in (row.doc, "; ".join(facts)) if part)
+        key = f"{_code(row.key)}<br>{row.type}"
+        default = "<br>".join(_code(part) for part in _split_tables(row.default))
+        lines.append("| " + " | ".join(_cell(c) for c in (key, default, meaning)) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _split_tables(default: str) -> list[str]:
+    """An array of inline tables one table per line; any other value as it is."""
+    if default.startswith("[{") and default.endswith("}]"):
+        return [f"{{{part}}}" for part in default[2:-2].split("}, {")]
+    return [default] if default else []
 
 
 def _submodules(module: str, source_root: Path) -> list[str]:

@@ -54,6 +54,6 @@ def test_device_key_maps_name_the_controls(keymap: object, expected: dict[Action
 @pytest.mark.parametrize(
     "keymap", [gamepad_keymap(GamepadConfig()), spacemouse_keymap(SpaceMouseConfig())]
 )
-def test_the_readme_shows_the_generated_device_tables(keymap: object) -> None:
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
-    assert keymap.markdown_table("control") in readme  # type: ignore[attr-defined]
+def test_the_teleop_tutorial_shows_the_generated_device_tables(keymap: object) -> None:
+    page = (Path(__file__).resolve().parents[2] / "docs/tutorials/teleop.md").read_text("utf-8")
+    assert keymap.markdown_table("control") in page  # type: ignore[attr-defined]

@@ -44,6 +44,6 @@ def test_duplicate_codes_are_rejected() -> None:
 
 
 @pytest.mark.parametrize("keymap", [VIEWER_KEYMAP, TERMINAL_KEYMAP])
-def test_the_readme_shows_the_generated_key_tables(keymap: KeyMap) -> None:
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
-    assert keymap.markdown_table() in readme
+def test_the_teleop_tutorial_shows_the_generated_key_tables(keymap: KeyMap) -> None:
+    page = (Path(__file__).resolve().parents[2] / "docs/tutorials/teleop.md").read_text("utf-8")
+    assert keymap.markdown_table() in page

@@ -1,10 +1,11 @@
-"""The README's ROS example, as a new user runs it, against a real roscore: the node, then
-``rostopic echo /sapomdp/belief`` and a two-second ``rostopic pub`` of the README's diagonal
+"""The ROS tutorial's example (docs/tutorials/ros.md), as a new user runs it, against a real
+roscore: the node, then ``rostopic echo /sapomdp/belief`` and a two-second ``rostopic pub`` of
+the tutorial's diagonal
 Twist. The belief must concentrate on the lemon while the Twist is published, and the robot
 must then finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift it,
-and start a new episode from the prior. Before the Twist, a newcomer reads the README for a
+and start a new episode from the prior. Before the Twist, a newcomer reads the page for a
 while: the node waits for the person (``arbitration.assist_from = "first_input"``, the
-default of ``sapomdp ros``), so all that time the belief is exactly the README's prior."""
+default of ``sapomdp ros``), so all that time the belief is exactly the page's prior."""
 
 from __future__ import annotations
 
@@ -29,14 +30,13 @@ REPO = Path(__file__).resolve().parents[2]
 #: How long the newcomer reads before publishing, s (the node runs ~100 control steps).
 READING_PACE_S = 10.0
 
-#: The commands of the README's ROS section, verbatim.
+#: The commands of the ROS tutorial, verbatim.
 ECHO = "rostopic echo /sapomdp/belief"
 PUBLISH = "timeout 2 rostopic pub -r 10 /cmd_vel geometry_msgs/Twist '{linear: {x: 0.1, y: 0.1}}'"
 
 
-def test_the_readme_commands_are_the_ones_tested() -> None:
-    readme = (REPO / "README.md").read_text()
-    section = readme[readme.index("## ROS 1 node") :]
+def test_the_tutorials_commands_are_the_ones_tested() -> None:
+    section = (REPO / "docs" / "tutorials" / "ros.md").read_text(encoding="utf-8")
     assert "sapomdp ros --true-goal lemon" in section
     assert ECHO in section and PUBLISH in section
 

@@ -1,13 +1,15 @@
-"""The README's shown outputs are what the commands print: each transcript (``$ command`` lines,
-each followed by the lines it prints) is read from the README and run in a scratch directory
-(with the checkout's ``configs`` and ``examples``), and the printed lines are compared — exactly,
-except wall-clock numbers and the digits the README rounds.
+"""The documentation's shown outputs are what the commands print: each transcript (``$ command``
+lines, each followed by the lines it prints) is read from its page under ``docs/`` and run in a
+scratch directory (with the checkout's ``configs`` and ``examples``), and the printed lines are
+compared — exactly, except wall-clock numbers and the digits the pages round.
 
 Cheap (run in every suite): the demo's one-line errors, the devices' errors, the ``solve``
 JSON, the Minari export and read-back, the study's participant-ID error, the Gymnasium snippet
-(40 kinematic episodes, ~8 s of CPU). Slow (marked): the Sawyer demo's summary (~1 min of
-physics and video). Not run: ``evaluate`` over 1000 / RockSample runs (their outputs are not
-shown) and ``study run bad.toml`` (its file is the reader's own).
+(40 kinematic episodes, ~8 s of CPU), your own scenario (one kinematic episode) and your own
+POMDP (the corridor file as shipped; HSVI for 30 trials and 100 evaluated runs, ~5 s of CPU).
+Slow (marked): the Sawyer demo's summary (~1 min of physics and video). Not run: ``evaluate``
+over 1000 / RockSample runs (their outputs are not shown) and ``study run bad.toml`` (its file is
+the reader's own).
 """
 
 from __future__ import annotations
@@ -25,17 +27,23 @@ import pytest
 
 from tests.processes import die_with_parent, sapomdp_env
 
-REPO = Path(__file__).resolve().parents[1]
-README = (REPO / "README.md").read_text(encoding="utf-8")
+REPO = Path(__file__).resolve().parents[2]
+DOCS = REPO / "docs"
 
 
-def transcript(first_command: str) -> list[tuple[str, list[str]]]:
-    """The README's transcript block that holds ``$ first_command``: (command, printed lines)
-    for each ``$`` line from it to the end of its code block."""
-    start = README.index(f"$ {first_command}")
-    end = README.index("```", start)
+def page(name: str) -> str:
+    """The Markdown of the documentation page ``docs/<name>``."""
+    return (DOCS / name).read_text(encoding="utf-8")
+
+
+def transcript(name: str, first_command: str) -> list[tuple[str, list[str]]]:
+    """The transcript block of page ``name`` that holds ``$ first_command``: (command, printed
+    lines) for each ``$`` line from it to the end of its code block."""
+    text = page(name)
+    start = text.index(f"$ {first_command}")
+    end = text.index("```", start)
     pairs: list[tuple[str, list[str]]] = []
-    for line in README[start:end].splitlines():
+    for line in text[start:end].splitlines():
         if line.startswith("$ "):
             pairs.append((line[2:], []))
         elif line and pairs:
@@ -71,19 +79,19 @@ def printed(done: subprocess.CompletedProcess[str]) -> list[str]:
 
 
 def test_the_demo_errors(scratch: Path) -> None:
-    for command, shown in transcript("sapomdp demo --set belief.temperature=0"):
+    for command, shown in transcript("tutorials/demo.md", "sapomdp demo --set belief.temp"):
         done = run_shell(command, scratch)
         assert done.returncode == 2 and printed(done) == shown, (command, done.stderr)
 
 
 def test_the_device_errors(scratch: Path) -> None:
-    for command, shown in transcript("sapomdp teleop --input gamepad"):
+    for command, shown in transcript("tutorials/teleop.md", "sapomdp teleop --input gamepad"):
         done = run_shell(command, scratch)
         assert done.returncode == 2 and printed(done) == shown, (command, done.stderr)
 
 
 def test_the_study_participant_error(scratch: Path) -> None:
-    (command, shown), *_ = transcript("sapomdp study run configs/studies/example.toml")
+    (command, shown), *_ = transcript("tutorials/user-study.md", "sapomdp study run configs/")
     done = run_shell(command, scratch)
     assert done.returncode == 2 and printed(done) == shown, done.stderr
 
@@ -95,7 +103,7 @@ TIME_DEPENDENT_KEYS = {"upper", "gap"}
 
 
 def test_the_solve_json(scratch: Path) -> None:
-    (command, (shown_line,)), *_ = transcript("sapomdp solve examples/problems/tiger.pomdp")
+    (command, (shown_line,)), *_ = transcript("tutorials/pomdp.md", "sapomdp solve examples/")
     done = run_shell(command, scratch)
     assert done.returncode == 0, done.stderr
     got, shown = json.loads(done.stdout), json.loads(shown_line)
@@ -112,8 +120,11 @@ def test_the_solve_json(scratch: Path) -> None:
 
 
 def test_the_minari_export_and_read_back(scratch: Path) -> None:
-    pairs = transcript("sapomdp demo --config paper --backend kinematic --out runs/demo")
-    block = README[README.index("$ MINARI_DATASETS_PATH=datasets python -c '") :]
+    pairs = transcript(
+        "tutorials/gymnasium.md", "sapomdp demo --config paper --backend kinematic --out runs/demo"
+    )
+    text = page("tutorials/gymnasium.md")
+    block = text[text.index("$ MINARI_DATASETS_PATH=datasets python -c '") :]
     closing = block.index("'\n", len("$ MINARI_DATASETS_PATH=datasets python -c '"))
     python_command = block[2 : closing + 1]  # the quoted multi-line program
     shown_read_back = block[closing + 2 :].splitlines()[0]
@@ -125,11 +136,18 @@ def test_the_minari_export_and_read_back(scratch: Path) -> None:
     assert done.stdout.strip().splitlines()[-1] == shown_read_back
 
 
+def program_and_output(name: str, first_line: str) -> tuple[str, list[str]]:
+    """The ```python block of page ``name`` that starts with ``first_line``, and the lines of the
+    plain code block right after it (what the program prints)."""
+    text = page(name)
+    start = text.index(f"```python\n{first_line}")
+    code = text[start + len("```python\n") : text.index("```", start + 10)]
+    after = text.index("```\n", text.index("```", start + 10) + 3) + 4
+    return code, text[after : text.index("```", after)].strip().splitlines()
+
+
 def test_the_gymnasium_snippet(scratch: Path) -> None:
-    start = README.index("```python\nimport gymnasium as gym")
-    code = README[start + len("```python\n") : README.index("```", start + 10)]
-    after = README.index("```\n", README.index("```", start + 10) + 3) + 4
-    shown = README[after : README.index("```", after)].strip().splitlines()
+    code, shown = program_and_output("tutorials/gymnasium.md", "import gymnasium as gym")
     done = run_shell(f"python -c {shlex.quote(code)}", scratch)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines() == shown
@@ -141,8 +159,9 @@ _PLANNING = re.compile(r"planning: [\d.]+ ms mean, [\d.]+ ms max")
 
 @pytest.mark.slow
 def test_the_sawyer_demo_summary(scratch: Path) -> None:
-    start = README.index("```\nsuccess: ")
-    shown = README[start + 4 : README.index("```", start + 4)].strip().splitlines()
+    text = page("tutorials/demo.md")
+    start = text.index("```\nsuccess: ")
+    shown = text[start + 4 : text.index("```", start + 4)].strip().splitlines()
     done = run_shell("sapomdp demo --quiet --out runs/demo", scratch)
     assert done.returncode == 0, done.stderr
     got = done.stdout.strip().splitlines()
@@ -152,3 +171,25 @@ def test_the_sawyer_demo_summary(scratch: Path) -> None:
         return [re.sub(r"wrote \S+/episode", "wrote <out>/episode", line) for line in lines]
 
     assert masked(got) == masked(shown)
+
+
+def test_your_own_scenario(scratch: Path) -> None:
+    text = page("tutorials/scenario.md")
+    start = text.index("```toml\n", text.index("`my-table.toml`:")) + len("```toml\n")
+    (scratch / "my-table.toml").write_text(text[start : text.index("```", start)])
+    (command, shown), *_ = transcript("tutorials/scenario.md", "sapomdp demo --config my-table")
+    done = run_shell(command, scratch)
+    assert done.returncode == 0, done.stderr
+    got = [_PLANNING.sub("planning: <wall clock>", line) for line in printed(done)]
+    assert got == [_PLANNING.sub("planning: <wall clock>", line) for line in shown]
+
+
+def test_your_own_pomdp(scratch: Path) -> None:
+    text = page("tutorials/pomdp.md")
+    start = text.index("```text\n", text.index("`examples/problems/corridor.pomdp`")) + 8
+    shown_file = text[start : text.index("```", start)]
+    assert shown_file == (REPO / "examples/problems/corridor.pomdp").read_text(encoding="utf-8")
+    code, shown = program_and_output("tutorials/pomdp.md", "from sapomdp.core.evaluate")
+    done = run_shell(f"python -c {shlex.quote(code)}", scratch)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines() == shown

@@ -1,0 +1,189 @@
+"""The documentation site: it builds in strict mode (no broken link, anchor or reference), its
+generated configuration reference says what the config dataclasses say, its API pages carry the
+docstrings, and its pages look right in a browser — the home page, a tutorial and the
+configuration reference screenshotted in headless Debian chromium and read back with tesseract.
+
+One build (~20 s of CPU) serves every test of the module; the screenshots are kept under the
+test's temporary directory (``site-screenshots/``)."""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+from types import ModuleType
+from typing import Literal
+
+import pytest
+import yaml
+
+from sapomdp.autonomy.config import SAConfig, config_keys
+from tests.processes import die_with_parent, sapomdp_env
+
+REPO = Path(__file__).resolve().parents[2]
+
+#: The pages looked at, and the words their screenshot must show.
+LOOKED_AT = {
+    "index.html": ("sapomdp", "Where to go"),
+    "tutorials/teleop/index.html": ("Driving it yourself", "The keys"),
+    "reference/configuration/index.html": ("Configuration reference", "scene"),
+}
+
+
+def _hook() -> ModuleType:
+    """``scripts/docs_site.py``, the site's MkDocs hook, as a module."""
+    spec = importlib.util.spec_from_file_location("docs_site", REPO / "scripts" / "docs_site.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["docs_site"] = module  # dataclasses resolve their module's annotations by name
+    spec.loader.exec_module(module)
+    return module
+
+
+docs_site = _hook()
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The site, built as ``make docs`` builds it."""
+    out = tmp_path_factory.mktemp("site")
+    done = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(out)],
+        cwd=REPO, env=sapomdp_env(NO_MKDOCS_2_WARNING="1"), capture_output=True, text=True,
+        timeout=900, preexec_fn=die_with_parent, check=False,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "WARNING" not in done.stderr, done.stderr
+    return out
+
+
+def _nav_pages() -> list[str]:
+    nav = yaml.safe_load((REPO / "mkdocs.yml").read_text(encoding="utf-8"))["nav"]
+    return list(docs_site._nav_paths(nav))
+
+
+def test_every_page_of_the_nav_is_built(site: Path) -> None:
+    pages = _nav_pages()
+    assert {"index.md", "reference/configuration.md", "api/sapomdp.core.md"} <= set(pages)
+    for page in pages:
+        stem = re.sub(r"(^|/)(index|README)\.md$", r"\1", page).removesuffix(".md")
+        assert (site / stem / "index.html").is_file(), page
+
+
+def test_the_api_pages_carry_the_docstrings(site: Path) -> None:
+    core = (site / "api/sapomdp.core/index.html").read_text(encoding="utf-8")
+    assert "TabularPOMDP" in core and "A validated dense POMDP" in core
+    autonomy = (site / "api/sapomdp.autonomy/index.html").read_text(encoding="utf-8")
+    assert "SharedControlLoop" in autonomy
+    # a package with sub-packages on their own pages documents each object once
+    experiments = (site / "api/sapomdp.experiments/index.html").read_text(encoding="utf-8")
+    assert "sapomdp.experiments.scenarios" in experiments
+    assert 'id="sapomdp.experiments.userstudy.schedule' not in experiments
+
+
+def _chromium(*args: str, profile: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        ["chromium", "--headless", "--no-sandbox", "--disable-gpu",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--no-first-run", f"--user-data-dir={profile}", *args],
+        capture_output=True, text=True, timeout=300, preexec_fn=die_with_parent,
+        start_new_session=True, check=False,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("page", sorted(LOOKED_AT))
+def test_the_page_looks_right_in_chromium(site: Path, page: str, tmp_path: Path) -> None:
+    shots = tmp_path / "site-screenshots"
+    shots.mkdir()
+    png = shots / (page.replace("/", "_").removesuffix(".html") + ".png")
+    done = _chromium(
+        "--window-size=1280,900",
+        f"--screenshot={png}",
+        (site / page).as_uri(),
+        profile=tmp_path / "profile",
+    )
+    assert png.is_file() and png.stat().st_size > 20_000, done.stderr
+    ocr = subprocess.run(  # one thread: OpenMP's threads only contend on a loaded machine
+        ["tesseract", str(png), "-", "--psm", "3"], env={**os.environ, "OMP_THREAD_LIMIT": "1"},
+        capture_output=True, text=True, timeout=300, check=True,
+    ).stdout  # fmt: skip
+    for words in LOOKED_AT[page]:
+        assert words in ocr, (words, ocr[:2000])
+
+
+def test_the_home_page_shows_the_picture_and_the_commands(site: Path, tmp_path: Path) -> None:
+    dom = _chromium("--dump-dom", (site / "index.html").as_uri(), profile=tmp_path / "p").stdout
+    (picture,) = re.findall(r'<img [^>]*src="([^"]+)"', dom)
+    assert (site / picture).is_file()
+    text = re.sub(r"<[^>]+>", "", dom)  # the highlighted code's spans removed
+    assert "make demo" in text and "make test" in text
+
+
+def _leaf_defaults(table: dict[str, object], prefix: str = "") -> dict[str, object]:
+    out: dict[str, object] = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out |= _leaf_defaults(value, f"{prefix}{key}.")
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def test_the_configuration_reference_has_every_key_and_its_default() -> None:
+    rows = {row.key: row for row in docs_site.config_reference()}
+    for section, keys in config_keys().items():
+        for key in keys:
+            assert any(k == f"{section}.{key}" or k.startswith(f"{section}.{key}.") for k in rows)
+    # every default, read back as TOML, is the value configs/paper.toml gives the same key
+    paper = _leaf_defaults(tomllib.loads((REPO / "configs/paper.toml").read_text("utf-8")))
+    compared = 0
+    for key, value in paper.items():
+        if key in rows:
+            shown = tomllib.loads(f"v = {rows[key].default}")["v"]
+            assert shown == value, (key, shown, value)
+            compared += 1
+    assert compared > 60
+    kinds = ('"pomcp"', '"hindsight"', '"blend"', '"teleop"', '"pbvi"')
+    assert rows["planner.kind"].choices == kinds
+    assert rows["scene.objects[].name"].type == "string"
+    assert docs_site.CONFIG_ROOT is SAConfig
+
+
+class Colour(enum.StrEnum):
+    RED = "red"
+    BLUE = "blue"
+
+
+@dataclasses.dataclass(frozen=True)
+class Inner:
+    speed: float = dataclasses.field(
+        default=0.1, metadata={"doc": "how fast", "unit": "m/s", "bounds": "> 0"}
+    )
+    mode: Literal["a", "b"] = "a"
+
+
+@dataclasses.dataclass(frozen=True)
+class Outer:
+    colour: Colour = Colour.BLUE
+    inner: Inner = dataclasses.field(default_factory=Inner)
+    tags: tuple[str, ...] = ("x",)
+
+
+def test_the_generator_reads_metadata_choices_and_defaults() -> None:
+    rows = docs_site.config_reference(Outer)
+    assert [r.key for r in rows] == ["colour", "inner.speed", "inner.mode", "tags"]
+    colour, speed, mode, tags = rows
+    assert (colour.type, colour.default) == ("string", '"blue"')
+    assert colour.choices == ('"red"', '"blue"')
+    assert (speed.doc, speed.unit, speed.bounds, speed.default) == ("how fast", "m/s", "> 0", "0.1")
+    assert (mode.choices, mode.doc, mode.unit) == (('"a"', '"b"'), "", "")
+    assert (tags.type, tags.default) == ("array of string", '["x"]')
+    page = docs_site.config_page(rows)
+    assert "| `inner.speed`<br>number | `0.1` | how fast — unit: m/s; bounds: > 0 |" in page
+    assert '| `colour`<br>string | `"blue"` | one of `"red"`, `"blue"` |' in page
