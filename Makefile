@@ -1,18 +1,19 @@
 # The two commands of the README: `make demo` and `make test`. Both create .venv and install
 # sapomdp with everything it needs; `make test` also installs the Debian packages the tests use
-# (when run as root) and runs ruff, mypy and pytest.
+# (when run as root) and runs ruff, mypy and pytest (which builds the documentation site strict:
+# tests/docs/test_site.py).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-EXTRAS ?= sim,bench,ray,ros,learn,devices,view,dev
+EXTRAS ?= sim,bench,ray,ros,learn,devices,view,docs,dev
 # pytest-xdist: the suite on 2 worker processes (its subprocesses, ports, X displays and temp
 # directories are per test; see docs/testing.md). PYTEST_WORKERS=0 runs it in one process.
 PYTEST_WORKERS ?= 2
 PYTEST_ARGS ?=
-LINT_PATHS := src tests $(wildcard benchmarks)
+LINT_PATHS := src tests $(wildcard benchmarks) scripts/docs_site.py
 
-.PHONY: demo test test-loaded install system-deps lint typecheck bench clean clean-numba
+.PHONY: demo test test-loaded install system-deps lint typecheck bench docs clean clean-numba
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -47,10 +48,14 @@ test-loaded: install system-deps lint typecheck
 bench: install system-deps
 	$(BIN)/sapomdp bench
 
+# The documentation site into site/ (strict: a broken link or reference fails the build).
+docs: install
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
+
 # numba checks only a cached function's own file for changes: after editing the POMCP kernel
 # (solvers/pomcp_numba.py), drop the models' cached entry points.
 clean-numba:
 	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-numba
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache site

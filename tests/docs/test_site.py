@@ -3,8 +3,8 @@ generated configuration reference says what the config dataclasses say, its API 
 docstrings, and its pages look right in a browser — the home page, a tutorial and the
 configuration reference screenshotted in headless Debian chromium and read back with tesseract.
 
-One build (~20 s of CPU) serves every test of the module; the screenshots are kept under the
-test's temporary directory (``site-screenshots/``)."""
+The build (~20 s of CPU) and the browser checks are one test, so the suite builds the site once;
+the screenshots are kept in its temporary directory (``site-screenshots/``)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,6 @@ from pathlib import Path
 from types import ModuleType
 from typing import Literal
 
-import pytest
 import yaml
 
 from sapomdp.autonomy.config import SAConfig, config_keys
@@ -49,10 +48,8 @@ def _hook() -> ModuleType:
 docs_site = _hook()
 
 
-@pytest.fixture(scope="module")
-def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The site, built as ``make docs`` builds it."""
-    out = tmp_path_factory.mktemp("site")
+def _build(out: Path) -> None:
+    """The site, built as ``make docs`` builds it, into ``out``."""
     done = subprocess.run(
         [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(out)],
         cwd=REPO, env=sapomdp_env(NO_MKDOCS_2_WARNING="1"), capture_output=True, text=True,
@@ -60,23 +57,18 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "WARNING" not in done.stderr, done.stderr
-    return out
 
 
-def _nav_pages() -> list[str]:
+def _every_page_of_the_nav_is_built(site: Path) -> None:
     nav = yaml.safe_load((REPO / "mkdocs.yml").read_text(encoding="utf-8"))["nav"]
-    return list(docs_site._nav_paths(nav))
-
-
-def test_every_page_of_the_nav_is_built(site: Path) -> None:
-    pages = _nav_pages()
+    pages = list(docs_site._nav_paths(nav))
     assert {"index.md", "reference/configuration.md", "api/sapomdp.core.md"} <= set(pages)
     for page in pages:
         stem = re.sub(r"(^|/)(index|README)\.md$", r"\1", page).removesuffix(".md")
         assert (site / stem / "index.html").is_file(), page
 
 
-def test_the_api_pages_carry_the_docstrings(site: Path) -> None:
+def _the_api_pages_carry_the_docstrings(site: Path) -> None:
     core = (site / "api/sapomdp.core/index.html").read_text(encoding="utf-8")
     assert "TabularPOMDP" in core and "A validated dense POMDP" in core
     autonomy = (site / "api/sapomdp.autonomy/index.html").read_text(encoding="utf-8")
@@ -97,32 +89,39 @@ def _chromium(*args: str, profile: Path) -> subprocess.CompletedProcess[str]:
     )  # fmt: skip
 
 
-@pytest.mark.parametrize("page", sorted(LOOKED_AT))
-def test_the_page_looks_right_in_chromium(site: Path, page: str, tmp_path: Path) -> None:
-    shots = tmp_path / "site-screenshots"
-    shots.mkdir()
+def _the_page_looks_right_in_chromium(site: Path, page: str, shots: Path) -> None:
     png = shots / (page.replace("/", "_").removesuffix(".html") + ".png")
     done = _chromium(
-        "--window-size=1280,900",
-        f"--screenshot={png}",
-        (site / page).as_uri(),
-        profile=tmp_path / "profile",
-    )
+        "--window-size=1280,900", f"--screenshot={png}", (site / page).as_uri(),
+        profile=shots / f"profile-{png.stem}",
+    )  # fmt: skip
     assert png.is_file() and png.stat().st_size > 20_000, done.stderr
     ocr = subprocess.run(  # one thread: OpenMP's threads only contend on a loaded machine
         ["tesseract", str(png), "-", "--psm", "3"], env={**os.environ, "OMP_THREAD_LIMIT": "1"},
         capture_output=True, text=True, timeout=300, check=True,
     ).stdout  # fmt: skip
     for words in LOOKED_AT[page]:
-        assert words in ocr, (words, ocr[:2000])
+        assert words in ocr, (page, words, ocr[:2000])
 
 
-def test_the_home_page_shows_the_picture_and_the_commands(site: Path, tmp_path: Path) -> None:
-    dom = _chromium("--dump-dom", (site / "index.html").as_uri(), profile=tmp_path / "p").stdout
+def _the_home_page_shows_the_picture_and_the_commands(site: Path, profile: Path) -> None:
+    dom = _chromium("--dump-dom", (site / "index.html").as_uri(), profile=profile).stdout
     (picture,) = re.findall(r'<img [^>]*src="([^"]+)"', dom)
     assert (site / picture).is_file()
     text = re.sub(r"<[^>]+>", "", dom)  # the highlighted code's spans removed
     assert "make demo" in text and "make test" in text
+
+
+def test_the_site_builds_strict_and_its_pages_read_right(tmp_path: Path) -> None:
+    """One test, so that the suite builds the site once whatever its workers."""
+    site, shots = tmp_path / "site", tmp_path / "site-screenshots"
+    shots.mkdir()
+    _build(site)
+    _every_page_of_the_nav_is_built(site)
+    _the_api_pages_carry_the_docstrings(site)
+    for page in sorted(LOOKED_AT):
+        _the_page_looks_right_in_chromium(site, page, shots)
+    _the_home_page_shows_the_picture_and_the_commands(site, tmp_path / "profile-dom")
 
 
 def _leaf_defaults(table: dict[str, object], prefix: str = "") -> dict[str, object]:
