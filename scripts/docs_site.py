@@ -206,13 +206,13 @@ def _submodules(module: str, source_root: Path) -> list[str]:
 
 
 def api_page(module: str, own_pages: set[str], source_root: Path) -> str:
-    """``module``'s API page: the mkdocstrings directive for it; if packages inside it have
-    pages of their own (``own_pages``), its other submodules one by one instead, so that no
-    object is documented twice."""
-    lines = [f"# `{module}`", ""]
+    """``module``'s API page: the mkdocstrings directive for it under the page's own title; if
+    packages inside it have pages of their own (``own_pages``), its other submodules one by one
+    instead of all of them, so that no object is documented twice."""
+    lines = [f"# `{module}`", "", f"::: {module}", "    options:", "      show_root_heading: false"]
     if not any(page.startswith(f"{module}.") for page in own_pages):
-        return "\n".join([*lines, f"::: {module}", ""])
-    lines += [f"::: {module}", "    options:", "      show_submodules: false", ""]
+        return "\n".join([*lines, ""])
+    lines += ["      show_submodules: false", ""]
     for sub in _submodules(module, source_root):
         if sub not in own_pages:
             lines += [f"::: {sub}", ""]

@@ -1,4 +1,4 @@
-"""Installed from a wheel, outside the checkout, sapomdp finds its shipped configs: the README's
+"""Installed from a wheel, outside the checkout, sapomdp finds its shipped configs: the tutorials'
 `sapomdp sweep configs/sweeps/example.toml` and `sapomdp demo` work from any directory; and the
 wheel's metadata makes the simulation (robosuite, mujoco, imageio with ffmpeg) a base
 dependency, so a plain `pip install sapomdp` runs the Sawyer demo (`sim` stays, empty).

@@ -22,7 +22,6 @@ from typing import Literal
 
 import yaml
 
-from sapomdp.autonomy.config import SAConfig, config_keys
 from tests.processes import die_with_parent, sapomdp_env
 
 REPO = Path(__file__).resolve().parents[2]
@@ -135,23 +134,19 @@ def _leaf_defaults(table: dict[str, object], prefix: str = "") -> dict[str, obje
 
 
 def test_the_configuration_reference_has_every_key_and_its_default() -> None:
+    """configs/paper.toml holds every key (a test in tests/autonomy keeps it equal to the
+    defaults): the reference has exactly its keys, each default read back as TOML its value."""
     rows = {row.key: row for row in docs_site.config_reference()}
-    for section, keys in config_keys().items():
-        for key in keys:
-            assert any(k == f"{section}.{key}" or k.startswith(f"{section}.{key}.") for k in rows)
-    # every default, read back as TOML, is the value configs/paper.toml gives the same key
     paper = _leaf_defaults(tomllib.loads((REPO / "configs/paper.toml").read_text("utf-8")))
-    compared = 0
+    assert {key for key in rows if "[]" not in key} == set(paper)
     for key, value in paper.items():
-        if key in rows:
-            shown = tomllib.loads(f"v = {rows[key].default}")["v"]
-            assert shown == value, (key, shown, value)
-            compared += 1
-    assert compared > 60
+        assert tomllib.loads(f"v = {rows[key].default}")["v"] == value, key
     kinds = ('"pomcp"', '"hindsight"', '"blend"', '"teleop"', '"pbvi"')
     assert rows["planner.kind"].choices == kinds
-    assert rows["scene.objects[].name"].type == "string"
-    assert docs_site.CONFIG_ROOT is SAConfig
+    assert (rows["scene.objects[].name"].type, rows["scene.objects[].name"].default) == (
+        "string",
+        "",
+    )
 
 
 class Colour(enum.StrEnum):
