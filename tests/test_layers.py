@@ -3,6 +3,9 @@
 core (protocols, beliefs, metrics, simulate; pure NumPy) < solvers < problems < autonomy <
 robot < assembly (the composition root) < teleop, ros, experiments, envs < commands < cli.
 ``errors``, ``resources`` and ``registration`` (the Gymnasium ids) sit below everything.
+``compiled`` (the compiled-model contract, numba) sits beside core, below solvers and problems;
+core does not import it (core stays free of numba), and a model with a compiled form needs only
+that contract, never the solvers.
 Imports inside functions and under ``TYPE_CHECKING`` count too: a lazy import is still a dependency.
 """
 
@@ -20,6 +23,7 @@ LAYERS: dict[str, int] = {
     "resources": 0,
     "registration": 0,
     "core": 1,
+    "compiled": 1,
     "solvers": 2,
     "problems": 3,
     "autonomy": 4,
@@ -83,3 +87,33 @@ def test_imports_point_down(path: Path) -> None:
 def test_core_needs_no_simulator_or_compiler(path: Path) -> None:
     bad = [m for m in _imports(path) if m.split(".")[0] in CORE_FORBIDDEN]
     assert not bad, f"core/{path.name} imports {bad}"
+
+
+def _is_under(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + ".")
+
+
+@pytest.mark.parametrize("path", sorted((SRC / "core").rglob("*.py")), ids=lambda p: p.name)
+def test_core_does_not_import_the_compiled_contract(path: Path) -> None:
+    bad = [m for m in _imports(path) if _is_under(m, "sapomdp.compiled")]
+    assert not bad, f"core/{path.name} imports the compiled contract (numba): {bad}"
+
+
+def _compiled_model_modules() -> list[Path]:
+    return [
+        p
+        for unit in ("problems", "autonomy")
+        for p in sorted((SRC / unit).rglob("*.py"))
+        if any(_is_under(m, "sapomdp.compiled") for m in _imports(p))
+    ]
+
+
+def test_the_compiled_models_are_found() -> None:
+    names = {p.name for p in _compiled_model_modules()}
+    assert {"tiger_compiled.py", "rocksample_compiled.py", "compiled_dynamics.py"} <= names
+
+
+@pytest.mark.parametrize("path", _compiled_model_modules(), ids=lambda p: str(p.relative_to(SRC)))
+def test_compiled_models_need_only_the_contract(path: Path) -> None:
+    solvers = [m for m in _imports(path) if _is_under(m, "sapomdp.solvers")]
+    assert not solvers, f"{path.relative_to(SRC)} has a compiled form but imports {solvers}"

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
+from sapomdp.compiled.dynamics import register_dynamics
 
 # Indices into params.
 (
@@ -226,27 +226,3 @@ def _is_terminal(data: Any, ee: NDArray[np.float64]) -> bool:
 
 
 register_dynamics(SAData, _step, _rollout_action, _is_terminal)
-
-
-@njit(cache=True, error_model="numpy")
-def search(
-    data: Any,
-    scratch_size: int,
-    discount: float,
-    root_cdf: NDArray[np.float64],
-    root_x: NDArray[np.float64],
-    n_sims: int,
-    max_depth: int,
-    c: float,
-    greedy: bool,
-    node_visits: NDArray[np.int64],
-    action_visits: NDArray[np.int64],
-    action_values: NDArray[np.float64],
-    children: NDArray[np.int32],
-    size: int,
-) -> tuple[int, int]:
-    """The POMCP kernel on this model (:func:`~sapomdp.solvers.pomcp_numba.search_tree`)."""
-    return search_tree(
-        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
-        node_visits, action_visits, action_values, children, size,
-    )  # fmt: skip

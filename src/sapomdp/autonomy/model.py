@@ -54,8 +54,8 @@ from sapomdp.autonomy.geometry import (
 )
 from sapomdp.autonomy.likelihood import key_log_probs
 from sapomdp.autonomy.silence import ReactiveSilence
+from sapomdp.compiled.model import CompiledModel
 from sapomdp.core.pomdp import Step
-from sapomdp.solvers.compiled_model import CompiledModel
 
 #: The name of the ``grasp`` action and of the operator's grasp request.
 GRASP = "grasp"
@@ -340,7 +340,6 @@ class SharedAutonomyPOMDP:
             self.n_actions,
             self.n_observations,
             cd.SAData(params, env.goals.reshape(-1, 3), self.directions.reshape(-1, 3), bounds),
-            cd.search,
             state_size=3 * (1 + history),  # the position, then the history (reactive silence)
             scratch_size=cd.SCRATCH_SIZE,
             has_rollout_policy=True,

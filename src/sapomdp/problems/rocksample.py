@@ -34,11 +34,11 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from sapomdp.compiled.model import CompiledModel
 from sapomdp.core.belief import CategoricalBelief, FloatArray
 from sapomdp.core.pomdp import Step
 from sapomdp.core.sparse import SparseTabularPOMDP
 from sapomdp.core.tabular import TabularPOMDP
-from sapomdp.solvers.compiled_model import CompiledModel
 
 IntArray = NDArray[np.int64]
 

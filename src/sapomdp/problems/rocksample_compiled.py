@@ -20,8 +20,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sapomdp.solvers.compiled_model import CompiledModel
-from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
+from sapomdp.compiled.dynamics import register_dynamics
+from sapomdp.compiled.model import CompiledModel
 
 if TYPE_CHECKING:
     from sapomdp.problems.rocksample import RockSample
@@ -105,29 +105,6 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
 register_dynamics(RockSampleData, _step, _rollout_action, _is_terminal, _hidden_terminal)
 
 
-@njit(cache=True, error_model="numpy")
-def _search(
-    data: Any,
-    scratch_size: int,
-    discount: float,
-    root_cdf: NDArray[np.float64],
-    root_x: NDArray[np.float64],
-    n_sims: int,
-    max_depth: int,
-    c: float,
-    greedy: bool,
-    node_visits: NDArray[np.int64],
-    action_visits: NDArray[np.int64],
-    action_values: NDArray[np.float64],
-    children: NDArray[np.int32],
-    size: int,
-) -> tuple[int, int]:
-    return search_tree(
-        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
-        node_visits, action_visits, action_values, children, size,
-    )  # fmt: skip
-
-
 def rocksample_compiled_model(model: RockSample) -> CompiledModel:
     """``model`` for the compiled POMCP kernel (random rollouts)."""
     n, k = model.n, model.k
@@ -147,6 +124,6 @@ def rocksample_compiled_model(model: RockSample) -> CompiledModel:
         p_good,
     )
     return CompiledModel(
-        f"rocksample ({n}, {k})", float(model.discount), model.n_actions, 3, data, _search,
+        f"rocksample ({n}, {k})", float(model.discount), model.n_actions, 3, data,
         state_size=0,
     )  # fmt: skip

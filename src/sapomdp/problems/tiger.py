@@ -19,7 +19,7 @@ from sapomdp.core.pomdp import Step
 from sapomdp.core.tabular import TabularPOMDP
 
 if TYPE_CHECKING:
-    from sapomdp.solvers.compiled_model import CompiledModel
+    from sapomdp.compiled.model import CompiledModel
 
 LISTEN, OPEN_LEFT, OPEN_RIGHT = 0, 1, 2
 TIGER_LEFT, TIGER_RIGHT = 0, 1

@@ -12,8 +12,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sapomdp.solvers.compiled_model import CompiledModel
-from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
+from sapomdp.compiled.dynamics import register_dynamics
+from sapomdp.compiled.model import CompiledModel
 
 _ACCURACY, _LISTEN_REWARD, _TIGER_REWARD, _TREASURE_REWARD = 0, 1, 2, 3
 
@@ -57,29 +57,6 @@ def _is_terminal(data: Any, x: NDArray[np.float64]) -> bool:
 register_dynamics(TigerData, _step, _rollout_action, _is_terminal)
 
 
-@njit(cache=True, error_model="numpy")
-def _search(
-    data: Any,
-    scratch_size: int,
-    discount: float,
-    root_cdf: NDArray[np.float64],
-    root_x: NDArray[np.float64],
-    n_sims: int,
-    max_depth: int,
-    c: float,
-    greedy: bool,
-    node_visits: NDArray[np.int64],
-    action_visits: NDArray[np.int64],
-    action_values: NDArray[np.float64],
-    children: NDArray[np.int32],
-    size: int,
-) -> tuple[int, int]:
-    return search_tree(
-        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
-        node_visits, action_visits, action_values, children, size,
-    )  # fmt: skip
-
-
 def tiger_compiled_model(
     listen_accuracy: float = 0.85,
     listen_reward: float = -1.0,
@@ -90,4 +67,4 @@ def tiger_compiled_model(
     """Tiger with these parameters (actions listen, open-left, open-right; observations
     tiger-left, tiger-right)."""
     params = np.array([listen_accuracy, listen_reward, tiger_reward, treasure_reward])
-    return CompiledModel("tiger", float(discount), 3, 2, TigerData(params), _search, state_size=0)
+    return CompiledModel("tiger", float(discount), 3, 2, TigerData(params), state_size=0)

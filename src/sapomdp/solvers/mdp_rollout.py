@@ -14,12 +14,12 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from sapomdp.compiled.model import CompiledModel
 from sapomdp.core.belief import FloatArray
 from sapomdp.core.pomdp import Step
 from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularPOMDP
 from sapomdp.solvers.bounds import SupportsMDP, mdp_q_values
-from sapomdp.solvers.compiled_model import CompiledModel
 
 
 @runtime_checkable

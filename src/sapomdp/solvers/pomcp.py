@@ -25,9 +25,10 @@ from typing import Any, Generic, Protocol, cast, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from sapomdp.compiled.model import CompiledModel
 from sapomdp.core.policy import NoDecision
 from sapomdp.core.pomdp import GenerativePOMDP, HasRolloutPolicy, SamplableBelief, StateT
-from sapomdp.solvers.compiled_model import CompiledModel, compile_model
+from sapomdp.solvers.compiled_model import compile_model
 from sapomdp.solvers.random_stream import UniformStream, decision_seed, inverse_cdf
 
 

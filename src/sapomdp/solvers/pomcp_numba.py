@@ -5,20 +5,23 @@ The kernel is the reference search of :mod:`sapomdp.solvers.pomcp` written out i
 same UCB1 selection, expansion, greedy/random rollout and running-mean backup, on the same tree
 layout (per node a visit count, per (node, action) a count and a mean value, children in a dense
 ``(node, action, observation)`` table, ``-1`` = none). It takes the model's generative step as a
-parameter (:func:`search_tree`); each model binds it to its own step in a small cached entry
-point beside the model (:mod:`sapomdp.solvers.compiled_model`). The steps consume numba's
-MT19937 exactly as the Python models consume a
-:class:`~sapomdp.solvers.random_stream.UniformStream`, so with the same 32-bit seed both backends
-build the same tree.
+parameter (:func:`search_tree`), resolved by the type of the model's data
+(:mod:`sapomdp.compiled.dynamics`); :func:`search_entry` makes, once per model, the cached entry
+point that binds the kernel to that model. The steps consume numba's MT19937 exactly as the
+Python models consume a :class:`~sapomdp.solvers.random_stream.UniformStream`, so with the same
+32-bit seed both backends build the same tree.
 
 Compiled code is cached on disk (``cache=True``: next to each source file, or in
 ``NUMBA_CACHE_DIR`` / the user cache when that is not writable), so only the first run on a
-machine pays the compile. numba checks only the entry point's own file for changes: after editing
-this kernel, ``make clean-numba`` drops the cached entry points.
+machine pays the compile. A model's entry is recompiled when this file changes (numba checks
+the entry's own file) or the model's dynamics do (their fingerprint is in the entry's cache key,
+:func:`search_entry`); helpers a model's step calls from other files are not tracked: after
+editing one, ``make clean-numba`` drops the cached entry points.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -26,11 +29,17 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit, types
-from numba.extending import overload
+from numba import njit
 from numpy.typing import NDArray
 
-from sapomdp.solvers.compiled_model import CompiledModel
+from sapomdp.compiled.dynamics import (
+    dynamics_fingerprint,
+    model_hidden_terminal,
+    model_is_terminal,
+    model_rollout_action,
+    model_step,
+)
+from sapomdp.compiled.model import CompiledModel
 
 
 @njit(cache=True, error_model="numpy")
@@ -50,101 +59,6 @@ def _choice(cdf: NDArray[np.float64], n: int, u: float) -> int:
         else:
             hi = mid
     return lo
-
-
-def model_step(
-    data: Any,
-    x: NDArray[np.float64],
-    hidden: int,
-    action: int,
-    x_out: NDArray[np.float64],
-    scratch: NDArray[np.float64],
-) -> tuple[int, int, float, bool]:
-    """The model's generative step, resolved in compiled code by the type of ``data``
-    (:func:`register_dynamics`): writes the next known state into ``x_out`` and returns
-    ``(next hidden, observation, reward, terminal)``."""
-    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
-
-
-def model_rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
-    """The model's rollout action in state ``(x, hidden)`` (:func:`register_dynamics`)."""
-    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
-
-
-def model_is_terminal(data: Any, x: NDArray[np.float64]) -> bool:
-    """Whether a root with known part ``x`` is terminal (:func:`register_dynamics`)."""
-    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
-
-
-def model_hidden_terminal(data: Any, hidden: int) -> bool:
-    """Whether a root state drawn with hidden index ``hidden`` is terminal (its simulation is
-    skipped, as the Python reference skips terminal samples); :func:`register_dynamics`."""
-    raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
-
-
-@njit(cache=True, error_model="numpy")
-def _never_terminal(data: Any, hidden: int) -> bool:
-    return False
-
-
-def register_dynamics(
-    data_class: type,
-    step: Any,
-    rollout_action: Any,
-    is_terminal: Any,
-    hidden_terminal: Any = _never_terminal,
-    inline_step: bool = True,
-) -> None:
-    """Make the kernel's :func:`model_step`, :func:`model_rollout_action`,
-    :func:`model_is_terminal` and :func:`model_hidden_terminal` call these ``@njit`` functions
-    when ``data`` is a ``data_class`` (a ``NamedTuple`` of arrays, one class per model: numba
-    types a named tuple by its class, so the kernel is specialised per model like a
-    multiple-dispatch method). ``hidden_terminal`` defaults to "no hidden index is terminal"
-    (models whose terminal states show in the known part ``x``).
-
-    ``inline_step`` inlines the step's stub into the kernel (numba IR inlining). A step that is
-    itself ``inline="always"`` and holds loops passes ``False`` instead: numba's inliner does
-    not nest such bodies two levels deep cleanly (it warns ``NumbaIRAssumptionWarning``)."""
-
-    def matches(data: Any) -> bool:
-        return (
-            isinstance(data, types.BaseNamedTuple)
-            and getattr(data, "instance_class", None) is data_class
-        )
-
-    # the implementations repeat the typing functions' parameters exactly (numba compares
-    # them, annotations included)
-    @overload(
-        model_step,
-        jit_options={"error_model": "numpy"},
-        inline="always" if inline_step else "never",
-    )
-    def _step(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
-        def impl(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
-            return step(data, x, hidden, action, x_out, scratch)
-
-        return impl if matches(data) else None
-
-    @overload(model_rollout_action, jit_options={"error_model": "numpy"}, inline="always")
-    def _rollout_action(data: Any, x: Any, hidden: Any) -> Any:
-        def impl(data: Any, x: Any, hidden: Any) -> Any:
-            return rollout_action(data, x, hidden)
-
-        return impl if matches(data) else None
-
-    @overload(model_is_terminal, jit_options={"error_model": "numpy"})
-    def _is_terminal(data: Any, x: Any) -> Any:
-        def impl(data: Any, x: Any) -> Any:
-            return is_terminal(data, x)
-
-        return impl if matches(data) else None
-
-    @overload(model_hidden_terminal, jit_options={"error_model": "numpy"})
-    def _hidden_terminal(data: Any, hidden: Any) -> Any:
-        def impl(data: Any, hidden: Any) -> Any:
-            return hidden_terminal(data, hidden)
-
-        return impl if matches(data) else None
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -201,14 +115,9 @@ def search_tree(
     no room for another node. Returns ``(simulations run, tree size)``.
 
     The model is its ``data`` (a named tuple of arrays whose class has compiled dynamics,
-    :func:`register_dynamics`); its step gets ``scratch_size`` floats of scratch. Not cached
-    itself: each model calls it from its own cached entry point beside the model, so that
-    editing the model's dynamics recompiles the entry (numba checks only the entry's file)::
-
-        @njit(cache=True, error_model="numpy")
-        def search(data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c,
-                   greedy, node_visits, action_visits, action_values, children, size):
-            return search_tree(data, scratch_size, discount, ...)
+    :func:`~sapomdp.compiled.dynamics.register_dynamics`); its step gets ``scratch_size`` floats
+    of scratch. Not cached itself: called through the model's cached entry point
+    (:func:`search_entry`).
     """
     capacity, n_actions = action_visits.shape
     n_hidden = root_cdf.shape[0]
@@ -277,6 +186,32 @@ def search_tree(
             action_visits[n, a] += 1
             action_values[n, a] += (total - action_values[n, a]) / action_visits[n, a]
     return done, size
+
+
+@functools.cache
+def search_entry(data_class: type) -> Callable[..., tuple[int, int]]:
+    """The cached compiled entry point of :func:`search_tree` for models whose data is a
+    ``data_class`` (same arguments, same result), made once per class.
+
+    Each class gets its own entry (numba names the cache files after ``__qualname__``, so one
+    model's cache index never names another model's types), and the entry's closure holds
+    :func:`~sapomdp.compiled.dynamics.dynamics_fingerprint` (numba hashes a cached closure's
+    variables into the cache key), so editing the model's dynamics compiles a new entry instead
+    of loading a stale one. The kernel is called as this module's global, not passed in: a
+    captured dispatcher would put a per-process id into the key, and the cache would never hit.
+
+    Raises:
+        TypeError: no compiled dynamics are registered for ``data_class``.
+    """
+    fingerprint = dynamics_fingerprint(data_class)
+
+    def entry(*args: Any) -> tuple[int, int]:
+        fingerprint  # noqa: B018  (read, so it is in the closure and so in the cache key)
+        return search_tree(*args)
+
+    entry.__qualname__ = f"search_tree.{data_class.__module__}.{data_class.__qualname__}"
+    compiled: Callable[..., tuple[int, int]] = njit(cache=True, error_model="numpy")(entry)
+    return compiled
 
 
 @dataclass
@@ -368,7 +303,7 @@ def search(
     tree.clear()
     root_x = np.ascontiguousarray(root_x, dtype=np.float64)
     root_cdf = np.ascontiguousarray(root_cdf, dtype=np.float64)
-    kernel: Callable[..., tuple[int, int]] = model.search
+    kernel = search_entry(type(model.data))
     deadline = None if max_time_s is None else start + max_time_s
     _seed(seed)
     done = 0

@@ -25,10 +25,10 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from sapomdp.compiled.dynamics import register_dynamics
+from sapomdp.compiled.model import CompiledModel
 from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularPOMDP
-from sapomdp.solvers.compiled_model import CompiledModel
-from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
@@ -196,29 +196,6 @@ register_dynamics(
 )
 
 
-@njit(cache=True, error_model="numpy")
-def _search(
-    data: Any,
-    scratch_size: int,
-    discount: float,
-    root_cdf: NDArray[np.float64],
-    root_x: NDArray[np.float64],
-    n_sims: int,
-    max_depth: int,
-    c: float,
-    greedy: bool,
-    node_visits: NDArray[np.int64],
-    action_visits: NDArray[np.int64],
-    action_values: NDArray[np.float64],
-    children: NDArray[np.int32],
-    size: int,
-) -> tuple[int, int]:
-    return search_tree(
-        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
-        node_visits, action_visits, action_values, children, size,
-    )  # fmt: skip
-
-
 def row_cumsums(indptr: IntArray, values: FloatArray) -> FloatArray:
     """``np.cumsum`` of each CSR row's ``values`` (the same sequential sums, bit for bit),
     vectorised over rows one position at a time."""
@@ -296,7 +273,6 @@ def tabular_compiled_model(
         model.n_actions,
         model.n_observations,
         tabular_data(model, rollout_actions),
-        _search,
         state_size=0,
         has_rollout_policy=rollout_actions is not None,
     )
