@@ -47,8 +47,9 @@ test-loaded: install system-deps lint typecheck
 bench: install system-deps
 	$(BIN)/sapomdp bench
 
-# numba checks only a cached function's own file for changes: after editing the POMCP kernel
-# (solvers/pomcp_numba.py), drop the models' cached entry points.
+# numba checks only a cached function's own file for changes (the POMCP entry points also
+# follow their model's dynamics files): after editing a helper another file's step calls, drop
+# the cached code.
 clean-numba:
 	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 

@@ -8,7 +8,7 @@ value; children are looked up by ``(node, action, observation)``.
 Two backends share this configuration (:class:`SearchBackend`): the pure-Python
 :class:`POMCPPlanner` here, which is the reference, and the compiled
 :class:`FastPOMCPPlanner` (:mod:`sapomdp.solvers.pomcp_numba`) for models with an array form
-(:mod:`sapomdp.solvers.compiled_model`). With ``random_stream = per_decision`` (the default) both
+(:mod:`sapomdp.compiled`). With ``random_stream = per_decision`` (the default) both
 draw a 32-bit seed from the planner's generator at every decision and consume the same uniform
 stream (:mod:`sapomdp.solvers.random_stream`), so for the same seed and a simulation budget they
 choose the same actions from the same trees.
