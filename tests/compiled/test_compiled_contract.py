@@ -79,6 +79,19 @@ def test_the_fingerprint_follows_the_files_of_the_registered_dynamics(tmp_path: 
     assert dynamics_fingerprint(_load(path, "coin_d").CoinData) == expected.hexdigest()
 
 
+def test_dynamics_without_a_source_file_are_fingerprinted_by_their_code() -> None:
+    def load(p: float, name: str) -> type:
+        namespace: dict[str, object] = {"__name__": name}
+        exec(compile(_DYNAMICS.format(p=p), "<notebook>", "exec"), namespace)
+        data_class = namespace["CoinData"]
+        assert isinstance(data_class, type)
+        return data_class
+
+    first = dynamics_fingerprint(load(0.5, "coin_e"))
+    assert dynamics_fingerprint(load(0.5, "coin_f")) == first
+    assert dynamics_fingerprint(load(0.25, "coin_g")) != first
+
+
 class _Unregistered(NamedTuple):
     params: np.ndarray
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import inspect
+import marshal
 from pathlib import Path
 from typing import Any
 
@@ -79,10 +80,7 @@ def register_dynamics(
     ``inline_step`` inlines the step's stub into the kernel (numba IR inlining). A step that is
     itself ``inline="always"`` and holds loops passes ``False`` instead: numba's inliner does
     not nest such bodies two levels deep cleanly (it warns ``NumbaIRAssumptionWarning``)."""
-    _FINGERPRINTS[data_class] = _files_digest(
-        {Path(inspect.getfile(f.py_func)) for f in (step, rollout_action, is_terminal)}
-        | {Path(inspect.getfile(hidden_terminal.py_func)), Path(__file__)}
-    )
+    _FINGERPRINTS[data_class] = _digest((step, rollout_action, is_terminal, hidden_terminal))
 
     def matches(data: Any) -> bool:
         return (
@@ -127,7 +125,8 @@ def register_dynamics(
 
 def dynamics_fingerprint(data_class: type) -> str:
     """The SHA-256 (hex) of the source files holding ``data_class``'s registered functions and
-    of this module, as they were when they were registered.
+    of this module, as they were when they were registered (the code itself of a function with
+    no source file).
 
     Raises:
         TypeError: no dynamics are registered for ``data_class``.
@@ -141,9 +140,19 @@ def dynamics_fingerprint(data_class: type) -> str:
         ) from None
 
 
-def _files_digest(paths: set[Path]) -> str:
+def _digest(functions: tuple[Any, ...]) -> str:
+    """SHA-256 over this file and each function's source file, in path order; a function with
+    no source file (defined in a notebook or ``python -c``) adds its marshalled code object
+    (whose bytes may differ between processes: then a recompile, never a stale entry)."""
     digest = hashlib.sha256()
-    for path in sorted(paths):
+    files = {Path(__file__)}
+    for function in functions:
+        path = Path(inspect.getfile(function.py_func))
+        if path.is_file():
+            files.add(path)
+        else:
+            digest.update(marshal.dumps(function.py_func.__code__))
+    for path in sorted(files):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
