@@ -52,8 +52,9 @@ bench: install system-deps
 docs: install
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
-# numba checks only a cached function's own file for changes: after editing the POMCP kernel
-# (solvers/pomcp_numba.py), drop the models' cached entry points.
+# numba checks only a cached function's own file for changes (the POMCP entry points also
+# follow their model's dynamics files): after editing a helper another file's step calls, drop
+# the cached code.
 clean-numba:
 	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 

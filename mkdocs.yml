@@ -78,6 +78,7 @@ nav:
   - How it works:
       - From the paper to the code: concepts/paper-to-code.md
       - Planners: concepts/planners.md
+      - "Compiled models: the contract": compiled-models.md
       - Operators who react, and silence: concepts/operators.md
       - Limits and known gaps: concepts/limits.md
   - Results:
