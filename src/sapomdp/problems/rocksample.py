@@ -210,7 +210,14 @@ class RockSample:
         MDP-greedy ones (its sparse tables, compiled)."""
         from sapomdp.problems.rocksample_compiled import rocksample_compiled_model  # lazy
 
-        return rocksample_compiled_model(self)
+        return rocksample_compiled_model(
+            self.n,
+            self.rocks,
+            self.O,
+            self.terminal_state,
+            (self.exit_reward, self.good_reward, self.bad_reward),
+            self.discount,
+        )
 
     def to_sparse(self) -> SparseTabularPOMDP:
         """The model as a :class:`SparseTabularPOMDP` (one non-zero per T row), any size."""

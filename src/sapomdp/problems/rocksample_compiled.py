@@ -14,7 +14,8 @@ uniform against). Everything the step touches fits in the L1 cache, where the ta
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, NamedTuple
+from collections.abc import Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -22,9 +23,6 @@ from numpy.typing import NDArray
 
 from sapomdp.compiled.dynamics import register_dynamics
 from sapomdp.compiled.model import CompiledModel
-
-if TYPE_CHECKING:
-    from sapomdp.problems.rocksample import RockSample
 
 #: ``RockSampleData.sizes``: grid side, rocks, the terminal state
 _N, _K, _TERMINAL = 0, 1, 2
@@ -105,25 +103,34 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
 register_dynamics(RockSampleData, _step, _rollout_action, _is_terminal, _hidden_terminal)
 
 
-def rocksample_compiled_model(model: RockSample) -> CompiledModel:
-    """``model`` for the compiled POMCP kernel (random rollouts)."""
-    n, k = model.n, model.k
+def rocksample_compiled_model(
+    n: int,
+    rocks: Sequence[tuple[int, int]],
+    observations: NDArray[np.float64],
+    terminal_state: int,
+    rewards: tuple[float, float, float],
+    discount: float,
+) -> CompiledModel:
+    """RockSample(``n``, ``len(rocks)``) for the compiled POMCP kernel (random rollouts), from
+    the tabular model's observation table ``observations[a, s', o]`` and its terminal state;
+    ``rewards`` are (exit, good sample, bad sample)."""
+    k = len(rocks)
     rock_at = np.full(n * n, -1, np.int64)
-    for i, (rx, ry) in enumerate(model.rocks):
+    for i, (rx, ry) in enumerate(rocks):
         rock_at[rx * n + ry] = i
     cells = np.arange(n * n)
     p_good = np.empty((n * n, k, 2))
     for i in range(k):
         check = _SAMPLE + 1 + i
         for bit in (0, 1):
-            p_good[:, i, bit] = model.O[check, (cells << k) | (bit << i), _OBS_GOOD]
+            p_good[:, i, bit] = observations[check, (cells << k) | (bit << i), _OBS_GOOD]
     data = RockSampleData(
-        np.array([n, k, model.terminal_state], np.int64),
-        np.array([model.exit_reward, model.good_reward, model.bad_reward]),
+        np.array([n, k, terminal_state], np.int64),
+        np.array(rewards, np.float64),
         rock_at,
         p_good,
     )
     return CompiledModel(
-        f"rocksample ({n}, {k})", float(model.discount), model.n_actions, 3, data,
+        f"rocksample ({n}, {k})", float(discount), _SAMPLE + 1 + k, 3, data,
         state_size=0,
     )  # fmt: skip
