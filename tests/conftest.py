@@ -65,5 +65,4 @@ def kinematic_loop(*overrides: str) -> SharedControlLoop:
     """The shared-control loop of the default config on the kinematic arm, with ``--set``
     style ``overrides``."""
     config = load_config(None, ['episode.backend="kinematic"', *overrides])
-    run = build(config)
-    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+    return build(config).loop()

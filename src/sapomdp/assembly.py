@@ -1,30 +1,29 @@
 """The composition root: :func:`build` makes every part of a run from its configuration —
-model, policy, arbitration, arm, operator — with every random stream derived once from
-``episode.seed`` (:class:`~sapomdp.autonomy.run.RandomStreams`). ``sapomdp demo``, sweeps,
-teleop, the ROS node and the bench all start here, so the same seed means the same planner and
-operator streams everywhere."""
+model, policy, arbitrator, belief filter (likelihoods, prior, silence model), arm, operator —
+with every random stream derived once from ``episode.seed``
+(:class:`~sapomdp.autonomy.run.RandomStreams`); :meth:`Run.loop
+<sapomdp.autonomy.run.Run.loop>` puts them together. ``sapomdp demo``, sweeps, teleop, the ROS
+node, the Gymnasium environments and the bench all start here, so the same seed means the same
+planner and operator streams everywhere, and no part reads the configuration after this."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from sapomdp.autonomy.arbitration import ArbitrationMode, Arbitrator
 from sapomdp.autonomy.arm import ArmBackend
+from sapomdp.autonomy.belief_filter import make_belief_filter
 from sapomdp.autonomy.config import ArmKind, SAConfig
 from sapomdp.autonomy.episode import EpisodeResult, StepObserver, run_episode
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import make_operator
-from sapomdp.autonomy.planners import ArbitrationMode, make_policy
+from sapomdp.autonomy.planners import PolicyFactory, make_policy
 from sapomdp.autonomy.run import RandomStreams, Run
 from sapomdp.autonomy.run_directory import StepRecord
-from sapomdp.core.policy import Policy
 from sapomdp.robot.kinematic import KinematicArm
-
-#: Builds the policy for a model: ``(config, model, planner_seed) -> (policy, arbitration)``.
-PolicyFactory = Callable[[SAConfig, SharedAutonomyPOMDP, int], tuple[Policy[Any], ArbitrationMode]]
 
 
 def make_arm(config: SAConfig) -> ArmBackend:
@@ -42,22 +41,30 @@ def make_arm(config: SAConfig) -> ArmBackend:
     raise AssertionError(f"unhandled arm {config.episode.backend}")
 
 
+def make_arbitrator(config: SAConfig, mode: ArbitrationMode) -> Arbitrator:
+    """The arbitrator of ``mode`` (the policy factory's) with ``config.arbitration``'s fixed
+    weight and start of assistance."""
+    return Arbitrator(mode, config.arbitration.weight, config.arbitration.assist_from)
+
+
 def build(
     config: SAConfig,
     *,
     arm: ArmBackend | None = None,
     policy_factory: PolicyFactory = make_policy,
 ) -> Run:
-    """Every part of a run. ``arm`` replaces the configured one (a real or external arm, or
-    one shared between runs); the caller keeps ownership of an arm it hands in."""
+    """Every part of a run (:meth:`Run.loop <sapomdp.autonomy.run.Run.loop>` makes its
+    loop). ``arm`` replaces the configured one (a real or external arm, or one shared between
+    runs); the caller keeps ownership of an arm it hands in."""
     streams = RandomStreams.from_seed(config.episode.seed)
     model = SharedAutonomyPOMDP.from_config(config)
-    policy, arbitration = policy_factory(config, model, streams.planner_seed)
+    policy, mode = policy_factory(config, model, streams.planner_seed)
     return Run(
         config=config,
         model=model,
         policy=policy,
-        arbitration=arbitration,
+        arbitrator=make_arbitrator(config, mode),
+        belief_filter=make_belief_filter(config, model),
         arm=make_arm(config) if arm is None else arm,
         operator=make_operator(config),
         streams=streams,

@@ -34,10 +34,10 @@ def test_the_belief_scores_the_direction_continuously() -> None:
     before = loop.belief
     u = np.array([0.6, 0.8, 0.0])
     record = loop.step_velocity((0.06, 0.08, 0.0))
-    loglik = DirectionLikelihood(0.01, 0.01, loop.config.scene.space).log_likelihood(
+    loglik = DirectionLikelihood(0.01, 0.01, loop.model.space).log_likelihood(
         before.ee, u, 1.0, before.positions
     )
-    expected = loop.updater.update_with_evidence(
+    expected = loop.belief_filter.updater.update_with_evidence(
         before, np.array(record.ee_position), loglik, RANDOM_DIRECTION_LOG_DENSITY
     )
     np.testing.assert_array_equal(loop.belief.log_joint, expected.log_joint)
@@ -47,7 +47,7 @@ def test_keys_keep_today_s_discrete_update() -> None:
     loop = kinematic_loop()
     before = loop.belief
     record = loop.step(1)
-    expected = loop.updater.update(before, np.array(record.ee_position), 1)
+    expected = loop.belief_filter.updater.update(before, np.array(record.ee_position), 1)
     np.testing.assert_array_equal(loop.belief.log_joint, expected.log_joint)
     assert "operator_velocity" not in record.to_json()
 
@@ -57,7 +57,7 @@ def test_zero_command_is_no_input_and_bad_ones_are_refused() -> None:
     before = loop.belief
     record = loop.step_velocity((0.0, 0.0, 0.0))
     assert record.operator_input == "none"
-    expected = loop.updater.update(before, np.array(record.ee_position), 0)
+    expected = loop.belief_filter.updater.update(before, np.array(record.ee_position), 0)
     np.testing.assert_array_equal(loop.belief.log_joint, expected.log_joint)
     with pytest.raises(ValueError, match="finite"):
         loop.step_velocity((math.nan, 0.0, 0.0))

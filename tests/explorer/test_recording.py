@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import PlannerKind
+from sapomdp.assembly import build
+from sapomdp.autonomy.config import PlannerKind, load_config
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import RunWriter, summarize
 from sapomdp.cli import main
 from sapomdp.explorer import recording as rec
 from sapomdp.explorer.episodes import find_episodes
 from sapomdp.explorer.readback import read_recording
-from tests.conftest import kinematic_loop
 
 
 def _rgba(rgb: np.ndarray) -> int:
@@ -121,15 +121,16 @@ def test_demo_recording_reads_back_equal_to_the_run(demo_run: Path, tmp_path: Pa
 
 def test_velocity_steps_and_the_blend_weight_read_back(tmp_path: Path) -> None:
     """Operator velocities (a stick) and the blend policy's reported arbitration weight."""
-    loop = kinematic_loop('planner.kind="blend"')
+    config = load_config(None, ['episode.backend="kinematic"', 'planner.kind="blend"'])
+    loop = build(config).loop()
     run_dir = tmp_path / "stick"
-    writer = RunWriter(run_dir, loop.config)
+    writer = RunWriter(run_dir, config)
     records = []
     for velocity in [(0.05, 0.0, 0.0), (0.0, -0.08, 0.0), (0.0, 0.0, 0.0), (0.02, 0.02, -0.1)]:
         record = loop.step_velocity(velocity, true_goal=2)
         writer.write_step(record)
         records.append(record)
-    writer.write_summary(summarize(loop.config, records, "lemon", 0.0, 1.0))
+    writer.write_summary(summarize(config, records, "lemon", 0.0, 1.0))
     writer.close()
     assert "arbitration_weight" in (run_dir / "timings.jsonl").read_text()
     rrd = tmp_path / "stick.rrd"

@@ -14,8 +14,8 @@ import pytest
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief
+from sapomdp.autonomy.belief_filter import initial_goal_belief
 from sapomdp.autonomy.config import load_config
-from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import make_policy
 from sapomdp.core.belief import CategoricalBelief

@@ -104,7 +104,7 @@ def run_episode(
     decisions = 0  # control steps with an operator input (the grasp motion's are not)
     setup_start = time.perf_counter()
     try:
-        loop = SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+        loop = run.loop()
 
         def emit(record: StepRecord) -> None:
             with _interrupts_between_steps():

@@ -9,34 +9,32 @@ A step may decide the grasp (:meth:`SharedAutonomyPOMDP.grasp_outcome
 robot's ``grasp`` while the operator is silent, with an object within reach; in direct teleop
 only the request). The grasp motion then runs as further control steps
 (:meth:`SharedControlLoop.grasp_records`) and the episode is over.
+
+The loop takes finished parts — model, arm, policy, arbitrator, belief filter — made by
+:func:`sapomdp.assembly.build`; :meth:`sapomdp.autonomy.run.Run.loop` is the one place that
+constructs it.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.arbitration import blend_with_weight, fixed_blend
+from sapomdp.autonomy.arbitration import ArbitrationMode, Arbitrator
 from sapomdp.autonomy.arm import ArmBackend
-from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.config import AssistFrom, Likelihood, Prior, SAConfig, Space
-from sapomdp.autonomy.direction_likelihood import (
-    RANDOM_DIRECTION_LOG_DENSITY,
-    DirectionLikelihood,
-)
+from sapomdp.autonomy.belief import GoalBelief
+from sapomdp.autonomy.belief_filter import BeliefFilter
+from sapomdp.autonomy.config import Space
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
-from sapomdp.autonomy.likelihood import IntentLikelihood, ProgressLikelihood, SeedLikelihood
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.autonomy.run_directory import StepRecord
-from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
 from sapomdp.core.policy import Policy
+from sapomdp.solvers.assistance import WeightedPolicy
 
 #: An action from outside the loop: an action index, a direction (3,) of norm ≤ 1 in units of
 #: the step size, or ``None`` for the planned action.
@@ -51,74 +49,53 @@ def _is_index(action: RobotAction) -> bool:
     return isinstance(action, int | np.integer)
 
 
-def make_likelihood(config: SAConfig, model: SharedAutonomyPOMDP) -> IntentLikelihood:
-    beta = config.belief.temperature
-    if config.belief.likelihood is Likelihood.SEED:
-        return SeedLikelihood(beta)
-    return ProgressLikelihood(beta, model.step_size, model.directions)
-
-
-def initial_goal_belief(config: SAConfig) -> CategoricalBelief:
-    """The prior over goals: ``default_goal_prior`` on the default goal, or uniform."""
-    names = list(config.object_names)
-    n = len(names)
-    if config.model.prior is Prior.UNIFORM or n == 1:
-        return CategoricalBelief.uniform(n)
-    probs = np.full(n, (1.0 - config.model.default_goal_prior) / (n - 1))
-    probs[names.index(config.scene.default_goal)] = config.model.default_goal_prior
-    return CategoricalBelief.from_probs(probs)
-
-
 class SharedControlLoop:
-    """Runs the closed loop on an arm; owns the belief.
+    """Runs the closed loop on an arm; owns the belief. Built by
+    :meth:`sapomdp.autonomy.run.Run.loop` from the parts :func:`sapomdp.assembly.build` makes.
 
     Args:
-        config: the validated run configuration.
         model: the SAPOMDP the planner plans in.
         arm: the arm backend (kinematic, simulated Sawyer, or a real arm).
-        policy: the assistance policy; it reads the belief and never mutates it.
-        arbitration: how the policy's action and the operator's input combine.
+        policy: the assistance policy; it reads the belief and never mutates it. A
+            :class:`~sapomdp.solvers.assistance.WeightedPolicy` also chooses the confidence
+            arbitration's weight.
+        arbitrator: how the policy's action and the operator's input combine; the attribute
+            may be replaced between steps (a teleop session's assistance toggle).
+        belief_filter: the prior and the exact update of the goal belief.
+        ee_start: where each episode starts, m, workspace frame.
+
+    Raises:
+        ValueError: confidence arbitration with a policy that does not choose the weight.
     """
 
     def __init__(
         self,
-        config: SAConfig,
         model: SharedAutonomyPOMDP,
         arm: ArmBackend,
         policy: Policy[GoalBelief],
-        arbitration: ArbitrationMode,
+        arbitrator: Arbitrator,
+        belief_filter: BeliefFilter,
+        ee_start: FloatArray,
     ) -> None:
-        self.config = config
         self.model = model
         self.arm = arm
         self.policy = policy
-        self.arbitration = arbitration
-        self.updater = GoalBeliefUpdater(
-            make_likelihood(config, model),
-            config.model.goal_switch_probability,
-            n_keys=len(model.directions) - 1,
-            grasp_input=model.grasp,
-            grasp_threshold=model.goal_threshold,
-            silence=model.silence,  # the planner's model and the filter share the choice
-        )
-        self.direction_likelihood = DirectionLikelihood(
-            config.belief.temperature, model.step_size, config.scene.space
-        )
-        self.names = config.object_names
+        self._weighted = policy if isinstance(policy, WeightedPolicy) else None
+        if arbitrator.mode is ArbitrationMode.CONFIDENCE and self._weighted is None:
+            raise ValueError(
+                f"confidence arbitration needs a policy that chooses its weight (a "
+                f"WeightedPolicy); {type(policy).__name__} does not"
+            )
+        self.arbitrator = arbitrator
+        self.belief_filter = belief_filter
+        self.ee_start = np.asarray(ee_start, dtype=np.float64)
+        self.names = belief_filter.names
         self.reset()
 
     def reset(self) -> None:
         """Return the arm to ``ee_start`` and the belief to the prior; plan the first action."""
-        ee = self.arm.reset(np.asarray(self.config.scene.ee_start, dtype=np.float64))
-        uses_modes = self.config.belief.likelihood is Likelihood.PROGRESS
-        self._belief = GoalBelief.from_prior(
-            ee,
-            initial_goal_belief(self.config),
-            self.names,
-            self.model.environment.goals,
-            self.config.belief.inconsistency_prior if uses_modes else 0.0,
-            self.model.silence,
-        )
+        ee = self.arm.reset(self.ee_start.copy())
+        self._belief = self.belief_filter.initial(ee)
         self.t = 0
         self.grasping: int | None = None
         self.grasp_result: GraspOutcome | None = None
@@ -129,8 +106,7 @@ class SharedControlLoop:
     def robot_waiting(self) -> bool:
         """The robot holds still and grasps nothing until the operator first acts
         (``arbitration.assist_from = "first_input"``, nothing pressed yet this episode)."""
-        first_input = self.config.arbitration.assist_from is AssistFrom.FIRST_INPUT
-        return first_input and not self._operator_has_acted
+        return self.arbitrator.robot_waits(self._operator_has_acted)
 
     @property
     def belief(self) -> GoalBelief:
@@ -172,7 +148,13 @@ class SharedControlLoop:
     def _plan(self) -> None:
         start = time.perf_counter()
         self._info: dict[str, Any]
-        self._action, self._info = self.policy.action_info(self._belief)
+        self._weight: float | None = None  # the confidence arbitration's α, if chosen
+        if self._weighted is None:
+            self._action, self._info = self.policy.action_info(self._belief)
+        else:
+            decision = self._weighted.weighted_action(self._belief)
+            self._action, self._info = decision.action, decision.info
+            self._weight = decision.arbitration_weight
         self._planning_ms = 1000.0 * (time.perf_counter() - start)
 
     def command_for(self, operator_input: int, robot_action: RobotAction = None) -> FloatArray:
@@ -194,11 +176,7 @@ class SharedControlLoop:
             a = dirs[0 if action == grasp else action]
         else:
             a = np.asarray(action, dtype=np.float64)
-        if self.arbitration is ArbitrationMode.OPERATOR_ONLY:
-            return step * operator_dir
-        if self.arbitration is ArbitrationMode.CONFIDENCE:
-            return blend_with_weight(operator_dir, a, float(self._info["arbitration_weight"]), step)
-        return fixed_blend(operator_dir, a, pressed, self.config.arbitration.weight, step)
+        return self.arbitrator.command(operator_dir, pressed, a, step, self._weight)
 
     def step(
         self,
@@ -246,7 +224,7 @@ class SharedControlLoop:
         if len(given) != 3 or not all(np.isfinite(given)):
             raise ValueError(f"operator velocity {velocity_mps} must be 3 finite numbers (m/s)")
         v = np.array(given)
-        if self.config.scene.space is Space.TWO_D:
+        if self.model.space is Space.TWO_D:
             v[2] = 0.0
         speed = float(np.linalg.norm(v))
         velocity = (given[0], given[1], given[2])
@@ -255,26 +233,18 @@ class SharedControlLoop:
         u = v / speed
         fraction = min(1.0, speed * self.model.dt / self.model.step_size)
         key = 1 + int(np.argmax(self.model.directions[1:] @ u))
-        evidence = None
-        if self.config.belief.likelihood is Likelihood.PROGRESS:
-            loglik = self.direction_likelihood.log_likelihood(
-                self._belief.ee, u, fraction, self._belief.positions
-            )
-            evidence = (loglik, RANDOM_DIRECTION_LOG_DENSITY)
-        return self._advance(key, true_goal, fraction * u, evidence, operator_velocity=velocity)
+        return self._advance(key, true_goal, (u, fraction), operator_velocity=velocity)
 
     def _advance(
         self,
         operator_input: int,
         true_goal: int | None,
-        operator_dir: FloatArray | None = None,
-        evidence: tuple[FloatArray, float] | None = None,
+        direction: tuple[FloatArray, float] | None = None,
         operator_velocity: tuple[float, float, float] | None = None,
         robot_action: RobotAction = None,
     ) -> StepRecord:
         """One step with input index ``operator_input``; a continuous command passes its
-        displacement ``operator_dir`` (step units) and its ``evidence`` (consistent
-        log-likelihoods, random log-density) instead of the key's."""
+        unit ``direction`` and the share of a step it asks for instead of the key's."""
         if self.finished:
             raise RuntimeError("the episode ended with a grasp; reset() to start another")
         self._check_robot_action(robot_action)
@@ -284,14 +254,14 @@ class SharedControlLoop:
             applied = 0  # "none": no motion, no grasp
         ee = self._belief.ee
         index = int(applied) if _is_index(applied) else 0  # a direction is a motion
-        robot = index if self.arbitration is not ArbitrationMode.OPERATOR_ONLY else 0
+        robot = index if self.arbitrator.robot_acts else 0
         target = self.model.grasp_outcome(ee, robot, operator_input)
         ignored = operator_input == self.model.grasp and self.model.reached(ee) is None
         if target is None:
-            if operator_dir is None:
+            if direction is None:
                 command = self.command_for(operator_input, applied)
             else:
-                command = self._arbitrate(operator_dir, True, applied)
+                command = self._arbitrate(direction[1] * direction[0], True, applied)
             achieved = self.arm.apply(command)
         else:
             command, achieved = np.zeros(3), ee.copy()
@@ -299,13 +269,12 @@ class SharedControlLoop:
             # Nothing has happened yet that the belief could learn from: no input, no motion
             # of the robot's, and the operator's intent is not yet on the clock of the
             # goal-switch model. The prior stays exact, at the position the arm holds.
-            self._belief = self._waiting_belief(achieved)
-        elif evidence is None:
-            self._belief = self.updater.update(self._belief, achieved, operator_input)
+            self._belief = self.belief_filter.unchanged(self._belief, achieved)
+        elif direction is None:
+            self._belief = self.belief_filter.update(self._belief, achieved, operator_input)
         else:
-            silence = self.updater.silence_factors(self._belief, operator_input)
-            self._belief = self.updater.update_with_evidence(
-                self._belief, achieved, *evidence, silence
+            self._belief = self.belief_filter.update_direction(
+                self._belief, achieved, operator_input, *direction
             )
         self.t += 1
         if target is None:
@@ -313,6 +282,7 @@ class SharedControlLoop:
         else:
             self.grasping = target
             self._action, self._info, self._planning_ms = self.model.grasp, {}, 0.0
+            self._weight = None
         reached = self.model.reached(achieved)
         return self._record(
             achieved,
@@ -325,14 +295,6 @@ class SharedControlLoop:
             grasp_ignored=ignored,
             operator_velocity=operator_velocity,
         )
-
-    def _waiting_belief(self, ee: FloatArray) -> GoalBelief:
-        """The belief of a step before the operator's first input: the same probabilities at
-        the arm's position ``ee`` (m; a held Sawyer settles by fractions of a millimetre), with a
-        reactive silence history of a robot at rest there."""
-        silence = self.model.silence
-        history = None if silence is None else silence.initial_history(ee)
-        return dataclasses.replace(self._belief, ee=np.asarray(ee, np.float64), history=history)
 
     def grasp_records(self, true_goal: int | None = None) -> Iterator[StepRecord]:
         """Run the decided grasp on the arm, one record per control step of its motion (none

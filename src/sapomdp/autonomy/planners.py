@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from enum import StrEnum
+from collections.abc import Callable
 from typing import Any
 
+from sapomdp.autonomy.arbitration import ArbitrationMode, arbitration_mode
+from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.config import PlannerBackend, PlannerKind, Rollout, SAConfig
 from sapomdp.autonomy.grid import GridPBVISolver
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
@@ -13,20 +15,12 @@ from sapomdp.solvers.assistance import BlendSolver, HindsightSolver, TeleopSolve
 from sapomdp.solvers.momdp_pbvi import MOMDPPBVISolver
 from sapomdp.solvers.pomcp import POMCPSolver, RolloutPolicy, SearchBackend
 
-
-class ArbitrationMode(StrEnum):
-    FIXED = "fixed"  #: robot alone when silent, fixed α while the operator presses
-    CONFIDENCE = "confidence"  #: α from the policy's confidence, always blended
-    OPERATOR_ONLY = "operator_only"  #: direct teleoperation
-
-
-def arbitration_mode(kind: PlannerKind) -> ArbitrationMode:
-    """How the actions of a ``kind`` planner are arbitrated with the operator's input."""
-    if kind is PlannerKind.BLEND:
-        return ArbitrationMode.CONFIDENCE
-    if kind is PlannerKind.TELEOP:
-        return ArbitrationMode.OPERATOR_ONLY
-    return ArbitrationMode.FIXED
+#: Builds the policy for a model: ``(config, model, planner_seed) -> (policy, arbitration)``
+#: (:func:`make_policy`; :func:`sapomdp.assembly.build` takes another, e.g. a replay's wrapper
+#: or the bench's pomdp-py planner).
+PolicyFactory = Callable[
+    [SAConfig, SharedAutonomyPOMDP, int], tuple[Policy[GoalBelief], ArbitrationMode]
+]
 
 
 def make_policy(

@@ -1,18 +1,21 @@
 """The parts of one run and the random streams they draw from, all derived once from
-``episode.seed`` (see :func:`sapomdp.assembly.build`, the one place that builds them)."""
+``episode.seed`` (see :func:`sapomdp.assembly.build`, the one place that builds them), and
+:meth:`Run.loop`, the one place that puts them together into a shared-control loop."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
+from sapomdp.autonomy.arbitration import Arbitrator
 from sapomdp.autonomy.arm import ArmBackend
+from sapomdp.autonomy.belief import GoalBelief
+from sapomdp.autonomy.belief_filter import BeliefFilter
 from sapomdp.autonomy.config import SAConfig
+from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator
-from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.core.policy import Policy
 
 
@@ -43,7 +46,8 @@ class Run:
         config: the validated configuration.
         model: the SAPOMDP the planner plans in.
         policy: the assistance policy (reads the belief, never mutates it).
-        arbitration: how the policy's action and the operator's input combine.
+        arbitrator: how the policy's action and the operator's input combine.
+        belief_filter: the goal belief's prior and exact update (the loop's and the bench's).
         arm: the arm backend.
         operator: the simulated operator (ignored when a person drives).
         streams: the random streams, derived from ``config.episode.seed``.
@@ -52,12 +56,26 @@ class Run:
 
     config: SAConfig
     model: SharedAutonomyPOMDP
-    policy: Policy[Any]
-    arbitration: ArbitrationMode
+    policy: Policy[GoalBelief]
+    arbitrator: Arbitrator
+    belief_filter: BeliefFilter
     arm: ArmBackend
     operator: SimulatedOperator
     streams: RandomStreams
     owns_arm: bool = True
+
+    def loop(self) -> SharedControlLoop:
+        """A shared-control loop of these parts, at the start of its first episode (the arm
+        reset to ``scene.ee_start``, the belief at the prior, the first action planned). The
+        arm and the policy are this run's: one loop at a time."""
+        return SharedControlLoop(
+            self.model,
+            self.arm,
+            self.policy,
+            self.arbitrator,
+            self.belief_filter,
+            np.asarray(self.config.scene.ee_start, dtype=np.float64),
+        )
 
     def close(self) -> None:
         if self.owns_arm:

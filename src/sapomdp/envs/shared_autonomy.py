@@ -38,12 +38,12 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from sapomdp.assembly import build
+from sapomdp.autonomy.arbitration import ArbitrationMode
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.config import ArmKind, OperatorKind, SAConfig
 from sapomdp.autonomy.loop import RobotAction, SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator, make_operator
-from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.autonomy.run import Run
 from sapomdp.core.metrics import entropy_bits
 from sapomdp.core.policy import Policy
@@ -79,8 +79,8 @@ class _AgentActs:
 def _agent_policy(
     config: SAConfig, model: SharedAutonomyPOMDP, seed: int
 ) -> tuple[Policy[Any], ArbitrationMode]:
-    """A :data:`~sapomdp.assembly.PolicyFactory` for :func:`build`: the agent is the policy,
-    arbitrated with the SAPOMDP's fixed blend."""
+    """A :data:`~sapomdp.autonomy.planners.PolicyFactory` for :func:`build`: the agent is the
+    policy, arbitrated with the SAPOMDP's fixed blend."""
     return _AgentActs(), ArbitrationMode.FIXED
 
 
@@ -155,9 +155,7 @@ class SharedAutonomyEnv(gym.Env[dict[str, Any], Any]):
         self.config = base.replace(episode=dataclasses.replace(base.episode, backend=arm_kind))
         self._run: Run = build(self.config, policy_factory=_agent_policy)
         self.model = self._run.model
-        self._loop = SharedControlLoop(
-            self.config, self.model, self._run.arm, self._run.policy, self._run.arbitration
-        )
+        self._loop: SharedControlLoop = self._run.loop()
         self._operator: SimulatedOperator = self._run.operator
         self._viewer: Any = None
         self._framed_for = (0, 0)  # the viewer window size the camera was framed for, px

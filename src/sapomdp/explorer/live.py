@@ -42,7 +42,7 @@ class LiveExplorer:
             stream.connect_grpc(self.served.source_url)
             self._streams.append(stream)
             self._recorder = EpisodeRecorder(stream, self.config, None)
-        self._recorder.log_step(record, timing_of(record), loop.arbitration)
+        self._recorder.log_step(record, timing_of(record), loop.arbitrator.mode)
         self._last_t = record.t
 
     def close(self) -> None:

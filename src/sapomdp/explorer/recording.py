@@ -15,9 +15,9 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from sapomdp.autonomy.arbitration import ArbitrationMode, arbitration_mode
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.autonomy.planners import ArbitrationMode, arbitration_mode
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.explorer.episodes import Episode, Timing
 

@@ -25,12 +25,13 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.assembly import PolicyFactory, build, make_arm
+from sapomdp.assembly import build, make_arm
+from sapomdp.autonomy.arbitration import ArbitrationMode
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.config import PlannerKind, SAConfig
 from sapomdp.autonomy.episode import run_episode
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
-from sapomdp.autonomy.planners import ArbitrationMode, make_policy
+from sapomdp.autonomy.planners import PolicyFactory, make_policy
 from sapomdp.autonomy.run_directory import StepRecord, read_step_lines
 from sapomdp.core.policy import Policy
 from sapomdp.errors import UserError

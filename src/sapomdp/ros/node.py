@@ -82,10 +82,8 @@ def _build_loop(config: SAConfig, arm: ArmBackend | None) -> SharedControlLoop:
     or, when ``arm`` is ``None``, the simulated arm ``config.episode.backend`` names. Building
     the loop resets the arm (an :class:`ExternalArm` waits for its first pose)."""
     from sapomdp.assembly import build
-    from sapomdp.autonomy.loop import SharedControlLoop
 
-    run = build(config, arm=arm)
-    return SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+    return build(config, arm=arm).loop()
 
 
 class SapomdpNode:

@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from sapomdp.core.belief import CategoricalBelief
+
+BeliefT_contra = TypeVar("BeliefT_contra", contravariant=True)
 
 
 class GoalBeliefLike(Protocol):
@@ -89,15 +91,47 @@ class BlendSolver:
 
 
 @dataclass(frozen=True)
+class WeightedAction:
+    """A decision with the share of the command the policy asks for.
+
+    Attributes:
+        action: the action index.
+        arbitration_weight: α in [0, 1], the robot's share of the command
+            (:class:`~sapomdp.autonomy.arbitration.Arbitrator`'s confidence mode).
+        info: what the planner reports about it (recorded in ``timings.jsonl``).
+    """
+
+    action: int
+    arbitration_weight: float
+    info: dict[str, Any]
+
+
+@runtime_checkable
+class WeightedPolicy(Protocol[BeliefT_contra]):
+    """A policy that also chooses the arbitration weight (predict-then-blend)."""
+
+    def action(self, belief: BeliefT_contra) -> int: ...
+
+    def action_info(self, belief: BeliefT_contra) -> tuple[int, dict[str, Any]]: ...
+
+    def weighted_action(self, belief: BeliefT_contra) -> WeightedAction: ...
+
+
+@dataclass(frozen=True)
 class BlendPolicy:
     model: GoalDirectedModel
     max_weight: float
     grasp_confidence: float
 
     def action(self, belief: GoalBeliefLike) -> int:
-        return self.action_info(belief)[0]
+        return self.weighted_action(belief).action
 
     def action_info(self, belief: GoalBeliefLike) -> tuple[int, dict[str, Any]]:
+        decision = self.weighted_action(belief)
+        return decision.action, decision.info
+
+    def weighted_action(self, belief: GoalBeliefLike) -> WeightedAction:
+        """Toward the most likely goal (or its grasp), with ``α`` from the confidence in it."""
         start = time.perf_counter()
         probs = belief.goals.probs
         goal = int(np.argmax(probs))
@@ -111,7 +145,7 @@ class BlendPolicy:
             action = self.model.greedy_action(belief.ee, goal)
         info = {"predicted_goal": goal, "arbitration_weight": weight}
         info["planning_s"] = time.perf_counter() - start
-        return action, info
+        return WeightedAction(action, weight, info)
 
 
 @dataclass(frozen=True)

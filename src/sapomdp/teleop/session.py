@@ -17,14 +17,14 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from sapomdp.assembly import PolicyFactory, build
+from sapomdp.assembly import build
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.episode import StepObserver
 from sapomdp.autonomy.geometry import FloatArray
 from sapomdp.autonomy.grasp import GraspOutcome
 from sapomdp.autonomy.loop import SharedControlLoop
-from sapomdp.autonomy.planners import ArbitrationMode, make_policy
+from sapomdp.autonomy.planners import PolicyFactory, make_policy
 from sapomdp.autonomy.run_directory import RunWriter, StepRecord
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.metrics import entropy_bits
@@ -60,8 +60,8 @@ class TeleopSession:
         self._observers = tuple(observers)
         run = build(config, arm=arm, policy_factory=policy_factory)
         self.model = run.model
-        self._assisted_mode = run.arbitration
-        self.loop = SharedControlLoop(config, self.model, arm, run.policy, run.arbitration)
+        self._assisted = run.arbitrator
+        self.loop: SharedControlLoop = run.loop()
         self.hold_steps = config.teleop.hold_steps
         self.input_names = self.model.observation_names()
         self.assistance = True
@@ -107,9 +107,7 @@ class TeleopSession:
                 self._held_left = self.hold_steps
         elif action is Action.TOGGLE_ASSISTANCE:
             self.assistance = not self.assistance
-            self.loop.arbitration = (
-                self._assisted_mode if self.assistance else ArbitrationMode.OPERATOR_ONLY
-            )
+            self.loop.arbitrator = self._assisted if self.assistance else self._assisted.direct()
         elif action is Action.RESET:
             self.loop.reset()
             self.episode += 1

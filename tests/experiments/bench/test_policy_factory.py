@@ -1,7 +1,7 @@
 from __future__ import annotations
 
+from sapomdp.autonomy.arbitration import ArbitrationMode
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.experiments.bench.policy_factory import pomdp_py_factory
 from sapomdp.experiments.bench.simulation_rates import sa_setup
 

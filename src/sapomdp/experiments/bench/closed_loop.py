@@ -10,7 +10,7 @@ from sapomdp.autonomy.geometry import distances
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator
-from sapomdp.experiments.bench.policy_factory import PolicyFactory
+from sapomdp.autonomy.planners import PolicyFactory
 
 
 def step_reward(
@@ -37,7 +37,7 @@ def _build_loop(
     closes ``loop.arm``."""
     run = build(config, policy_factory=factory)
     try:
-        loop = SharedControlLoop(config, run.model, run.arm, run.policy, run.arbitration)
+        loop = run.loop()
     except BaseException:
         run.close()
         raise

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.planners import make_policy
+from sapomdp.autonomy.planners import PolicyFactory, make_policy
 from sapomdp.experiments.bench.closed_loop import closed_loop_episode
 from sapomdp.experiments.bench.model_episode import model_episode
 from sapomdp.experiments.bench.paper import with_overrides
-from sapomdp.experiments.bench.policy_factory import PolicyFactory, pomdp_py_factory
+from sapomdp.experiments.bench.policy_factory import pomdp_py_factory
 from sapomdp.experiments.bench.settings import BenchSettings
 from sapomdp.experiments.stats import mean_standard_error
 

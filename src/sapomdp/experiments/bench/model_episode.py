@@ -4,46 +4,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
+from sapomdp.autonomy.belief import GoalBelief
+from sapomdp.autonomy.belief_filter import BeliefFilter, make_belief_filter
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.loop import initial_goal_belief, make_likelihood
-from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
+from sapomdp.autonomy.model import SharedAutonomyPOMDP
+from sapomdp.autonomy.planners import PolicyFactory
 from sapomdp.core.policy import Policy
-from sapomdp.experiments.bench.policy_factory import PolicyFactory
 
 
-def _build_model_run(
+def build_model_run(
     config: SAConfig, factory: PolicyFactory, seed: int
-) -> tuple[SharedAutonomyPOMDP, Policy[GoalBelief], GoalBeliefUpdater]:
-    """The model of ``config``, the policy ``factory`` makes with ``seed`` and the exact goal
-    belief's updater."""
+) -> tuple[SharedAutonomyPOMDP, Policy[GoalBelief], BeliefFilter]:
+    """The model of ``config``, the policy ``factory`` makes with ``seed`` and the belief
+    filter — the loop's (:func:`~sapomdp.autonomy.belief_filter.make_belief_filter`, as
+    :func:`sapomdp.assembly.build` makes it)."""
     model = SharedAutonomyPOMDP.from_config(config)
     policy, _ = factory(config, model, seed)
-    updater = GoalBeliefUpdater(
-        make_likelihood(config, model),
-        config.model.goal_switch_probability,
-        n_keys=len(model.directions) - 1,
-        grasp_input=model.grasp,
-        grasp_threshold=model.goal_threshold,
-    )
-    return model, policy, updater
+    return model, policy, make_belief_filter(config, model)
 
 
 def model_episode(
     config: SAConfig, factory: PolicyFactory, seed: int, horizon: int
 ) -> dict[str, float]:
-    """One episode *in the planner's own model*: the goal drawn from the prior, the operator's
-    keys and the arm's motion sampled by :meth:`SharedAutonomyPOMDP.step`, the exact belief
-    updated from them. Returns the discounted return over at most ``horizon`` steps — the
-    quantity POMCP maximises (γ^horizon makes the rest negligible) — as ``model_return``."""
-    model, policy, updater = _build_model_run(config, factory, seed)
+    """One episode *in the planner's own model*: the goal (and under adaptive silence the
+    operator's kind) drawn from the prior, the operator's keys and the arm's motion sampled by
+    :meth:`SharedAutonomyPOMDP.step`, the loop's belief filter updated from them. Returns the
+    discounted return over at most ``horizon`` steps — the quantity POMCP maximises
+    (γ^horizon makes the rest negligible) — as ``model_return``."""
+    model, policy, belief_filter = build_model_run(config, factory, seed)
     env = np.random.default_rng(np.random.SeedSequence([seed, 1]))
-    prior = initial_goal_belief(config)
-    state = SAState(np.asarray(config.scene.ee_start, dtype=np.float64), prior.sample(env))
-    belief = GoalBelief.from_prior(
-        state.ee, prior, config.object_names, model.environment.goals,
-        config.belief.inconsistency_prior,
-    )  # fmt: skip
+    belief = belief_filter.initial(np.asarray(config.scene.ee_start, dtype=np.float64))
+    state = belief.sample(env)
     total, discount = 0.0, 1.0
     for _ in range(horizon):
         step = model.step(state, policy.action(belief), env)
@@ -51,6 +42,6 @@ def model_episode(
         discount *= model.discount
         if step.terminal:
             break
-        belief = updater.update(belief, step.next_state.ee, step.observation)
+        belief = belief_filter.update(belief, step.next_state.ee, step.observation)
         state = step.next_state
     return {"model_return": total}

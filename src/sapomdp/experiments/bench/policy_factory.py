@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
+from sapomdp.autonomy.arbitration import ArbitrationMode
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.autonomy.planners import ArbitrationMode
+from sapomdp.autonomy.planners import PolicyFactory
 from sapomdp.core.policy import Policy
 from sapomdp.solvers.pomcp import POMCPSolver
-
-#: ``(config, model, seed) -> (policy, arbitration)``, the signature of ``make_policy``.
-PolicyFactory = Callable[
-    [SAConfig, SharedAutonomyPOMDP, int], tuple[Policy[GoalBelief], ArbitrationMode]
-]
 
 
 def pomdp_py_factory(decision_s: float) -> PolicyFactory:

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.belief import GoalBelief
+from sapomdp.autonomy.belief_filter import make_belief_filter
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.experiments.bench.settings import BenchSettings
@@ -27,12 +27,8 @@ TIGER_EXPLORATION = 100.0  #: UCB constant on Tiger (rewards span −100..10)
 def sa_setup(config: SAConfig) -> tuple[SharedAutonomyPOMDP, GoalBelief]:
     """The paper's 3-object SAPOMDP and the belief at the start of an episode."""
     model = SharedAutonomyPOMDP.from_config(config)
-    belief = GoalBelief.from_prior(
-        np.asarray(config.scene.ee_start, dtype=np.float64),
-        initial_goal_belief(config),
-        config.object_names,
-        model.environment.goals,
-        config.belief.inconsistency_prior,
+    belief = make_belief_filter(config, model).initial(
+        np.asarray(config.scene.ee_start, dtype=np.float64)
     )
     return model, belief
 

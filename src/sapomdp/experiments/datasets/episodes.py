@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from sapomdp.autonomy.belief_filter import initial_goal_belief
 from sapomdp.autonomy.config import SAConfig, config_from_mapping
-from sapomdp.autonomy.loop import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import (
     CONFIG_FILE,
