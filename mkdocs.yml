@@ -79,6 +79,7 @@ nav:
       - From the paper to the code: concepts/paper-to-code.md
       - Planners: concepts/planners.md
       - "Compiled models: the contract": compiled-models.md
+      - "The composition root: build() and Run.loop()": composition-root.md
       - Operators who react, and silence: concepts/operators.md
       - Limits and known gaps: concepts/limits.md
   - Results:

@@ -1,7 +1,7 @@
 from __future__ import annotations
 
+from sapomdp.autonomy.arbitration import ArbitrationMode
 from sapomdp.autonomy.config import SAConfig
-from sapomdp.autonomy.planners import ArbitrationMode
 from sapomdp.benchmarks.speed.policy_factory import pomdp_py_factory
 from sapomdp.benchmarks.speed.simulation_rates import sa_setup
 
