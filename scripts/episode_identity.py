@@ -45,7 +45,7 @@ def _loader() -> Any:
     try:
         from sapomdp.config import load  # type: ignore[import-not-found, unused-ignore]
     except ImportError:
-        from sapomdp.experiments.scenarios import (  # type: ignore[import-not-found, unused-ignore]
+        from sapomdp.config.scenarios import (  # type: ignore[import-not-found, unused-ignore]
             load_scenario as load,
         )
     return load

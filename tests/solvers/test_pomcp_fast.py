@@ -14,7 +14,7 @@ import pytest
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief
-from sapomdp.autonomy.loop import initial_goal_belief
+from sapomdp.autonomy.belief_filter import initial_goal_belief
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.planners import make_policy
 from sapomdp.config import load
