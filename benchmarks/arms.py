@@ -1,6 +1,6 @@
 """Each robosuite arm on the paper's table: reach, grasps of the shipped objects, real-time factor.
 
-For every arm (``--robots``, default all of :class:`~sapomdp.autonomy.config.RobotName`), with
+For every arm (``--robots``, default all of :class:`~sapomdp.config.RobotName`), with
 ``configs/paper.toml`` and ``robot.name`` set:
 
 - reach: the grip site, pointing down at z = 0.90 m (workspace frame, 10 cm over the table) on
@@ -56,11 +56,11 @@ def _reach(arm: Any, start: np.ndarray, height: float) -> float:
 
 def measure(robot: str, episodes: int) -> dict[str, Any]:
     from sapomdp.assembly import run_config
-    from sapomdp.autonomy.config import load_config
+    from sapomdp.config import load
     from sapomdp.robot.robosuite_arm import RobosuiteArm
 
     base = [f'robot.name="{robot}"', "episode.backend=robosuite"]
-    config = load_config(CONFIG, base)
+    config = load(CONFIG, base)
     t0 = time.perf_counter()
     arm = RobosuiteArm.from_config(config)
     build_s = time.perf_counter() - t0
@@ -88,7 +88,7 @@ def measure(robot: str, episodes: int) -> dict[str, Any]:
         out["physics_rtf_cpu"] = n * config.model.dt / (time.process_time() - c0)
         sim_s = wall_s = cpu_s = 0.0
         for seed in range(episodes):
-            cfg = load_config(CONFIG, [*base, f"episode.seed={seed}"])
+            cfg = load(CONFIG, [*base, f"episode.seed={seed}"])
             t0, c0 = time.perf_counter(), time.process_time()
             result = run_config(cfg, None, arm=arm)
             wall_s += time.perf_counter() - t0
@@ -103,7 +103,7 @@ def measure(robot: str, episodes: int) -> dict[str, Any]:
 
 
 def main() -> None:
-    from sapomdp.autonomy.config import RobotName
+    from sapomdp.config import RobotName
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", nargs="+", default=[r.value for r in RobotName])

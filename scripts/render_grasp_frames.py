@@ -18,7 +18,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 
-from sapomdp.autonomy.config import load_config
+from sapomdp.config import load
 from sapomdp.robot.robosuite_arm import CameraView, RobosuiteArm, table_frame
 
 
@@ -30,7 +30,7 @@ def main() -> None:
     parser.add_argument("--azimuth", type=float, default=180.0, help="camera azimuth, deg")
     parser.add_argument("--set", action="append", default=[], help="config override KEY=VALUE")
     args = parser.parse_args()
-    config = load_config(args.config, args.set)
+    config = load(args.config, args.set)
     position_ws = np.asarray(
         next(o.position for o in config.scene.objects if o.name == args.object), dtype=np.float64
     )

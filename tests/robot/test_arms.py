@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.config import RobotName, load_config
+from sapomdp.config import RobotName, load
 from sapomdp.errors import UserError
 from sapomdp.robot.robosuite_arm import RobosuiteArm
 
@@ -42,7 +42,7 @@ ARMS = [robot for robot in RobotName if robot is not RobotName.SAWYER]
 def test_a_rational_operator_gets_each_object_lifted(
     robot: RobotName, paper_config_path: Path, tmp_path: Path
 ) -> None:
-    base = load_config(paper_config_path, [f'robot.name="{robot.value}"'])
+    base = load(paper_config_path, [f'robot.name="{robot.value}"'])
     arm = RobosuiteArm.from_config(base, render_size=(160, 120))
     lifted: dict[str, float] = {}
     try:
@@ -50,7 +50,7 @@ def test_a_rational_operator_gets_each_object_lifted(
         table_top = arm.frame.to_workspace((0.0, 0.0, 0.8))[2]
         assert arm._grasp_low[2] == pytest.approx(table_top + arm.gripper.tip_depth_m + 0.002)
         for goal in OBJECTS:
-            config = load_config(
+            config = load(
                 paper_config_path,
                 [
                     f'robot.name="{robot.value}"',
@@ -80,7 +80,7 @@ def test_an_object_beyond_the_arms_reach_is_one_line() -> None:
 
 def test_an_object_wider_than_the_open_fingers_is_one_line() -> None:
     box = '[{name="box", position=[0.6, 0, 0.83], model="can", scale=1.2}]'
-    spec = load_config(
+    spec = load(
         None, [f"scene.objects={box}", 'scene.default_goal="box"', "operator.kind=silent"]
     ).scene.objects[0]
     wide = r"'box' is 6\.\d cm wide where it is grasped \(along y\); the Sawyer's gripper opens"

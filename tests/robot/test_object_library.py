@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sapomdp.autonomy.config import load_config
+from sapomdp.config import load
 from sapomdp.errors import UserError
 from sapomdp.robot.robosuite_arm import RobosuiteArm
 
@@ -43,7 +43,7 @@ def test_library_and_file_objects_are_grasped_and_lifted(tmp_path: Path) -> None
         f'{{name="box", position=[0.72, -0.2, 0.83], file="{box}", mass=0.05}}, '
         f'{{name="cup", position=[0.72, 0.05, 0.83], file="{cup}", scale=0.9}}]'
     )
-    config = load_config(
+    config = load(
         None,
         [
             'robot.name="Panda"',
@@ -74,7 +74,7 @@ def test_library_and_file_objects_are_grasped_and_lifted(tmp_path: Path) -> None
 
 
 def test_a_mesh_that_does_not_load_is_one_line(tmp_path: Path) -> None:
-    from sapomdp.autonomy.config import SceneObject
+    from sapomdp.config import SceneObject
     from sapomdp.robot.table_env import make_scene_object
 
     broken = tmp_path / "broken.stl"

@@ -6,9 +6,9 @@ recording."""
 
 from __future__ import annotations
 
-from sapomdp.autonomy.config import SAConfig
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.run_directory import StepRecord
+from sapomdp.config import SAConfig
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 from sapomdp.explorer.viewer import live_stream
 
@@ -42,7 +42,7 @@ class LiveExplorer:
             stream.connect_grpc(self.served.source_url)
             self._streams.append(stream)
             self._recorder = EpisodeRecorder(stream, self.config, None)
-        self._recorder.log_step(record, timing_of(record), loop.arbitration)
+        self._recorder.log_step(record, timing_of(record), loop.arbitrator.mode)
         self._last_t = record.t
 
     def close(self) -> None:

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import ObjectModel
+from sapomdp.config import ObjectModel
 from sapomdp.errors import UserError
 from sapomdp.robot.robosuite_runtime import import_robosuite
 

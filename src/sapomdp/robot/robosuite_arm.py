@@ -1,6 +1,6 @@
 """A simulated robosuite arm behind the :class:`~sapomdp.autonomy.arm.ArmBackend` protocol.
 
-robosuite provides the arm (:class:`~sapomdp.autonomy.config.RobotName`: Sawyer, Panda, UR5e,
+robosuite provides the arm (:class:`~sapomdp.config.RobotName`: Sawyer, Panda, UR5e,
 Kinova3, IIWA, Jaco), its meshes and default gripper, and the operational-space controller (OSC,
 position only, inside robosuite's ``BASIC`` composite controller). The scene — table, robosuite's
 lemon, a bowl and a spoon built from primitives, or library and user objects — is
@@ -46,15 +46,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sapomdp.autonomy.arm import Vec3
-from sapomdp.autonomy.config import RobotName
 from sapomdp.autonomy.grasp import GraspOutcome, GraspStep, finished
+from sapomdp.config import RobotName
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
 from sapomdp.robot.osc_grasp import GraspMotion, grasp_motion
 
 if TYPE_CHECKING:
-    from sapomdp.autonomy.config import SAConfig
-    from sapomdp.autonomy.config import SceneObject as ObjectSpec
+    from sapomdp.config import SAConfig
+    from sapomdp.config import SceneObject as ObjectSpec
     from sapomdp.robot.table_env import SapomdpTableEnv
 
 #: Table footprint and top in the world frame (robosuite's Lift table), m.

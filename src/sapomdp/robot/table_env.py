@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from sapomdp.autonomy.config import ObjectModel
-from sapomdp.autonomy.config import SceneObject as ObjectSpec
+from sapomdp.config import ObjectModel
+from sapomdp.config import SceneObject as ObjectSpec
 from sapomdp.errors import UserError
 from sapomdp.robot.robosuite_runtime import import_robosuite
 
