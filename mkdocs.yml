@@ -75,11 +75,13 @@ nav:
       - Gymnasium and datasets: tutorials/gymnasium.md
       - "The explorer: sapomdp view, tree": explorer.md
       - The Sawyer in MuJoCo: tutorials/sawyer.md
+      - "Your arm, your objects": arms.md
   - How it works:
       - From the paper to the code: concepts/paper-to-code.md
       - Planners: concepts/planners.md
       - "Compiled models: the contract": compiled-models.md
       - "The composition root: build() and Run.loop()": composition-root.md
+      - "The config package": configuration-package.md
       - Operators who react, and silence: concepts/operators.md
       - Limits and known gaps: concepts/limits.md
   - Results:
@@ -93,7 +95,9 @@ nav:
       - Configuration: reference/configuration.md
       - API:
           - api/index.md
+          - sapomdp.config: api/sapomdp.config.md
           - sapomdp.core: api/sapomdp.core.md
+          - sapomdp.compiled: api/sapomdp.compiled.md
           - sapomdp.solvers: api/sapomdp.solvers.md
           - sapomdp.problems: api/sapomdp.problems.md
           - sapomdp.autonomy: api/sapomdp.autonomy.md

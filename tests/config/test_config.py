@@ -95,11 +95,11 @@ BAD = [
     ),
     (
         ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="can", scale=0}]'],
-        "scene.objects: 'cup': scale = 0.0 must be in (0, 10.0]",
+        "scene.objects: 'cup': scale = 0.0 must be in (0, 10]",
     ),
     (
         ['scene.objects=[{name="cup", position=[0.6, 0, 0.83], model="can", mass=-1}]'],
-        "scene.objects: 'cup': mass = -1.0 must be in [0, 5.0] kg",
+        "scene.objects: 'cup': mass = -1.0 must be in [0, 5] kg",
     ),
 ]
 

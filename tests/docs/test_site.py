@@ -74,7 +74,7 @@ def _the_api_pages_carry_the_docstrings(site: Path) -> None:
     assert "SharedControlLoop" in autonomy
     # a package with sub-packages on their own pages documents each object once
     experiments = (site / "api/sapomdp.experiments/index.html").read_text(encoding="utf-8")
-    assert "sapomdp.config.scenarios" in experiments
+    assert "sapomdp.experiments.sweep" in experiments
     benchmarks = (site / "api/sapomdp.benchmarks/index.html").read_text(encoding="utf-8")
     assert 'id="sapomdp.benchmarks.speed.run' not in benchmarks
     speed = (site / "api/sapomdp.benchmarks.speed/index.html").read_text(encoding="utf-8")

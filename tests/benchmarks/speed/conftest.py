@@ -18,7 +18,10 @@ TINY = BenchSettings(
     episodes=2,
     model_episodes=3,
     model_horizon=4,
-    decision_s=0.002,
+    # pomdp-py's POUCT checks its time budget before its first simulation and fails with an
+    # empty tree when the budget has passed by then (a descheduled process on a loaded machine
+    # loses a few ms): 20 ms leaves room for that, 2 ms did not.
+    decision_s=0.02,
     cold_compile=False,
     toolkit_sims=100,
     tag_solve_s=0.5,
