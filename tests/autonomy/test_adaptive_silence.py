@@ -39,9 +39,15 @@ point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) 
 steps = st.lists(st.tuples(st.integers(0, 7), point), min_size=1, max_size=10)
 
 
-def _adaptive(reactive_prior: float, open_loop_press: float = 0.5) -> ReactiveSilence:
+def _adaptive(
+    reactive_prior: float, open_loop_press: float = 0.5, hold_steps: int = 1
+) -> ReactiveSilence:
     return dataclasses.replace(
-        REACTIVE, adaptive=True, open_loop_press=open_loop_press, reactive_prior=reactive_prior
+        REACTIVE,
+        adaptive=True,
+        open_loop_press=open_loop_press,
+        reactive_prior=reactive_prior,
+        hold_steps=hold_steps,
     )
 
 
@@ -72,11 +78,16 @@ def _run(silence: ReactiveSilence | None, inconsistency: float, moves: list) -> 
     reactive_prior=st.floats(0.0, 1.0),
     inconsistency=st.floats(0.0, 0.9),
     open_loop_press=st.floats(0.01, 0.99),
+    hold_steps=st.integers(1, 3),
 )
 def test_the_joint_stays_a_finite_distribution(
-    moves: list, reactive_prior: float, inconsistency: float, open_loop_press: float
+    moves: list,
+    reactive_prior: float,
+    inconsistency: float,
+    open_loop_press: float,
+    hold_steps: int,
 ) -> None:
-    silence = _adaptive(reactive_prior, open_loop_press)
+    silence = _adaptive(reactive_prior, open_loop_press, hold_steps)
     belief = _run(silence, inconsistency, moves)
     assert belief.log_joint.shape == (3, 3)
     assert not np.any(np.isnan(belief.log_joint))
@@ -91,14 +102,17 @@ def test_the_joint_stays_a_finite_distribution(
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(moves=steps)
-def test_a_one_hot_kind_prior_is_the_ignore_or_the_reactive_filter(moves: list) -> None:
+@given(moves=steps, hold_steps=st.integers(1, 3))
+def test_a_one_hot_kind_prior_is_the_ignore_or_the_reactive_filter(
+    moves: list, hold_steps: int
+) -> None:
     """No inconsistent mode and the kind prior one-hot: open-loop is ``ignore`` (its factor is
-    the same for every goal), reactive is ``reactive``."""
-    open_loop = _run(_adaptive(0.0), 0.0, moves)
+    the same for every goal), reactive is ``reactive``; a held key changes nothing then (it
+    only keeps the kind where it was)."""
+    open_loop = _run(_adaptive(0.0, hold_steps=hold_steps), 0.0, moves)
     ignore = _run(None, 0.0, moves)
     np.testing.assert_allclose(open_loop.goals.probs, ignore.goals.probs, rtol=1e-9, atol=1e-15)
-    reactive = _run(_adaptive(1.0), 0.0, moves)
+    reactive = _run(_adaptive(1.0, hold_steps=hold_steps), 0.0, moves)
     matched = _run(REACTIVE, 0.0, moves)
     np.testing.assert_allclose(reactive.goals.probs, matched.goals.probs, rtol=1e-9, atol=1e-15)
     assert reactive.history is not None and matched.history is not None
@@ -120,6 +134,38 @@ def test_presses_while_the_robot_goes_the_operators_way_say_open_loop() -> None:
         silent = updater.update(silent, ee, 0)
     assert pressing.p_reactive < 0.05 < 0.95 < silent.p_reactive
     assert pressing.goals.probs[1] > 0.9 and silent.goals.probs[1] > 0.9
+
+
+def test_a_held_key_is_one_press_for_the_kind() -> None:
+    """The robot heads to goal b (silent operator: reactive-looking), then the operator presses
+    a key toward a, holding it: with a hold of two steps the repeat moves the goal belief but
+    leaves every mode's probability as the first press left it; the key pressed a third time
+    is a new press and counts again. Without a hold each repeat counts."""
+    toward_a = 1 + int(np.argmax(DIRS[1:] @ (GOALS[0] - CENTRE)))
+    beliefs = {}
+    for hold in (1, 2):
+        silence = _adaptive(0.5, hold_steps=hold)
+        updater = _updater(silence)
+        belief = _belief(silence, 0.1, CategoricalBelief.uniform(3))
+        ee = CENTRE.copy()
+        for _ in range(6):
+            ee = ee + STEP * (GOALS[1] - ee) / np.linalg.norm(GOALS[1] - ee)
+            belief = updater.update(belief, ee, 0)
+        trail = [belief]
+        for _ in range(3):
+            ee = ee + STEP * (GOALS[1] - ee) / np.linalg.norm(GOALS[1] - ee)
+            trail.append(updater.update(trail[-1], ee, toward_a))
+        beliefs[hold] = trail
+    held = beliefs[2]
+    modes = [np.logaddexp.reduce(b.log_joint, axis=1) for b in held]
+    assert held[1].held_key == toward_a and held[1].hold_left == 1
+    assert not np.allclose(modes[1], modes[0])  # the press: evidence about the kind
+    np.testing.assert_allclose(modes[2], modes[1], rtol=0, atol=1e-12)  # its repeat: none
+    assert held[2].hold_left == 0 and held[3].hold_left == 1  # the third is a new press
+    assert not np.allclose(modes[3], modes[2])
+    assert held[2].goals.probs[0] > held[1].goals.probs[0]  # the repeat still says "goal a"
+    assert beliefs[1][2].p_reactive < held[2].p_reactive  # counted twice without a hold
+    assert beliefs[1][1].p_reactive == pytest.approx(held[1].p_reactive, rel=1e-12)
 
 
 def test_the_planners_state_carries_the_kind() -> None:
@@ -195,3 +241,5 @@ def test_pbvi_refuses_adaptive_silence_in_one_line() -> None:
         load_config(None, ['belief.silence="adaptive"', 'planner.kind="pbvi"'])
     with pytest.raises(UserError, match="reactive_prior"):
         load_config(None, ["belief.reactive_prior=1.5"])
+    with pytest.raises(UserError, match="silence_hold"):
+        load_config(None, ["belief.silence_hold=-0.1"])

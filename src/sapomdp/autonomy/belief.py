@@ -14,11 +14,13 @@ operator's reaction depends on (``history``) and every step, with or without inp
 Under adaptive silence a third mode, ``REACTIVE``, is the consistent operator who presses when
 the robot does not go their way; ``CONSISTENT`` is then the open-loop presser and
 ``INCONSISTENT`` presses random keys at the open-loop rate: the filter infers the operator's
-kind with the goal.
+kind with the goal. A key repeated while it is held (``ReactiveSilence.hold_steps``) is one
+press: it is evidence about the goal but leaves each mode's probability where it was.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -54,13 +56,16 @@ class GoalBelief:
     (operator mode × goal), log-probabilities of shape (2, N) — consistent, inconsistent — or
     (3, N) under adaptive silence (open-loop, inconsistent, reactive). ``history``: under
     reactive or adaptive silence the positions before ``ee``, oldest first (H, 3), m; else
-    ``None``."""
+    ``None``. ``held_key``, ``hold_left``: under adaptive silence the key of the press still
+    being held and for how many more steps its repeats are the same press (0, 0: none)."""
 
     ee: FloatArray
     log_joint: FloatArray
     names: tuple[str, ...]
     positions: FloatArray
     history: FloatArray | None = None
+    held_key: int = 0
+    hold_left: int = 0
 
     @classmethod
     def from_prior(
@@ -191,7 +196,31 @@ class GoalBeliefUpdater:
             )
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
         silence = self.silence_factors(belief, operator_input)
-        return self.update_with_evidence(belief, ee_after, loglik, random_key, silence)
+        updated = self.update_with_evidence(belief, ee_after, loglik, random_key, silence)
+        return self._with_hold(belief, updated, operator_input)
+
+    def _with_hold(self, before: GoalBelief, after: GoalBelief, operator_input: int) -> GoalBelief:
+        """Under adaptive silence, ``after`` with the held press moved on; a repeat of the held
+        key keeps each mode's probability of ``before`` (the goal evidence within each mode
+        stays). Without adaptive silence ``after`` itself."""
+        silence = self.silence
+        if silence is None or not silence.adaptive:
+            return after
+        repeat = operator_input != 0 and operator_input == before.held_key and before.hold_left > 0
+        log_joint = after.log_joint
+        if repeat:
+            with np.errstate(invalid="ignore"):  # a mode without mass (−inf) keeps none
+                mass_before = np.logaddexp.reduce(before.log_joint, axis=1, keepdims=True)
+                mass_after = np.logaddexp.reduce(after.log_joint, axis=1, keepdims=True)
+                log_joint = np.where(
+                    np.isfinite(mass_after), after.log_joint - mass_after + mass_before, -np.inf
+                )
+            held, left = operator_input, before.hold_left - 1
+        elif operator_input not in (0, self.grasp_input):
+            held, left = operator_input, silence.hold_steps - 1
+        else:
+            held, left = 0, 0
+        return dataclasses.replace(after, log_joint=log_joint, held_key=held, hold_left=left)
 
     def silence_factors(self, belief: GoalBelief, operator_input: int) -> FloatArray | None:
         """The silence model's log-factor of a step with ``operator_input`` (0 = none, anything
@@ -251,7 +280,8 @@ class GoalBeliefUpdater:
         Correct, normalise and predict as :meth:`update` does. ``silence_log_factors`` (N,) or
         (modes, N): the silence model's factor of the step's input, added to every mode or per
         mode (:meth:`ReactiveSilence.log_factors`); the history moves on under reactive silence
-        whether or not a factor is given."""
+        whether or not a factor is given. No press is held afterwards (a continuous command has
+        no key to hold; :meth:`update` tracks the held key)."""
         loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
         evidence = np.tile(loglik, (belief.log_joint.shape[0], 1))
         evidence[INCONSISTENT] = random_log_likelihood

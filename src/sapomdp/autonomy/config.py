@@ -175,6 +175,10 @@ class BeliefConfig:
     #: ``adaptive`` silence: prior probability that a consistent operator is reactive (the
     #: rest: an open-loop presser); the inconsistent kind keeps ``inconsistency_prior``
     reactive_prior: float = 0.5
+    #: ``adaptive`` silence: a pressed key is held at least this long, s (rounded to steps of
+    #: dt); the same key again within it is the same press, which says nothing about *when* the
+    #: operator presses, so it leaves the operator's kind where it was (0: every step counts)
+    silence_hold: float = 0.2
 
 
 @dataclass(frozen=True)
@@ -612,6 +616,7 @@ def _validate_reaction(config: SAConfig) -> None:
         ("operator.reaction_delay", o.reaction_delay),
         ("operator.hold_time", o.hold_time),
         ("belief.silence_delay", b.silence_delay),
+        ("belief.silence_hold", b.silence_hold),
     ):
         _require(
             0 <= value <= MAX_REACTION_S, f"{key} = {value} must be in [0, {MAX_REACTION_S}] s"

@@ -31,6 +31,14 @@ the kind prior one-hot on open-loop (``reactive_prior = 0``, ``inconsistency_pri
 filter is ``ignore``'s, on reactive (``reactive_prior = 1``, ``inconsistency_prior = 0``)
 ``reactive``'s. The planners' state carries the kind's timing (``SAState.reactive``).
 
+A person holds a pressed key for a while (``belief.silence_hold``, ``hold_steps``): the same
+key again within that time is the same press, not a new decision about *when* to press. Under
+adaptive silence such a repeat still counts as evidence about the goal in every mode, but it
+leaves the operator's kind where it was (each mode keeps its probability). Without this, every
+press that surprises the reactive mode — typically the first keys after the operator changed
+their mind, while the robot still heads for the old goal — counted against the reactive kind
+once per control step of the hold instead of once per press (docs/adaptive-silence.md).
+
 The positions seen are the planner's state too: :class:`~sapomdp.autonomy.model.SAState` and the
 compiled state vector carry the ``d + 1`` positions before the current one (``history``, oldest
 first), so POMCP plans with the same observation model (moving toward an object to see whether
@@ -67,6 +75,8 @@ class ReactiveSilence:
             (``model.input_probability``).
         reactive_prior: ``adaptive``: prior probability that a consistent operator is
             reactive.
+        hold_steps: ``adaptive``: a press lasts at least this many control steps (≥ 1; 1: every
+            step is a new press); its repeats leave the operator's kind unchanged.
     """
 
     tolerance: float
@@ -77,6 +87,7 @@ class ReactiveSilence:
     adaptive: bool = False
     open_loop_press: float = 0.5
     reactive_prior: float = 1.0
+    hold_steps: int = 1
 
     @classmethod
     def from_config(cls, config: SAConfig) -> ReactiveSilence | None:
@@ -94,6 +105,7 @@ class ReactiveSilence:
             adaptive=b.silence is Silence.ADAPTIVE,
             open_loop_press=m.input_probability,
             reactive_prior=b.reactive_prior if b.silence is Silence.ADAPTIVE else 1.0,
+            hold_steps=max(1, steps_of(b.silence_hold, m.dt)),
         )
 
     @property
