@@ -34,11 +34,11 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from sapomdp.compiled.model import CompiledModel
 from sapomdp.core.belief import CategoricalBelief, FloatArray
 from sapomdp.core.pomdp import Step
 from sapomdp.core.sparse import SparseTabularPOMDP
 from sapomdp.core.tabular import TabularPOMDP
-from sapomdp.solvers.compiled_model import CompiledModel
 
 IntArray = NDArray[np.int64]
 
@@ -210,7 +210,14 @@ class RockSample:
         MDP-greedy ones (its sparse tables, compiled)."""
         from sapomdp.problems.rocksample_compiled import rocksample_compiled_model  # lazy
 
-        return rocksample_compiled_model(self)
+        return rocksample_compiled_model(
+            self.n,
+            self.rocks,
+            self.O,
+            self.terminal_state,
+            (self.exit_reward, self.good_reward, self.bad_reward),
+            self.discount,
+        )
 
     def to_sparse(self) -> SparseTabularPOMDP:
         """The model as a :class:`SparseTabularPOMDP` (one non-zero per T row), any size."""

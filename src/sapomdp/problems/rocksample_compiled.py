@@ -14,17 +14,15 @@ uniform against). Everything the step touches fits in the L1 cache, where the ta
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, NamedTuple
+from collections.abc import Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sapomdp.solvers.compiled_model import CompiledModel
-from sapomdp.solvers.pomcp_numba import register_dynamics, search_tree
-
-if TYPE_CHECKING:
-    from sapomdp.problems.rocksample import RockSample
+from sapomdp.compiled.dynamics import register_dynamics
+from sapomdp.compiled.model import CompiledModel
 
 #: ``RockSampleData.sizes``: grid side, rocks, the terminal state
 _N, _K, _TERMINAL = 0, 1, 2
@@ -105,48 +103,34 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
 register_dynamics(RockSampleData, _step, _rollout_action, _is_terminal, _hidden_terminal)
 
 
-@njit(cache=True, error_model="numpy")
-def _search(
-    data: Any,
-    scratch_size: int,
+def rocksample_compiled_model(
+    n: int,
+    rocks: Sequence[tuple[int, int]],
+    observations: NDArray[np.float64],
+    terminal_state: int,
+    rewards: tuple[float, float, float],
     discount: float,
-    root_cdf: NDArray[np.float64],
-    root_x: NDArray[np.float64],
-    n_sims: int,
-    max_depth: int,
-    c: float,
-    greedy: bool,
-    node_visits: NDArray[np.int64],
-    action_visits: NDArray[np.int64],
-    action_values: NDArray[np.float64],
-    children: NDArray[np.int32],
-    size: int,
-) -> tuple[int, int]:
-    return search_tree(
-        data, scratch_size, discount, root_cdf, root_x, n_sims, max_depth, c, greedy,
-        node_visits, action_visits, action_values, children, size,
-    )  # fmt: skip
-
-
-def rocksample_compiled_model(model: RockSample) -> CompiledModel:
-    """``model`` for the compiled POMCP kernel (random rollouts)."""
-    n, k = model.n, model.k
+) -> CompiledModel:
+    """RockSample(``n``, ``len(rocks)``) for the compiled POMCP kernel (random rollouts), from
+    the tabular model's observation table ``observations[a, s', o]`` and its terminal state;
+    ``rewards`` are (exit, good sample, bad sample)."""
+    k = len(rocks)
     rock_at = np.full(n * n, -1, np.int64)
-    for i, (rx, ry) in enumerate(model.rocks):
+    for i, (rx, ry) in enumerate(rocks):
         rock_at[rx * n + ry] = i
     cells = np.arange(n * n)
     p_good = np.empty((n * n, k, 2))
     for i in range(k):
         check = _SAMPLE + 1 + i
         for bit in (0, 1):
-            p_good[:, i, bit] = model.O[check, (cells << k) | (bit << i), _OBS_GOOD]
+            p_good[:, i, bit] = observations[check, (cells << k) | (bit << i), _OBS_GOOD]
     data = RockSampleData(
-        np.array([n, k, model.terminal_state], np.int64),
-        np.array([model.exit_reward, model.good_reward, model.bad_reward]),
+        np.array([n, k, terminal_state], np.int64),
+        np.array(rewards, np.float64),
         rock_at,
         p_good,
     )
     return CompiledModel(
-        f"rocksample ({n}, {k})", float(model.discount), model.n_actions, 3, data, _search,
+        f"rocksample ({n}, {k})", float(discount), _SAMPLE + 1 + k, 3, data,
         state_size=0,
     )  # fmt: skip
