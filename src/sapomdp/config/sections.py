@@ -435,6 +435,14 @@ class BeliefConfig(Section):
         "rest press open-loop); the inconsistent kind keeps inconsistency_prior.",
         bounds="[0, 1]",
     )
+    silence_hold: float = setting(
+        0.2,
+        doc="Adaptive silence: a pressed key is held at least this long (rounded to steps of dt); "
+        "the same key again within it is the same press, which says nothing about when the "
+        "operator presses, so it leaves the operator's kind where it was (0: every step counts).",
+        unit="s",
+        bounds=_REACTION,
+    )
 
     def check(self) -> None:
         require(
