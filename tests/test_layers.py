@@ -9,7 +9,8 @@ but ``errors`` and ``resources``, and of third parties only NumPy.
 ``compiled`` (the compiled-model contract, numba) sits beside core, below solvers and problems;
 core does not import it (core stays free of numba), and a model with a compiled form needs only
 that contract, never the solvers.
-Imports inside functions and under ``TYPE_CHECKING`` count too: a lazy import is still a dependency.
+Imports inside functions and under ``TYPE_CHECKING`` count too: a lazy import is still a
+dependency, and no two files import each other, directly or around a circle.
 """
 
 from __future__ import annotations
@@ -141,3 +142,69 @@ def test_config_imports_only_the_stdlib_numpy_errors_and_resources(path: Path) -
     third = {m.split(".")[0] for m in imports} - {"sapomdp", "__future__"}
     foreign = sorted(t for t in third if t not in sys.stdlib_module_names)
     assert set(foreign) <= set(CONFIG_THIRD_PARTY), f"config/{path.name} imports {foreign}"
+
+
+def _module_file(module: str) -> Path | None:
+    """The file that defines ``module`` (``sapomdp.a.b`` -> ``a/b.py`` or ``a/b/__init__.py``)."""
+    rel = Path(*module.split(".")[1:]) if "." in module else Path()
+    candidates = [SRC / rel / "__init__.py"]
+    if rel.parts:
+        candidates.insert(0, SRC / rel.with_suffix(".py"))
+    return next((c for c in candidates if c.is_file()), None)
+
+
+def _file_imports(path: Path) -> set[Path]:
+    """The files ``path`` imports: ``from a.b import c`` is ``a/b/c.py`` when c is a module."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    targets: set[Path | None] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets.update(_module_file(a.name) for a in node.names if a.name.startswith("sapomdp"))
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            module = node.module or ""
+            if not module.startswith("sapomdp"):
+                continue
+            for alias in node.names:
+                targets.add(_module_file(f"{module}.{alias.name}") or _module_file(module))
+    return {t for t in targets if t is not None and t != path}
+
+
+def _strongly_connected(graph: dict[Path, set[Path]]) -> list[list[Path]]:
+    """Tarjan's components with more than one file: each is a circle of imports."""
+    index: dict[Path, int] = {}
+    low: dict[Path, int] = {}
+    stack: list[Path] = []
+    on_stack: set[Path] = set()
+    circles: list[list[Path]] = []
+
+    def visit(node: Path) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for succ in graph.get(node, ()):
+            if succ not in index:
+                visit(succ)
+                low[node] = min(low[node], low[succ])
+            elif succ in on_stack:
+                low[node] = min(low[node], index[succ])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                circles.append(component)
+
+    for node in graph:
+        if node not in index:
+            visit(node)
+    return circles
+
+
+def test_no_circles_between_files() -> None:
+    graph = {path: _file_imports(path) for path in _modules()}
+    circles = [sorted(str(p.relative_to(SRC)) for p in c) for c in _strongly_connected(graph)]
+    assert not circles, f"files that import each other (directly or around a circle): {circles}"

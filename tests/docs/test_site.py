@@ -143,7 +143,10 @@ def test_the_configuration_reference_has_every_key_and_its_default() -> None:
     paper = _leaf_defaults(tomllib.loads((REPO / "configs/paper.toml").read_text("utf-8")))
     assert {key for key in rows if "[]" not in key} == set(paper)
     for key, value in paper.items():
-        assert tomllib.loads(f"v = {rows[key].default}")["v"] == value, key
+        default = tomllib.loads(f"v = {rows[key].default}")["v"]
+        if key == "scene.objects":  # paper.toml names each object's keys without a default
+            default = [{k: obj[k] for k in given} for obj, given in zip(default, value)]
+        assert default == value, key
     kinds = ('"pomcp"', '"hindsight"', '"blend"', '"teleop"', '"pbvi"')
     assert rows["planner.kind"].choices == kinds
     assert (rows["scene.objects[].name"].type, rows["scene.objects[].name"].default) == (

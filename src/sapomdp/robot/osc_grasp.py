@@ -12,15 +12,36 @@ from __future__ import annotations
 
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from sapomdp.autonomy.arm import Vec3
 from sapomdp.autonomy.grasp import GraspOutcome, GraspPhase, GraspStep
 
-if TYPE_CHECKING:
-    from sapomdp.robot.robosuite_arm import RobosuiteArm
+
+class GraspingArm(Protocol):
+    """What the grasp primitive drives (a :class:`~sapomdp.robot.robosuite_arm.RobosuiteArm`);
+    positions in m, the workspace frame unless named ``_world``."""
+
+    @property
+    def target_position(self) -> Vec3: ...
+
+    def step_to(self, target_ws: Vec3, *, close_gripper: bool) -> Vec3: ...
+
+    def gripper_closure(self) -> float: ...
+
+    def gripper_settled(self) -> bool: ...
+
+    def object_position_world(self, name: str) -> Vec3: ...
+
+    def grasp_point_ws(self, name: str) -> Vec3: ...
+
+    def ee_position(self) -> Vec3: ...
+
+    def ee_speed(self) -> float: ...
+
+    def holds(self, name: str) -> bool: ...
 
 
 @dataclass(frozen=True)
@@ -51,7 +72,7 @@ class GraspMotion:
 
 
 def grasp_motion(
-    arm: RobosuiteArm, object_name: str, motion: GraspMotion
+    arm: GraspingArm, object_name: str, motion: GraspMotion
 ) -> Generator[GraspStep, None, GraspOutcome]:
     """The control steps of a grasp of ``object_name`` from where the gripper is; the
     generator's return value (``yield from``) is the outcome."""
@@ -75,7 +96,7 @@ def grasp_motion(
 
 
 def _move(
-    arm: RobosuiteArm,
+    arm: GraspingArm,
     phase: GraspPhase,
     target: Vec3,
     waypoint: Vec3,
@@ -101,7 +122,7 @@ def _move(
     return target
 
 
-def _step(arm: RobosuiteArm, phase: GraspPhase, target: Vec3, closed: bool) -> GraspStep:
+def _step(arm: GraspingArm, phase: GraspPhase, target: Vec3, closed: bool) -> GraspStep:
     achieved = arm.step_to(target, close_gripper=closed)
     x, y, z = (float(v) for v in achieved)
     return GraspStep(phase, (x, y, z), arm.gripper_closure())
