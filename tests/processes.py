@@ -12,13 +12,18 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Iterator, Sequence
+import time
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 
 _PR_SET_PDEATHSIG = 1
+
+#: How long a test waits for something a child must do: long enough only to end a hang (a child
+#: that never answers), never a speed requirement; a loaded machine just takes longer.
+HANG_CEILING_S = 300.0
 _libc = ctypes.CDLL(None, use_errno=True)
 
 
@@ -41,6 +46,31 @@ def kill_group(proc: subprocess.Popen[Any], timeout_s: float = 10.0) -> None:
         os.killpg(proc.pid, signal.SIGKILL)
     with contextlib.suppress(subprocess.TimeoutExpired):
         proc.wait(timeout=timeout_s)
+
+
+def stop_group(proc: subprocess.Popen[Any], grace_s: float = 10.0) -> None:
+    """Ask ``proc``'s process group to stop (SIGTERM, as ``timeout`` does), then SIGKILL it if it
+    has not within ``grace_s`` (rospy's tools may not end on SIGTERM on a loaded machine)."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        proc.wait(timeout=grace_s)
+    kill_group(proc)
+
+
+def wait_until(
+    condition: Callable[[], bool],
+    what: str,
+    alive: Callable[[], bool] = lambda: True,
+    ceiling_s: float = HANG_CEILING_S,
+) -> None:
+    """Poll ``condition`` until it holds; fail if ``alive()`` turns false first (a child died)
+    or after ``ceiling_s`` (a hang, not slowness: see :data:`HANG_CEILING_S`)."""
+    ceiling = time.monotonic() + ceiling_s
+    while not condition():
+        assert alive(), f"a child died while waiting for {what}"
+        assert time.monotonic() < ceiling, f"no {what} after {ceiling_s:.0f} s"
+        time.sleep(0.1)
 
 
 @contextlib.contextmanager

@@ -28,11 +28,15 @@ def _json(capsys: pytest.CaptureFixture[str], argv: list[str]) -> dict[str, obje
 @pytest.mark.parametrize("solver", ["pbvi", "hsvi"])
 def test_solve_tiger_json(solver: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "tiger.policy"
-    report = _json(capsys, ["solve", str(TIGER), "--solver", solver, "--out", str(out), "--json"])
+    # --time only ends a hang: the solve stops at its gap (what it reports is the same on a
+    # loaded machine; the budget itself: tests/solvers/test_pbvi.py, a budget of 0)
+    argv = ["solve", str(TIGER), "--solver", solver, "--time", "600", "--out", str(out), "--json"]
+    report = _json(capsys, argv)
     assert report["solver"] == solver
     assert abs(float(report["value"]) - 19.37) < 0.01  # type: ignore[arg-type]
     assert float(report["lower"]) <= 19.3721 <= float(report["upper"]) + 1e-3  # type: ignore[arg-type]
-    assert float(report["time_s"]) < 10  # type: ignore[arg-type]
+    assert float(report["upper"]) - float(report["lower"]) <= 1e-3  # type: ignore[arg-type]
+    assert float(report["time_s"]) > 0  # type: ignore[arg-type]
     assert report["alphas"] == len(read_policy(out, n_states=2).actions)
 
 

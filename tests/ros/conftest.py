@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.processes import die_with_parent, guarded
+from tests.processes import HANG_CEILING_S, die_with_parent, guarded
 
 REPO = Path(__file__).resolve().parents[2]
 SRC = REPO / "src"
@@ -51,7 +51,7 @@ class RosMaster:
         self.proc: subprocess.Popen[bytes] | None = None
         self.starts = 0
 
-    def start(self, timeout_s: float = 20.0) -> None:
+    def start(self, timeout_s: float = HANG_CEILING_S) -> None:
         self.starts += 1
         log = (self.home / f"roscore-{self.starts}.log").open("wb")
         self.proc = subprocess.Popen(
@@ -119,7 +119,7 @@ class NodeProcess:
     def alive(self) -> bool:
         return self.proc.poll() is None
 
-    def interrupt(self, timeout_s: float = 15.0) -> int:
+    def interrupt(self, timeout_s: float = 60.0) -> int:
         self.proc.send_signal(signal.SIGINT)
         return self.proc.wait(timeout=timeout_s)
 
@@ -131,7 +131,7 @@ class NodeProcess:
 
 
 def run_probe(
-    master: RosMaster, *args: str, timeout_s: float = 60.0
+    master: RosMaster, *args: str, timeout_s: float = HANG_CEILING_S
 ) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, str(Path(__file__).with_name("probe.py")), *args],

@@ -3,7 +3,7 @@
 Publishes teleop-style Twists on /cmd_vel toward ``--target`` (the largest remaining axis, 0.5
 m/s, 20 Hz), optionally interleaving malformed Twists, and listens to the node's belief, markers
 and end-effector pose. Prints one JSON line when the belief of ``--goal`` reaches ``--threshold``
-(exit 0) or when ``--timeout`` s pass (exit 1).
+(exit 0) or when ``--timeout`` s pass (exit 1: a hang, not slowness; the default is generous).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def main() -> int:
     ap.add_argument("--target", required=True, help="x,y,z (m) to steer toward")
     ap.add_argument("--goal", required=True)
     ap.add_argument("--threshold", type=float, default=0.9)
-    ap.add_argument("--timeout", type=float, default=30.0)
+    ap.add_argument("--timeout", type=float, default=240.0)
     ap.add_argument("--malformed", action="store_true", help="send NaN/huge Twists in between")
     ap.add_argument(
         "--arm",

@@ -12,8 +12,10 @@ from sapomdp.ros.bridge import Vec3
 from sapomdp.ros.external_arm import ExternalArm
 
 
-def _arm(sent: list[Vec3], first_pose_timeout_s: float = 2.0) -> ExternalArm:
-    return ExternalArm(sent.append, 0.1, 1.0, threading.Event(), first_pose_timeout_s)
+def _arm(sent: list[Vec3], first_pose_timeout_s: float = 60.0) -> ExternalArm:
+    """An arm that waits up to 60 s for a pose (it returns as soon as one arrives: the timer
+    thread delivering it may be late on a loaded machine)."""
+    return ExternalArm(sent.append, 0.1, 60.0, threading.Event(), first_pose_timeout_s)
 
 
 def test_apply_publishes_the_velocity_and_waits_for_a_fresh_pose() -> None:

@@ -49,7 +49,7 @@ def test_roslaunch_starts_the_node(ros_master: RosMaster, tmp_path: Path) -> Non
         assert done.returncode == 0, (result, (tmp_path / "roslaunch.log").read_text())
         assert result["ce"] is not None  # ~true_goal reached the node as a param
         launch.send_signal(signal.SIGINT)
-        assert launch.wait(timeout=30) == 0
+        assert launch.wait(timeout=120) == 0
         text = (tmp_path / "roslaunch.log").read_text(errors="replace")
         assert "ERROR" not in text and "cannot launch node" not in text, text
     finally:

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import json
 import math
-import time
 from pathlib import Path
 
 import pytest
 
+from tests.processes import wait_until
 from tests.ros.conftest import NodeProcess, RosMaster, run_probe
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -58,9 +58,7 @@ def test_a_grasp_request_on_the_grasp_topic_grasps_the_lemon(
     try:
         result = _probe(ros_master, "--grasp")
         assert "grasp" in result["inputs"]
-        deadline = time.monotonic() + 10.0
-        while "grasped lemon" not in node.text() and time.monotonic() < deadline:
-            time.sleep(0.2)
+        wait_until(lambda: "grasped lemon" in node.text(), "grasp", node.alive)
         assert "grasped lemon" in node.text() and "new episode" in node.text(), node.text()
         assert node.interrupt() == 0, node.text()
     finally:
@@ -83,7 +81,8 @@ def test_node_recovers_after_master_restart(ros_master: RosMaster, tmp_path: Pat
     try:
         _probe(ros_master, "--threshold", "0.0")  # the node is up and publishing
         ros_master.stop()
-        time.sleep(1.5)
+        # The node notices (its watchdog) and keeps running without a master.
+        wait_until(lambda: "unreachable" in node.text(), "master unreachable", node.alive)
         assert node.alive(), node.text()
         ros_master.start()
         # A fresh client only finds the node's topics (and the node its /cmd_vel publisher)

@@ -1,24 +1,28 @@
 """The README's ROS example, as a new user runs it, against a real roscore: the node, then
-``rostopic echo /sapomdp/belief`` and a two-second ``rostopic pub`` of the README's diagonal
-Twist. The belief must concentrate on the lemon while the Twist is published, and the robot
-must then finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift it,
-and start a new episode from the prior. Before the Twist, a newcomer reads the README for a
-while: the node waits for the person (``arbitration.assist_from = "first_input"``, the
-default of ``sapomdp ros``), so all that time the belief is exactly the README's prior."""
+``rostopic echo /sapomdp/belief`` and the README's ``rostopic pub`` of a diagonal Twist. The
+belief must concentrate on the lemon while the Twist is published, and the robot must then
+finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift it, and start a
+new episode from the prior. Before the Twist, a newcomer reads the README for a while: the node
+waits for the person (``arbitration.assist_from = "first_input"``, the default of
+``sapomdp ros``), so all that time the belief is exactly the README's prior.
+
+The test paces itself by what the node publishes, not by the wall clock: "reading" is a number
+of the node's control steps; the README's ``timeout 2`` (stop publishing once the belief has
+concentrated, about 2 s on an idle machine) becomes "stop the publisher once ``rostopic echo``
+shows the lemon above 0.99" (on a loaded machine ``rostopic pub`` may take most of 2 s to start,
+and then did not end on ``timeout``'s SIGTERM). Every wait ends only a hang
+(:data:`tests.processes.HANG_CEILING_S`), and every child runs in its own process group under
+``tests/group_guard.py``, killed with the test."""
 
 from __future__ import annotations
 
-import contextlib
-import os
 import re
-import signal
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
 
-from tests.processes import guarded
+from tests.processes import guarded, kill_group, stop_group, wait_until
 from tests.ros.conftest import NodeProcess, RosMaster
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -26,12 +30,15 @@ pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[2]
 
-#: How long the newcomer reads before publishing, s (the node runs ~100 control steps).
-READING_PACE_S = 10.0
+#: How long the newcomer reads before publishing, in the node's control steps (5 s at
+#: ``dt`` = 0.1 s on an idle machine).
+READING_STEPS = 50
 
 #: The commands of the README's ROS section, verbatim.
 ECHO = "rostopic echo /sapomdp/belief"
 PUBLISH = "timeout 2 rostopic pub -r 10 /cmd_vel geometry_msgs/Twist '{linear: {x: 0.1, y: 0.1}}'"
+#: The publisher as the test runs it: stopped once the belief has concentrated (see above).
+PUBLISH_UNTIL_STOPPED = PUBLISH.removeprefix("timeout 2 ")
 
 
 def test_the_readme_commands_are_the_ones_tested() -> None:
@@ -53,49 +60,58 @@ def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped
     ros_master: RosMaster, tmp_path: Path
 ) -> None:
     node = NodeProcess(ros_master, tmp_path / "node.log", "--true-goal", "lemon")
-    echo_log = (tmp_path / "echo.log").open("wb")
-    echo = subprocess.Popen(
-        guarded("bash", "-c", ECHO),
-        env=ros_master.env,
-        stdout=echo_log,
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
-    )
-    try:
-        deadline = time.monotonic() + 60
-        while not _beliefs((tmp_path / "echo.log").read_text()):
-            assert node.alive() and echo.poll() is None, node.text()
-            assert time.monotonic() < deadline, "no belief on /sapomdp/belief"
-            time.sleep(0.2)
-        time.sleep(READING_PACE_S)  # the newcomer reads on; nothing is published
-        waiting = _beliefs((tmp_path / "echo.log").read_text())
-        assert len(waiting) > 1 and all(
-            b == pytest.approx([0.6, 0.2, 0.2], abs=1e-12) for b in waiting
-        ), waiting  # silent: exactly the prior, every step
-        assert "grasped" not in node.text(), node.text()  # the robot waited for the person
-        published = subprocess.run(
-            ["bash", "-c", PUBLISH], env=ros_master.env, capture_output=True, timeout=30
+    echo_log = tmp_path / "echo.log"
+    with echo_log.open("wb") as out:
+        echo = subprocess.Popen(
+            guarded("bash", "-c", ECHO),
+            env=ros_master.env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
         )
-        assert published.returncode == 124, published  # stopped by timeout after 2 s
-        deadline = time.monotonic() + 30
-        while "grasped lemon, lifted" not in node.text():  # the Sawyer, by default
-            assert node.alive(), node.text()
-            assert time.monotonic() < deadline, node.text()
-            time.sleep(0.2)
+
+    def beliefs() -> list[list[float]]:
+        return _beliefs(echo_log.read_text())
+
+    def running() -> bool:
+        return node.alive() and echo.poll() is None
+
+    publisher: subprocess.Popen[bytes] | None = None
+    try:
+        wait_until(lambda: bool(beliefs()), "belief on /sapomdp/belief", running)
+        first = len(beliefs())
+        # The newcomer reads on; nothing is published.
+        wait_until(lambda: len(beliefs()) >= first + READING_STEPS, "reading steps", running)
+        waiting = beliefs()
+        assert all(b == pytest.approx([0.6, 0.2, 0.2], abs=1e-12) for b in waiting), (
+            waiting
+        )  # silent: exactly the prior, every step
+        assert "grasped" not in node.text(), node.text()  # the robot waited for the person
+        with (tmp_path / "pub.log").open("wb") as out:
+            publisher = subprocess.Popen(
+                guarded("bash", "-c", PUBLISH_UNTIL_STOPPED),
+                env=ros_master.env,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )
+        wait_until(
+            lambda: max(b[2] for b in beliefs()) > 0.99,
+            "belief concentrated on the lemon while publishing",
+            lambda: running() and publisher is not None and publisher.poll() is None,
+        )
+        stop_group(publisher)  # what the README's `timeout 2` does
+        # The Sawyer, by default, takes the arm on to the lemon alone ...
+        wait_until(lambda: "grasped lemon, lifted" in node.text(), "grasp", node.alive)
         # ... then the new episode starts from the prior again (after the Sawyer's reset)
-        deadline = time.monotonic() + 30
-        while _beliefs((tmp_path / "echo.log").read_text())[-1][2] > 0.5:
-            assert time.monotonic() < deadline, "no new episode after the grasp"
-            time.sleep(0.2)
-        beliefs = _beliefs((tmp_path / "echo.log").read_text())
-        lemon = [b[2] for b in beliefs]
-        assert max(lemon) > 0.99, lemon  # concentrated on the lemon
-        assert beliefs[-1] == pytest.approx([0.6, 0.2, 0.2], abs=0.01)
+        wait_until(lambda: beliefs()[-1][2] <= 0.5, "new episode after the grasp", running)
+        final = beliefs()
+        assert max(b[2] for b in final) > 0.99  # concentrated on the lemon
+        assert final[-1] == pytest.approx([0.6, 0.2, 0.2], abs=0.01)
         assert "new episode" in node.text()
         assert node.interrupt() == 0, node.text()
     finally:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(echo.pid, signal.SIGTERM)
-        echo.wait(timeout=10)
-        echo_log.close()
+        if publisher is not None:
+            stop_group(publisher)
+        kill_group(echo)
         node.kill()

@@ -23,7 +23,7 @@ def test_alpha_sets_are_uniformly_improvable(model: TabularPOMDP) -> None:
         return
     beliefs = np.random.default_rng(0).dirichlet(np.ones(model.n_states), size=50)
     beliefs = np.vstack([beliefs, np.eye(model.n_states), model.initial[None]])
-    for solver in (PBVISolver(max_time_s=5, max_iterations=20), HSVISolver(max_trials=20)):
+    for solver in (PBVISolver(max_time_s=600, max_iterations=20), HSVISolver(max_trials=20)):
         policy = solver.solve(model)
         lower = (beliefs @ policy.alphas.T).max(axis=1)
         improved = lookahead_q(model, policy.alphas, beliefs).max(axis=1)
@@ -32,7 +32,7 @@ def test_alpha_sets_are_uniformly_improvable(model: TabularPOMDP) -> None:
 
 def test_lookahead_scores_at_least_the_lower_bound_on_tiger() -> None:
     model = Tiger().to_tabular()
-    policy = PBVISolver(max_time_s=5).solve(model)
+    policy = PBVISolver(max_time_s=600).solve(model)  # to its gap: a budget only ends a hang
     assert policy.stats is not None and policy.stats.lower is not None
     result = evaluate(
         model,

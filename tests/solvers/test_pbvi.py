@@ -19,6 +19,11 @@ from sapomdp.solvers.planning_clock import PlanningClock
 
 TIGER_VALUE = 19.37  # SARSOP: 19.3711 ≤ V* ≤ 19.3721
 
+#: A time budget that only ends a hang: these tests stop the solvers by their gap, iteration or
+#: trial limits, so that what they check is the same on a loaded machine (the budget itself is
+#: tested below with a budget of 0, which stops at the first check whatever the machine).
+CEILING_S = 600.0
+
 
 def _monotone(policy: AlphaVectorPolicy) -> None:
     assert policy.stats is not None
@@ -29,7 +34,9 @@ def _monotone(policy: AlphaVectorPolicy) -> None:
     assert lowers[-1] > lowers[0] and uppers[-1] < uppers[0]  # type: ignore[operator]
 
 
-@pytest.mark.parametrize("solver", [PBVISolver(max_time_s=5), HSVISolver(max_time_s=5)])
+@pytest.mark.parametrize(
+    "solver", [PBVISolver(max_time_s=CEILING_S), HSVISolver(max_time_s=CEILING_S)]
+)
 def test_tiger_value_and_bounds(solver: PBVISolver | HSVISolver) -> None:
     model = Tiger().to_tabular()
     policy = solver.solve(model)
@@ -37,8 +44,9 @@ def test_tiger_value_and_bounds(solver: PBVISolver | HSVISolver) -> None:
     assert stats is not None and stats.upper is not None and stats.lower is not None
     assert abs(policy.value(model.initial_belief()) - TIGER_VALUE) < 0.01
     assert stats.lower <= 19.3721 + 1e-6 and stats.upper >= 19.3711 - 1e-6
-    assert stats.gap is not None and stats.gap <= 1e-3 + 1e-9
-    assert stats.time_s < 5
+    assert stats.gap is not None and stats.gap <= solver.target_gap + 1e-9  # stopped by its gap
+    limit = solver.max_iterations if isinstance(solver, PBVISolver) else solver.max_trials
+    assert stats.iterations < limit
     _monotone(policy)
     assert policy.action([0.5, 0.5]) == 0  # listen at the uniform belief
     assert policy.action([0.02, 0.98]) == 1  # open the left door when the tiger is right
@@ -57,8 +65,8 @@ def test_every_expansion_strategy_gives_valid_bounds(expansion: str) -> None:
 @settings(max_examples=15, deadline=None)
 @given(models)
 def test_pbvi_and_hsvi_bounds_bracket_each_other(model: TabularPOMDP) -> None:
-    pbvi = PBVISolver(max_time_s=1.0, max_iterations=80).solve(model).stats
-    hsvi = HSVISolver(max_time_s=1.0).solve(model).stats
+    pbvi = PBVISolver(max_time_s=CEILING_S, max_iterations=80).solve(model).stats
+    hsvi = HSVISolver(max_time_s=CEILING_S, max_trials=200).solve(model).stats
     assert pbvi is not None and hsvi is not None
     assert pbvi.lower is not None and pbvi.upper is not None
     assert hsvi.lower is not None and hsvi.upper is not None
@@ -69,8 +77,8 @@ def test_pbvi_and_hsvi_bounds_bracket_each_other(model: TabularPOMDP) -> None:
 
 def test_small_rocksample_is_solved_within_its_bounds() -> None:
     model = rocksample(3, 2).to_tabular()
-    pbvi = PBVISolver(max_time_s=3.0).solve(model)
-    reference = HSVISolver(max_time_s=3.0).solve(model).stats
+    pbvi = PBVISolver(max_time_s=CEILING_S, max_iterations=80).solve(model)
+    reference = HSVISolver(max_time_s=CEILING_S).solve(model).stats  # to its gap: 40 trials
     assert pbvi.stats is not None and reference is not None
     assert reference.gap is not None and reference.gap < 1e-2
     assert pbvi.stats.lower is not None and pbvi.stats.upper is not None
@@ -82,9 +90,21 @@ def test_small_rocksample_is_solved_within_its_bounds() -> None:
     assert returns.interval[1] >= pbvi.stats.lower - 0.1  # the policy achieves its lower bound
 
 
+def test_a_zero_time_budget_stops_at_the_first_check() -> None:
+    """``max_time_s`` is honoured: with no time at all PBVI stops after its first sweep and
+    HSVI before its first trial (on either clock), with the valid, loose bounds they have."""
+    model = Tiger().to_tabular()
+    solved = [PBVISolver(max_time_s=0).solve(model).stats]
+    solved += [HSVISolver(max_time_s=0, clock=clock).solve(model).stats for clock in PlanningClock]
+    assert [s.iterations for s in solved if s is not None] == [1, 0, 0]
+    for stats in solved:
+        assert stats is not None and stats.lower is not None and stats.upper is not None
+        assert stats.lower <= 19.3711 and stats.upper >= 19.3721 and stats.upper - stats.lower > 1
+
+
 def test_pbvi_policy_achieves_its_lower_bound_on_tiger() -> None:
     model = Tiger().to_tabular()
-    policy = PBVISolver().solve(model)
+    policy = PBVISolver(max_time_s=CEILING_S).solve(model)
     result = evaluate(model, policy, DiscreteUpdater(model), model.initial_belief(), 200, 1, 100)
     assert result.interval[0] <= TIGER_VALUE <= result.interval[1]
 
