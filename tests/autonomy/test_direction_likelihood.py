@@ -130,7 +130,16 @@ def test_densities_are_finite_and_normalised_over_the_directions(
         us = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
     else:
         us = _fibonacci_sphere(20000)
-    logp = np.array([lik.log_likelihood(x, u, fraction, g) for u in us])  # (M, N)
+    # All the directions at once: the likelihood's own utilities and normaliser (one call per
+    # direction was 20 000 calls per example), checked bit for bit against the public
+    # per-direction log_likelihood on every 100th direction.
+    s = float(fraction) * lik.step
+    normaliser = circle_log_normaliser if space is Space.TWO_D else sphere_log_normaliser
+    beta_ = lik.temperature
+    logp = (direction_utilities(x, g, us, s, beta_) - normaliser(x, g, s, beta_)[:, None]).T
+    every = us[::100]
+    one_by_one = np.array([lik.log_likelihood(x, u, fraction, g) for u in every])
+    np.testing.assert_array_equal(one_by_one, logp[::100])  # (M, N)
     assert np.isfinite(logp).all()
     # the mean density over evenly spread directions is the integral over σ: 1
     np.testing.assert_allclose(np.exp(logp).mean(axis=0), 1.0, rtol=2e-3)
