@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from tests.processes import die_with_parent
+from tests.processes import HANG_CEILING_S, die_with_parent
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.config import load_config
@@ -240,7 +240,7 @@ def test_interrupted_run_keeps_finished_steps(tmp_path: Path) -> None:
         preexec_fn=die_with_parent,
     )
     episode = out / "episode.jsonl"
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + HANG_CEILING_S
     while time.monotonic() < deadline and (
         not episode.exists() or episode.read_text().count("\n") < 2
     ):

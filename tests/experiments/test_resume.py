@@ -15,7 +15,7 @@ from sapomdp.cli import main
 from sapomdp.experiments.results import curves_path
 from sapomdp.experiments.sweep import run_sweep
 from tests.experiments.conftest import cli_command, cli_env, comparable, read_csv, write_spec
-from tests.processes import die_with_parent
+from tests.processes import HANG_CEILING_S, die_with_parent
 
 # POMCP with a small simulation budget, 40 steps at most: ~0.5 s per episode, 8 episodes.
 SPEC = """
@@ -50,7 +50,7 @@ def test_sigkill_midway_then_resume_gives_exactly_the_uninterrupted_results(
         preexec_fn=die_with_parent,
     )
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + HANG_CEILING_S
         while _data_lines(out) < 2 and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.05)
         assert proc.poll() is None, "the sweep finished before it could be killed"

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.typing import NDArray
-from tests.processes import die_with_parent, kill_group
+from tests.processes import HANG_CEILING_S, die_with_parent, kill_group
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -72,8 +72,9 @@ def teleop_env(display: str) -> dict[str, str]:
 
 
 def viewer_window(display: str, app: subprocess.Popen[str], name: str = "MuJoCo") -> str:
-    """The id of the first window whose title matches ``name`` (waits up to 90 s)."""
-    deadline = time.monotonic() + 90
+    """The id of the first window whose title matches ``name`` (waits up to
+    :data:`~tests.processes.HANG_CEILING_S`: only a window that never comes fails)."""
+    deadline = time.monotonic() + HANG_CEILING_S
     while time.monotonic() < deadline:
         assert app.poll() is None, f"teleop exited early: {app.communicate()}"
         found = xdotool(display, "search", "--name", name)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from rich.console import Console
+from tests.processes import HANG_CEILING_S
 
 from sapomdp.teleop.keymap import TERMINAL_KEYMAP
 from sapomdp.teleop.live_terminal import render_status
@@ -63,7 +64,7 @@ def tmux(tmp_path: Path) -> Iterator[Callable[..., str]]:
 
 
 def _wait_for(screen: Callable[[], str], predicate: Callable[[str], bool], what: str) -> str:
-    deadline = time.monotonic() + 90
+    deadline = time.monotonic() + HANG_CEILING_S
     while time.monotonic() < deadline:
         text = screen()
         if predicate(text):

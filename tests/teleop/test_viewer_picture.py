@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.typing import NDArray
-from tests.processes import die_with_parent, kill_group
+from tests.processes import HANG_CEILING_S, die_with_parent, kill_group
 from tests.teleop.conftest import screenshot, teleop_env, viewer_window, xdotool
 
 pytestmark = pytest.mark.slow
@@ -120,7 +120,7 @@ def shot_when(
     window: str,
     path: Path,
     ready: Callable[[NDArray[np.uint8]], bool],
-    timeout_s: float = 30.0,
+    timeout_s: float = HANG_CEILING_S,
 ) -> NDArray[np.uint8]:
     """Screenshots of ``window`` until one satisfies ``ready`` (the machine may be busy: the
     viewer draws what the last sync copied, a little later); fails after ``timeout_s``."""
@@ -252,7 +252,7 @@ def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> 
             )
             return reads("grasped", panel) and reads("lifted", panel)
 
-        shot_when(xvfb, window, tmp_path / "grasped.png", grasped, timeout_s=120)
+        shot_when(xvfb, window, tmp_path / "grasped.png", grasped)
         xdotool(xvfb, "key", "KP_Subtract")
         app.communicate(timeout=60)
     finally:

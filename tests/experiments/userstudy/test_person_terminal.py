@@ -18,7 +18,7 @@ from sapomdp.autonomy.run_directory import EpisodeSummary, read_step_lines, read
 from sapomdp.experiments.userstudy.person import SESSION_FILE
 from tests.experiments.conftest import cli_command, cli_env
 from tests.experiments.userstudy.conftest import conditions, write_protocol
-from tests.processes import die_with_parent, kill_group
+from tests.processes import HANG_CEILING_S, die_with_parent, kill_group
 
 PROTOCOL = """
 instructions = "Steer the arm with the keys shown."
@@ -50,7 +50,7 @@ class Terminal:
             with self._lock:
                 self.text += data.decode(errors="replace")
 
-    def wait_for(self, pattern: str, count: int = 1, timeout_s: float = 180) -> None:
+    def wait_for(self, pattern: str, count: int = 1, timeout_s: float = HANG_CEILING_S) -> None:
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             with self._lock:
@@ -98,7 +98,7 @@ def test_a_person_runs_the_protocol_from_the_terminal(tmp_path: Path) -> None:
         if proc.poll() is None:
             kill_group(proc)
         os.close(master)
-    term.wait_for("manifest:", timeout_s=10)
+    term.wait_for("manifest:")
     assert term.text.count("is not a whole number from 0 to 100") == 2
     assert "condition order condition A, condition B" in term.text
     assert "pomcp" not in term.text  # the participant is told labels, not planners

@@ -14,7 +14,7 @@ import pytest
 from sapomdp.autonomy.run_directory import EpisodeSummary, read_step_lines, read_summary
 from tests.experiments.conftest import cli_command
 from tests.experiments.userstudy.conftest import conditions, write_protocol
-from tests.processes import die_with_parent, kill_group
+from tests.processes import HANG_CEILING_S, die_with_parent, kill_group
 from tests.teleop.conftest import teleop_env, xdotool
 from tests.teleop.conftest import xvfb as xvfb  # the fixture
 
@@ -29,7 +29,7 @@ trial_seconds = 8
 """ + conditions("teleop", "blend")
 
 
-def _wait(predicate: object, what: str, timeout_s: float = 120) -> None:
+def _wait(predicate: object, what: str, timeout_s: float = HANG_CEILING_S) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if predicate():  # type: ignore[operator]
