@@ -20,10 +20,12 @@ from tests.teleop.conftest import xvfb as xvfb  # the fixture
 
 pytestmark = pytest.mark.slow
 
+#: trial_seconds (wall clock, the protocol's limit): 20 s leaves a loaded machine time to open
+#: the window and show the press before the first trial's limit (it was 8 s).
 PROTOCOL = """
 scenarios = ["paper"]
 trials_per_condition = 1
-trial_seconds = 8
+trial_seconds = 20
 [set]
 "planner.budget_simulations" = 100
 """ + conditions("teleop", "blend")
@@ -36,6 +38,15 @@ def _wait(predicate: object, what: str, timeout_s: float = HANG_CEILING_S) -> No
             return
         time.sleep(0.2)
     raise AssertionError(f"timed out waiting for {what}")
+
+
+def _first_trial_inputs(study: Path) -> list[str]:
+    """The operator inputs of the complete lines of the (first, only) trial's episode so far."""
+    files = sorted(study.rglob("episode.jsonl"))
+    if not files:
+        return []
+    lines = files[0].read_text().splitlines(keepends=True)
+    return [json.loads(line)["operator_input"] for line in lines if line.endswith("\n")]
 
 
 def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> None:
@@ -61,13 +72,21 @@ def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> 
             _wait(lambda: xdotool(xvfb, "search", "--name", "MuJoCo"), "the viewer window")
             window = xdotool(xvfb, "search", "--name", "MuJoCo").splitlines()[0]
             xdotool(xvfb, "windowfocus", "--sync", window)
-            time.sleep(1.0)
-            for _ in range(6):
-                xdotool(xvfb, "key", "KP_8")  # +x
-                time.sleep(0.25)
+            # Paced by the trial's record, not the clock: press once the trial is stepping,
+            # and end it once the press shows (before, on a loaded machine, the presses and
+            # the quit key all came before the trial's first step: no +x recorded).
+            _wait(lambda: bool(_first_trial_inputs(study)), "the first trial's first step")
+            pressed_at = 0
+            while "+x" not in _first_trial_inputs(study):
+                inputs = _first_trial_inputs(study)
+                if len(inputs) >= pressed_at + 30 or pressed_at == 0:  # lost press: again
+                    pressed_at = len(inputs)
+                    xdotool(xvfb, "key", "KP_8")  # +x
+                assert app.poll() is None, log.read_text()[-3000:]
+                time.sleep(0.05)
             xdotool(xvfb, "key", "KP_Subtract")  # end the first trial
             # the second trial (blend) ends by itself after trial_seconds
-            assert app.wait(timeout=180) == 0, log.read_text()[-3000:]
+            assert app.wait(timeout=HANG_CEILING_S) == 0, log.read_text()[-3000:]
         finally:
             if app.poll() is None:
                 kill_group(app)
@@ -81,4 +100,4 @@ def test_a_person_runs_the_protocol_in_the_viewer(xvfb: str, tmp_path: Path) -> 
     assert "+x" in moves
     second = EpisodeSummary.from_json(read_summary(study / entry["trials"][1]["dir"]))
     assert second.planner == "blend" and second.user_inputs == 0
-    assert 0 < second.time_s < 8.5  # at most trial_seconds of wall clock at 10 Hz
+    assert 0 < second.time_s < 20.5  # at most trial_seconds of wall clock at 10 Hz
