@@ -11,6 +11,7 @@ from PIL import Image
 
 from sapomdp.experiments.report.plots import MAX_FACETS, _band, plot_curves
 from sapomdp.experiments.results import Results
+from tests.processes import HANG_CEILING_S
 
 T_975_DF1 = 12.706204736  #: t_{0.975, 1} from standard tables
 
@@ -49,12 +50,16 @@ def test_curves_show_at_most_max_facets_rows_and_say_how_many_are_left_out(
 ) -> None:
     out = tmp_path / "curves.png"
     assert plot_curves(_results_with_configurations(MAX_FACETS + 1, tmp_path / "r.csv"), out)
+    title_strip = tmp_path / "title.png"
     with Image.open(out) as image:
-        height = image.size[1]
+        width, height = image.size
+        # OCR only the figure's title band (its top 0.6 in = 60 px, with a margin): reading
+        # the whole tall figure took tesseract 110 s on a loaded machine
+        image.crop((0, 0, width, 90)).save(title_strip)
     assert height == round(100 * (2.8 * MAX_FACETS + 0.6))  # MAX_FACETS rows at 100 dpi
     title = subprocess.run(
-        ["tesseract", str(out), "-", "--psm", "6", "-c", "tessedit_do_invert=0"],
-        capture_output=True, text=True, check=True, timeout=120,
+        ["tesseract", str(title_strip), "-", "--psm", "6", "-c", "tessedit_do_invert=0"],
+        capture_output=True, text=True, check=True, timeout=HANG_CEILING_S,
     ).stdout  # fmt: skip
     assert f"first {MAX_FACETS} of {MAX_FACETS + 1} configurations; 1 left out" in " ".join(
         title.split()
