@@ -1,12 +1,12 @@
 """Headless shared-autonomy episodes on the simulated Sawyer (the paper's scenario): the arm
-reaches the object, the grasp is decided in the loop, and the real physics picks it up."""
+reaches the object, the grasp is decided in the loop, and the real physics picks it up. (The
+switching operator, the paper's default, is tests/robot/test_demo_default.py: ``sapomdp demo``
+runs exactly that episode.)"""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-import imageio.v3 as iio
 import numpy as np
 import pytest
 
@@ -15,7 +15,7 @@ from sapomdp.autonomy.config import load_config
 from sapomdp.autonomy.episode import EpisodeResult
 from sapomdp.autonomy.geometry import goal_points
 from sapomdp.robot.sawyer import RobosuiteSawyerArm
-from sapomdp.robot.video import EpisodeVideoWriter, VideoObserver
+from sapomdp.robot.video import VideoObserver
 
 pytestmark = pytest.mark.slow
 
@@ -40,37 +40,6 @@ def _decision_distance(result: EpisodeResult, config_path: Path, goal: str) -> f
     decided = next(r for r in result.records if r.grasp is not None)
     point = goal_points(config)[config.object_names.index(goal)]
     return float(np.linalg.norm(np.array(decided.ee_position) - point))
-
-
-def test_switching_operator_grasps_and_lifts_the_lemon(
-    sawyer: RobosuiteSawyerArm, paper_config_path: Path, tmp_path: Path
-) -> None:
-    writer = EpisodeVideoWriter(tmp_path, fps=10.0)
-    result = _episode(
-        paper_config_path,
-        ["operator.kind=switching"],
-        sawyer,
-        tmp_path,
-        (VideoObserver(sawyer, writer),),
-    )
-    summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["grasped"] == "lemon" and summary["success"]
-    assert summary["lift_height_m"] >= 0.05
-    assert summary["backend"] == "robosuite"
-    assert _decision_distance(result, paper_config_path, "lemon") <= 0.02 + 1e-9
-    steps = [json.loads(line) for line in (tmp_path / "episode.jsonl").read_text().splitlines()]
-    assert len(steps) == summary["steps"]
-    phases = [s["grasp_phase"] for s in steps if s["grasp_phase"] is not None]
-    assert sorted(set(phases), key=PHASES.index) == PHASES  # every phase recorded, in order
-    assert phases == sorted(phases, key=PHASES.index)
-    assert steps[-1]["belief"]["lemon"] > 0.9
-    # The video has one decodable frame per control step, the grasp's included.
-    frames = list(iio.imiter(tmp_path / "episode.mp4", plugin="FFMPEG"))
-    assert len(frames) == summary["steps"] == writer.frames_written
-    assert frames[0].shape == (240, 320, 3)
-    # The lift shows: the picture changes between the closed gripper and the end of the lift.
-    closed = max(i for i, s in enumerate(steps) if s["grasp_phase"] == "close")
-    assert np.abs(frames[-1].astype(int) - frames[closed].astype(int)).mean() > 0.5
 
 
 @pytest.mark.parametrize("goal", ["lemon", "bowl", "spoon"])
