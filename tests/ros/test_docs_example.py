@@ -1,10 +1,10 @@
 """The ROS tutorial's example (docs/tutorials/ros.md), as a new user runs it, against a real
 roscore: the node, then ``rostopic echo /sapomdp/belief`` and the tutorial's ``rostopic pub`` of
-a diagonal Twist. The belief must concentrate on the lemon while the Twist is published, and the robot must then
-finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift it, and start a
-new episode from the prior. Before the Twist, a newcomer reads the tutorial for a while: the node
-waits for the person (``arbitration.assist_from = "first_input"``, the default of
-``sapomdp ros``), so all that time the belief is exactly the tutorial's prior.
+a diagonal Twist. The belief must concentrate on the lemon while the Twist is published, and the
+robot must then finish the job alone: grasp the lemon with the (default) simulated Sawyer, lift
+it, and start a new episode from the prior. Before the Twist, a newcomer reads the tutorial for
+a while: the node waits for the person (``arbitration.assist_from = "first_input"``, the default
+of ``sapomdp ros``), so all that time the belief is exactly the tutorial's prior.
 
 The test paces itself by what the node publishes, not by the wall clock: "reading" is a number
 of the node's control steps; the tutorial's ``timeout 2`` (stop publishing once the belief has
