@@ -145,7 +145,9 @@ def test_the_configuration_reference_has_every_key_and_its_default() -> None:
     for key, value in paper.items():
         default = tomllib.loads(f"v = {rows[key].default}")["v"]
         if key == "scene.objects":  # paper.toml names each object's keys without a default
-            default = [{k: obj[k] for k in given} for obj, given in zip(default, value)]
+            default = [
+                {k: obj[k] for k in given} for obj, given in zip(default, value, strict=True)
+            ]
         assert default == value, key
     kinds = ('"pomcp"', '"hindsight"', '"blend"', '"teleop"', '"pbvi"')
     assert rows["planner.kind"].choices == kinds
