@@ -10,11 +10,11 @@ import pytest
 from sapomdp.benchmarks.planning.scaling import (
     ROWS_NAME,
     ScalingSettings,
-    belief_update_ms,
     read_rows,
     run_scaling,
     write_scaling_report,
 )
+from sapomdp.benchmarks.speed.belief_update import belief_update_ms
 from sapomdp.cli import main
 from sapomdp.config import Space
 from sapomdp.errors import UserError
@@ -46,7 +46,7 @@ def test_a_small_study_runs_resumes_and_reports(tmp_path: Path) -> None:
 
 def test_the_belief_update_timer_runs_in_both_spaces() -> None:
     for space in Space:
-        assert belief_update_ms(50, space, 3) > 0
+        assert belief_update_ms(50, 3, space) > 0
 
 
 def test_bad_settings_are_refused_in_one_line(

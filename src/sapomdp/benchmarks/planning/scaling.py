@@ -23,21 +23,15 @@ import json
 import math
 import os
 import statistics
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from sapomdp.assembly import run_config
-from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.geometry import directions
-from sapomdp.autonomy.likelihood import ProgressLikelihood
+from sapomdp.benchmarks.speed.belief_update import belief_update_ms
 from sapomdp.benchmarks.speed.machine import machine
 from sapomdp.config import Space, load
-from sapomdp.core.belief import CategoricalBelief
 from sapomdp.errors import UserError
 from sapomdp.experiments.metrics import episode_metrics
 from sapomdp.experiments.stats import mean_interval, wilson_interval
@@ -67,28 +61,6 @@ class ScalingSettings:
             raise UserError(f"--layouts {self.layouts} must be >= 1")
         if not self.decision_s > 0:
             raise UserError(f"--decision-s {self.decision_s} must be > 0 s")
-
-
-def belief_update_ms(n_goals: int, space: Space, repeats: int) -> float:
-    """Median wall time of one ``GoalBeliefUpdater.update`` with ``n_goals`` goals in
-    ``space`` (progress likelihood, β = 0.01 m) over ``repeats`` timed updates after 3, ms."""
-    rng = np.random.default_rng(n_goals)
-    dirs = directions(space)
-    goals = rng.uniform([0.3, -0.4, 0.86], [0.95, 0.4, 0.9], (n_goals, 3))
-    ee = np.array([0.5, 0.0, 1.0])
-    if space is Space.TWO_D:
-        goals[:, 2] = ee[2]
-    names = tuple(f"o{i + 1}" for i in range(n_goals))
-    belief = GoalBelief.from_prior(ee, CategoricalBelief.uniform(n_goals), names, goals, 0.1)
-    updater = GoalBeliefUpdater(ProgressLikelihood(0.01, 0.01, dirs), 0.001, len(dirs) - 1)
-    times = []
-    for i in range(repeats + 3):
-        key = 1 + i % (len(dirs) - 1)
-        after = belief.ee + 0.01 * dirs[key]
-        start = time.perf_counter()
-        belief = updater.update(belief, after, key)
-        times.append(time.perf_counter() - start)
-    return 1000.0 * float(statistics.median(times[3:]))
 
 
 def _key(row: dict[str, Any]) -> tuple[str, int, str, int]:
@@ -330,7 +302,7 @@ def write_scaling_report(settings: ScalingSettings, out_dir: Path) -> Path:
         raise UserError(f"{out_dir / ROWS_NAME} has no finished episodes yet")
     sizes = sorted({int(r["n_objects"]) for r in rows})
     update_ms = {
-        (space.value, n): belief_update_ms(n, space, settings.update_repeats)
+        (space.value, n): belief_update_ms(n, settings.update_repeats, space)
         for space in SPACES
         for n in sizes
     }
