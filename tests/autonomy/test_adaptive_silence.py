@@ -9,30 +9,20 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from tests.autonomy.silence_setup import CENTRE, DIRS, GOALS, STEP
+from tests.autonomy.silence_setup import SILENCE as REACTIVE
 
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.autonomy.silence import ReactiveSilence
-from sapomdp.config import Space, load
+from sapomdp.config import load
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.errors import UserError
 
-DIRS = directions(Space.THREE_D)
-STEP = 0.01
-GOALS = np.array([[0.6, 0.0, 0.9], [0.5, 0.3, 0.9], [0.4, -0.2, 0.85]])
-REACTIVE = ReactiveSilence(
-    tolerance=0.5 * STEP,
-    delay_steps=2,
-    press_when_stalled=0.9,
-    press_when_progressing=0.1,
-    reach_radius=0.02,
-)
-CENTRE = np.array([0.5, 0.0, 0.9])  # m, around the paper scene
 coordinate = st.floats(-0.3, 0.3, allow_nan=False)
 point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) + CENTRE)
 #: a step: the operator's input (0 none, 1..6 keys, 7 the grasp request) and where the arm went

@@ -5,27 +5,15 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.autonomy.silence_setup import CENTRE, DIRS, GOALS, SILENCE, STEP
 
 from sapomdp.autonomy.belief import GoalBelief, GoalBeliefUpdater
-from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.likelihood import ProgressLikelihood, key_log_probs
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.silence import ReactiveSilence
-from sapomdp.config import Space, load
+from sapomdp.config import load
 from sapomdp.core.belief import CategoricalBelief
 
-DIRS = directions(Space.THREE_D)
-STEP = 0.01
-GOALS = np.array([[0.6, 0.0, 0.9], [0.5, 0.3, 0.9], [0.4, -0.2, 0.85]])
-SILENCE = ReactiveSilence(
-    tolerance=0.5 * STEP,
-    delay_steps=2,
-    press_when_stalled=0.9,
-    press_when_progressing=0.1,
-    reach_radius=0.02,
-)
-
-CENTRE = np.array([0.5, 0.0, 0.9])  # m, around the paper scene
 coordinate = st.floats(-0.5, 0.5, allow_nan=False)
 point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) + CENTRE)
 
