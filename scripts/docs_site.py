@@ -1,146 +1,29 @@
 """The documentation site's generated pages (a MkDocs hook, named in mkdocs.yml).
 
-- ``reference/configuration.md``: the configuration reference, generated from the config
-  dataclasses. Each key's type and default come from the field, its choices from an enum (or
-  ``Literal``) annotation, its meaning, unit and bounds from the field's metadata
-  (``field(metadata={"doc": ..., "unit": ..., "bounds": ...})``); a field without them shows
-  empty cells. The dataclasses are the one source: the page is never edited by hand.
+- ``reference/configuration.md``: the configuration reference, rendered from
+  :func:`sapomdp.config.reference.config_reference` (each key's type, default, choices, unit,
+  bounds and meaning, as the config dataclasses declare them; the scenario files' ``[generate]``
+  and ``[family]`` tables included). The dataclasses are the one source: the page is never
+  edited by hand.
 - ``api/<module>.md``: one API page per ``api/<module>.md`` entry of mkdocs.yml's nav, holding
   the mkdocstrings directive ``::: <module>``. The nav is the one list of API pages.
 
-``config_reference`` is importable on its own (``tests/docs/test_site.py`` checks it against the
-dataclasses) and ``python scripts/docs_site.py`` prints the generated configuration page.
+``python scripts/docs_site.py`` prints the generated configuration page.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import enum
 import sys
-import types
-import typing
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-# The config root: the one line to change when the config moves (sapomdp.config after the merge).
-from sapomdp.config import SAConfig as CONFIG_ROOT
+from sapomdp.config.reference import ReferenceRow, config_reference
 
 #: The generated configuration page, relative to docs/.
 CONFIG_PAGE = "reference/configuration.md"
 #: Where the nav's API pages live, relative to docs/.
 API_DIR = "api/"
-
-
-@dataclass(frozen=True)
-class ConfigRow:
-    """One key of the configuration: ``key`` is its TOML path (``planner.kind``; an array of
-    tables' members as ``scene.objects[].name``); ``default`` and ``choices`` are written as TOML
-    values; ``unit``, ``bounds`` and ``doc`` are the field's metadata, ``""`` where it has none."""
-
-    key: str
-    type: str
-    default: str
-    unit: str
-    bounds: str
-    choices: tuple[str, ...]
-    doc: str
-
-
-def config_reference(root: type = CONFIG_ROOT) -> list[ConfigRow]:
-    """Every key of ``root`` (a dataclass of dataclass sections), in declaration order,
-    recursing into nested sections and arrays of tables."""
-    return list(_rows(root, ""))
-
-
-def _rows(cls: type, prefix: str) -> Iterator[ConfigRow]:
-    hints = typing.get_type_hints(cls)
-    for field in dataclasses.fields(cls):
-        key = f"{prefix}{field.name}"
-        annotation = hints[field.name]
-        default = _default(field)
-        if _is_dataclass_type(annotation):  # a section or sub-table: its keys
-            yield from _rows(annotation, f"{key}.")
-            continue
-        yield ConfigRow(
-            key=key,
-            type=_type_name(annotation),
-            default="" if default is dataclasses.MISSING else _toml(default),
-            unit=str(field.metadata.get("unit", "")),
-            bounds=str(field.metadata.get("bounds", "")),
-            choices=tuple(_toml(choice) for choice in _choices(annotation)),
-            doc=str(field.metadata.get("doc", "")),
-        )
-        element = _array_of_tables(annotation)
-        if element is not None:
-            yield from _rows(element, f"{key}[].")
-
-
-def _default(field: dataclasses.Field[Any]) -> Any:
-    if field.default is not dataclasses.MISSING:
-        return field.default
-    if field.default_factory is not dataclasses.MISSING:
-        return field.default_factory()
-    return dataclasses.MISSING
-
-
-def _is_dataclass_type(annotation: Any) -> bool:
-    return isinstance(annotation, type) and dataclasses.is_dataclass(annotation)
-
-
-def _array_of_tables(annotation: Any) -> type | None:
-    """``X`` for ``tuple[X, ...]`` with ``X`` a dataclass, else ``None``."""
-    args = typing.get_args(annotation)
-    if typing.get_origin(annotation) is tuple and len(args) == 2 and args[1] is Ellipsis:
-        return args[0] if _is_dataclass_type(args[0]) else None
-    return None
-
-
-def _choices(annotation: Any) -> tuple[Any, ...]:
-    if isinstance(annotation, type) and issubclass(annotation, enum.Enum):
-        return tuple(member.value for member in annotation)
-    if typing.get_origin(annotation) is typing.Literal:
-        return typing.get_args(annotation)
-    return ()
-
-
-def _type_name(annotation: Any) -> str:
-    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
-    if isinstance(annotation, type) and issubclass(annotation, enum.Enum):
-        return "string"
-    if origin is typing.Literal:
-        return _type_name(type(args[0]))
-    if origin is tuple:
-        if len(args) == 2 and args[1] is Ellipsis:
-            return "array of " + ("tables" if _is_dataclass_type(args[0]) else _type_name(args[0]))
-        return "[" + ", ".join(_type_name(a) for a in args) + "]"
-    if origin in (typing.Union, types.UnionType):
-        return " or ".join(_type_name(a) for a in args)
-    names = {bool: "boolean", int: "integer", float: "number", str: "string"}
-    if annotation in names:
-        return names[annotation]
-    return getattr(annotation, "__name__", str(annotation))
-
-
-def _toml(value: Any) -> str:
-    """``value`` as it is written in a TOML file."""
-    if isinstance(value, enum.Enum):
-        return _toml(value.value)
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, int | float):
-        return repr(value)
-    if isinstance(value, tuple | list):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        items = (f"{f.name} = {_toml(getattr(value, f.name))}" for f in dataclasses.fields(value))
-        return "{" + ", ".join(items) + "}"
-    if value is None:
-        return "(none)"
-    raise TypeError(f"no TOML form for the default {value!r}")
 
 
 def _cell(text: str) -> str:
@@ -152,7 +35,7 @@ def _code(text: str) -> str:
     return f"`{text}`" if text else ""
 
 
-def config_page(rows: list[ConfigRow]) -> str:
+def config_page(rows: list[ReferenceRow]) -> str:
     """The configuration reference in Markdown: one table per section."""
     lines = [
         "# Configuration reference",
@@ -164,7 +47,8 @@ def config_page(rows: list[ConfigRow]) -> str:
         "and §III-A) and every other knob; the defaults below are the same values (a test keeps",
         "them equal). Positions are in the **SAPOMDP workspace frame**, metres. A value out of",
         "its bounds or choices is one line naming the key, the value and what is allowed, and",
-        "exit status 2.",
+        "exit status 2. The last two tables, `[generate]` and `[family]`, are a scenario file's:",
+        "a generated layout and a family of random layouts (`episode.seed` draws the table).",
         "",
         "This page is generated from the config dataclasses by `scripts/docs_site.py` when the",
         "site is built: edit a field's `metadata` (`doc`, `unit`, `bounds`) to change it.",

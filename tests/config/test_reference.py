@@ -11,6 +11,7 @@ from typing import Any
 import pytest
 
 from sapomdp.config import SAConfig, config_from_mapping, config_to_json, load
+from sapomdp.config.families import family_spec
 from sapomdp.config.reference import ReferenceRow, config_reference, section_docs
 from sapomdp.config.settings import parse_bounds
 from sapomdp.errors import UserError
@@ -68,22 +69,22 @@ def test_a_row_shows_type_default_unit_bounds_and_choices() -> None:
     silence = BY_KEY["belief.silence"]
     assert silence == ReferenceRow(
         key="belief.silence",
-        type="str",
+        type="string",
         default='"ignore"',
         unit="",
         bounds="",
-        choices=("ignore", "reactive", "adaptive"),
+        choices=('"ignore"', '"reactive"', '"adaptive"'),
         doc=silence.doc,
     )
     temperature = BY_KEY["belief.temperature"]
     assert (temperature.type, temperature.default, temperature.unit, temperature.bounds) == (
-        "float",
+        "number",
         "0.01",
         "m",
         "(0, inf)",
     )
-    assert BY_KEY["scene.ee_start"].type == "[float, float, float]"
-    assert BY_KEY["scene.objects"].type == "list of tables"
+    assert BY_KEY["scene.ee_start"].type == "[number, number, number]"
+    assert BY_KEY["scene.objects"].type == "array of tables"
     assert BY_KEY["scene.objects[].position"].unit == "m"
     assert BY_KEY["teleop.gamepad.invert_x"].default == "true"
     assert BY_KEY["generate.n_objects"].default == ""  # required
@@ -93,7 +94,7 @@ def _outside(row: ReferenceRow) -> list[float]:
     """Values just outside the row's bounds (integers for integer keys)."""
     interval = parse_bounds(row.bounds)
     out: list[float] = []
-    step = 1 if row.type == "int" else 1e-3
+    step = 1 if row.type == "integer" else 1e-3
     if not math.isinf(interval.low):
         out.append(interval.low if interval.low_open else interval.low - step)
     if not math.isinf(interval.high):
@@ -114,7 +115,7 @@ def test_the_documented_bound_is_the_enforced_bound(row: ReferenceRow) -> None:
     default inside it loads."""
     *table, name = row.key.split(".")
     for value in _outside(row):
-        shown = int(value) if row.type == "int" else float(value)
+        shown = int(value) if row.type == "integer" else float(value)
         override = f"{'.'.join(table)}={{{name}={shown}}}" if len(table) > 1 else None
         setting = override or f"{row.key}={shown}"
         with pytest.raises(UserError) as info:
@@ -128,3 +129,17 @@ def test_the_documented_bound_is_the_enforced_bound(row: ReferenceRow) -> None:
 def test_config_json_reads_back_to_the_same_config() -> None:
     config = load("clutter", ["episode.seed=4", 'belief.silence="reactive"'])
     assert config_from_mapping(config_to_json(config)) == config
+
+
+FAMILY_CHOICES = [row for row in ROWS if row.key.startswith("family.") and row.choices]
+
+
+@pytest.mark.parametrize("row", FAMILY_CHOICES, ids=lambda r: r.key)
+def test_every_choice_the_reference_lists_for_a_family_key_is_accepted(row: ReferenceRow) -> None:
+    name = row.key.removeprefix("family.")
+    for choice in row.choices:
+        value = tomllib.loads(f"v = {choice}")["v"]
+        table = {name: value, "n_objects": 3}
+        if name == "default_goal" and value == "other":
+            table["n_objects"] = [2, 3]
+        family_spec(table)

@@ -22,6 +22,7 @@ from typing import Literal
 
 import yaml
 
+from sapomdp.config.reference import config_reference, table_reference
 from tests.processes import die_with_parent, sapomdp_env
 
 REPO = Path(__file__).resolve().parents[2]
@@ -139,9 +140,12 @@ def _leaf_defaults(table: dict[str, object], prefix: str = "") -> dict[str, obje
 def test_the_configuration_reference_has_every_key_and_its_default() -> None:
     """configs/paper.toml holds every key (a test in tests/autonomy keeps it equal to the
     defaults): the reference has exactly its keys, each default read back as TOML its value."""
-    rows = {row.key: row for row in docs_site.config_reference()}
+    rows = {row.key: row for row in config_reference()}
     paper = _leaf_defaults(tomllib.loads((REPO / "configs/paper.toml").read_text("utf-8")))
-    assert {key for key in rows if "[]" not in key} == set(paper)
+    scenario_tables = ("generate.", "family.")
+    assert {key for key in rows if "[]" not in key and not key.startswith(scenario_tables)} == set(
+        paper
+    )
     for key, value in paper.items():
         default = tomllib.loads(f"v = {rows[key].default}")["v"]
         if key == "scene.objects":  # paper.toml names each object's keys without a default
@@ -178,7 +182,7 @@ class Outer:
 
 
 def test_the_generator_reads_metadata_choices_and_defaults() -> None:
-    rows = docs_site.config_reference(Outer)
+    rows = table_reference(Outer)
     assert [r.key for r in rows] == ["colour", "inner.speed", "inner.mode", "tags"]
     colour, speed, mode, tags = rows
     assert (colour.type, colour.default) == ("string", '"blue"')

@@ -15,6 +15,7 @@ from sapomdp.cli import main
 from sapomdp.config import SAConfig, Space, load
 from sapomdp.config.families import (
     FamilySpec,
+    FirstGoal,
     GoalChoice,
     family_spec,
 )
@@ -79,7 +80,7 @@ def _check_invariants(config: SAConfig, spec: FamilySpec) -> None:
     op = config.operator
     dist = np.linalg.norm(goals - start, axis=1)
     names = config.object_names
-    if spec.initial_goal is GoalChoice.FAR:
+    if spec.initial_goal is FirstGoal.FAR:
         assert op.initial_goal == (names[0] if inline else names[int(np.argmax(dist))])
     if spec.default_goal is GoalChoice.NEAR:
         assert config.scene.default_goal == (names[1] if inline else names[int(np.argmin(dist))])

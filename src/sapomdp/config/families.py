@@ -70,7 +70,17 @@ class Arrangement(StrEnum):
     INLINE = "inline"  #: a near object on the way from ee_start to a far one, others scattered
 
 
+class FirstGoal(StrEnum):
+    """The operator's first goal in a drawn layout."""
+
+    RANDOM = "random"  #: an object drawn uniformly
+    NEAR = "near"  #: the object whose goal point is nearest ee_start (inline: the near one)
+    FAR = "far"  #: the farthest (inline: the far one)
+
+
 class GoalChoice(StrEnum):
+    """The robot's default goal (its prior's mode) in a drawn layout."""
+
     RANDOM = "random"  #: an object drawn uniformly
     NEAR = "near"  #: the object whose goal point is nearest ee_start (inline: the near one)
     FAR = "far"  #: the farthest (inline: the far one)
@@ -110,8 +120,8 @@ class FamilySpec(Section):
     region_high: Point = setting(
         (0.85, 0.35, 0.85), doc="Upper corner of the box the objects are placed in.", unit="m"
     )
-    initial_goal: GoalChoice = setting(
-        GoalChoice.RANDOM, doc="The operator's first goal: random, near or far."
+    initial_goal: FirstGoal = setting(
+        FirstGoal.RANDOM, doc="The operator's first goal: random, near or far."
     )
     default_goal: GoalChoice = setting(
         GoalChoice.INITIAL,
@@ -217,10 +227,10 @@ def _point(table: Mapping[str, Any], key: str) -> Point:
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
-def _enum(table: Mapping[str, Any], key: str, kind: type[_E], allowed: tuple[_E, ...]) -> _E:
+def _enum(table: Mapping[str, Any], key: str, kind: type[_E]) -> _E:
     v = table[key]
-    names = ", ".join(repr(a.value) for a in allowed)
-    if not isinstance(v, str) or v not in {a.value for a in allowed}:
+    names = ", ".join(repr(a.value) for a in kind)
+    if not isinstance(v, str) or v not in {a.value for a in kind}:
         raise UserError(f"family.{key} = {v!r} is not one of {names}")
     return kind(v)
 
@@ -233,14 +243,13 @@ def family_spec(table: Mapping[str, Any]) -> FamilySpec:
     if unknown:
         raise UserError(f"unknown key family.{unknown[0]}; valid keys: {', '.join(_KEYS)}")
     kw: dict[str, Any] = {}
-    goals = (GoalChoice.RANDOM, GoalChoice.NEAR, GoalChoice.FAR)
     for key in table:
         if key == "arrangement":
-            kw[key] = _enum(table, key, Arrangement, tuple(Arrangement))
+            kw[key] = _enum(table, key, Arrangement)
         elif key == "initial_goal":
-            kw[key] = _enum(table, key, GoalChoice, goals)
+            kw[key] = _enum(table, key, FirstGoal)
         elif key == "default_goal":
-            kw[key] = _enum(table, key, GoalChoice, tuple(GoalChoice))
+            kw[key] = _enum(table, key, GoalChoice)
         elif key == "n_objects":
             kw[key] = _int_range(table, key, 1)
         elif key == "switch_step":
@@ -420,7 +429,7 @@ def _with_goals(
             return others[int(rng.integers(len(others)))]
         return int(rng.integers(n))
 
-    initial = pick(spec.initial_goal, None)
+    initial = pick(GoalChoice(spec.initial_goal.value), None)
     default = pick(spec.default_goal, initial)
     goal, switch_step = initial, 0
     if spec.switch_probability > 0 and rng.uniform() < spec.switch_probability:

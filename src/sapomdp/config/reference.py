@@ -12,28 +12,28 @@ import dataclasses
 import types
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any, get_args, get_origin, get_type_hints
+from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 from sapomdp.config.families import FamilySpec
 from sapomdp.config.sa_config import SAConfig
 from sapomdp.config.scenarios import GenerateSpec
-from sapomdp.config.sections import SceneObject
 
 
 @dataclass(frozen=True)
 class ReferenceRow:
-    """One key of the configuration.
+    """One key of the configuration, every value written as in a TOML file.
 
     Attributes:
         key: its dotted path, ``belief.silence`` (``scene.objects[].name`` for a key of each
             ``[[scene.objects]]`` table).
-        type: its TOML type, ``float``, ``int``, ``bool``, ``str``, ``[float, float, float]``,
-            ``list of str``, ``list of tables``.
+        type: its TOML type, ``number``, ``integer``, ``boolean``, ``string``,
+            ``[number, number, number]``, ``array of string``, ``array of tables``.
         default: its default as TOML writes it (``"ignore"``, ``0.01``, ``[0.5, 0.0, 1.0]``,
             ``""`` for a required key).
         unit: ``m``, ``s``, ``m/s`` or ``""``.
         bounds: the interval its values must lie in, ``(0, 1]``, or ``""``.
-        choices: the values an enum key takes, else ``()``.
+        choices: the values an enum (or ``Literal``) key takes, as TOML writes them
+            (``'"ignore"'``), else ``()``.
         doc: what it means, one or two sentences.
     """
 
@@ -46,79 +46,99 @@ class ReferenceRow:
     doc: str
 
 
-def _type_name(annotation: Any) -> str:
-    origin = get_origin(annotation)
+_TOML_TYPES = {bool: "boolean", int: "integer", float: "number", str: "string"}
+
+
+def _is_dataclass_type(annotation: Any) -> bool:
+    return isinstance(annotation, type) and dataclasses.is_dataclass(annotation)
+
+
+def _array_of_tables(annotation: Any) -> type | None:
+    """``X`` for ``tuple[X, ...]`` with ``X`` a dataclass, else ``None``."""
+    args = get_args(annotation)
+    if get_origin(annotation) is tuple and len(args) == 2 and args[1] is Ellipsis:
+        return args[0] if _is_dataclass_type(args[0]) else None
+    return None
+
+
+def _choices(annotation: Any) -> tuple[Any, ...]:
     if isinstance(annotation, type) and issubclass(annotation, Enum):
-        return "str"
+        return tuple(member.value for member in annotation)
+    if get_origin(annotation) is Literal:
+        return get_args(annotation)
+    return ()
+
+
+def _type_name(annotation: Any) -> str:
+    origin, args = get_origin(annotation), get_args(annotation)
+    if isinstance(annotation, type) and issubclass(annotation, Enum):
+        return "string"
+    if origin is Literal:
+        return _type_name(type(args[0]))
     if origin is tuple:
-        args = get_args(annotation)
         if len(args) == 2 and args[1] is Ellipsis:
-            return f"list of {_type_name(args[0])}"
+            return "array of " + ("tables" if _is_dataclass_type(args[0]) else _type_name(args[0]))
         return "[" + ", ".join(_type_name(a) for a in args) + "]"
-    if dataclasses.is_dataclass(annotation):
-        return "table"
-    if isinstance(annotation, type):
-        return annotation.__name__
-    if isinstance(annotation, types.UnionType):
-        return " or ".join(_type_name(a) for a in get_args(annotation))
-    return str(annotation)
+    if origin in (Union, types.UnionType):
+        return " or ".join(_type_name(a) for a in args)
+    if annotation in _TOML_TYPES:
+        return _TOML_TYPES[annotation]
+    return getattr(annotation, "__name__", str(annotation))
 
 
 def _toml(value: Any) -> str:
-    """``value`` as TOML writes it (tables of a list shown by their count)."""
+    """``value`` as it is written in a TOML file."""
     if isinstance(value, Enum):
         return _toml(value.value)
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
         return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return (
-            "{"
-            + ", ".join(
-                f"{f.name} = {_toml(getattr(value, f.name))}" for f in dataclasses.fields(value)
-            )
-            + "}"
-        )
+    if isinstance(value, int | float):
+        return repr(value)
     if isinstance(value, tuple | list):
         return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return repr(value)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        items = (f"{f.name} = {_toml(getattr(value, f.name))}" for f in dataclasses.fields(value))
+        return "{" + ", ".join(items) + "}"
+    if value is None:
+        return "(none)"
+    raise TypeError(f"no TOML form for the default {value!r}")
 
 
-def _rows(cls: type, prefix: str) -> list[ReferenceRow]:
+def _default(f: dataclasses.Field[Any]) -> str:
+    if f.default is not dataclasses.MISSING:
+        return _toml(f.default)
+    if f.default_factory is not dataclasses.MISSING:
+        return _toml(f.default_factory())
+    return ""
+
+
+def table_reference(cls: type, prefix: str = "") -> list[ReferenceRow]:
+    """Every key of the dataclass ``cls`` under ``prefix`` (``"belief."``), in declaration
+    order, recursing into nested tables and arrays of tables."""
     hints = get_type_hints(cls)
     rows: list[ReferenceRow] = []
     for f in dataclasses.fields(cls):
         annotation = hints[f.name]
-        key = f"{prefix}.{f.name}"
-        if dataclasses.is_dataclass(annotation) and isinstance(annotation, type):
-            rows.extend(_rows(annotation, key))  # a nested section: its keys, not itself
+        key = f"{prefix}{f.name}"
+        if _is_dataclass_type(annotation):  # a nested table: its keys, not itself
+            rows.extend(table_reference(annotation, f"{key}."))
             continue
-        if f.default is not dataclasses.MISSING:
-            default = _toml(f.default)
-        elif f.default_factory is not dataclasses.MISSING:
-            default = _toml(f.default_factory())
-        else:
-            default = ""
-        choices: tuple[str, ...] = ()
-        if isinstance(annotation, type) and issubclass(annotation, Enum):
-            choices = tuple(str(m.value) for m in annotation)
-        type_name = _type_name(annotation)
-        if get_origin(annotation) is tuple and get_args(annotation)[0] is SceneObject:
-            type_name = "list of tables"
         rows.append(
             ReferenceRow(
                 key=key,
-                type=type_name,
-                default=default,
-                unit=f.metadata.get("unit", ""),
-                bounds=f.metadata.get("bounds", ""),
-                choices=choices,
-                doc=f.metadata.get("doc", ""),
+                type=_type_name(annotation),
+                default=_default(f),
+                unit=str(f.metadata.get("unit", "")),
+                bounds=str(f.metadata.get("bounds", "")),
+                choices=tuple(_toml(choice) for choice in _choices(annotation)),
+                doc=str(f.metadata.get("doc", "")),
             )
         )
-        if type_name == "list of tables":
-            rows.extend(_rows(SceneObject, f"{key}[]"))
+        element = _array_of_tables(annotation)
+        if element is not None:
+            rows.extend(table_reference(element, f"{key}[]."))
     return rows
 
 
@@ -127,9 +147,9 @@ def config_reference() -> list[ReferenceRow]:
     and ``family.*`` of a scenario file), with its type, default, unit, bounds, choices, doc."""
     rows: list[ReferenceRow] = []
     for section in dataclasses.fields(SAConfig):
-        rows.extend(_rows(section.default_factory, section.name))  # type: ignore[arg-type]
-    rows.extend(_rows(GenerateSpec, "generate"))
-    rows.extend(_rows(FamilySpec, "family"))
+        rows.extend(table_reference(section.default_factory, f"{section.name}."))  # type: ignore[arg-type]
+    rows.extend(table_reference(GenerateSpec, "generate."))
+    rows.extend(table_reference(FamilySpec, "family."))
     return rows
 
 
