@@ -30,7 +30,7 @@ def main() -> None:
     args = parser.parse_args()
     gl = select_gl_backend()  # before MuJoCo is imported
 
-    from sapomdp.autonomy.episode import run_episode
+    from sapomdp.assembly import run_config
     from sapomdp.config import load
     from sapomdp.robot.robosuite_arm import RobosuiteArm
     from sapomdp.robot.video import belief_lines, belief_tints
@@ -55,14 +55,14 @@ def main() -> None:
     plan_ms: list[float] = []
     for seed in range(args.episodes):
         cfg = load(CONFIG, ["episode.backend=robosuite", f"episode.seed={seed}"])
-        result = run_episode(cfg, None, arm=arm)
-        wall_s += result.summary["wall_time_s"]  # the control steps; reset is in setup_s
+        result = run_config(cfg, None, arm=arm)
+        summary = result.summary
+        wall_s += summary.wall_time_s  # the control steps; reset is in setup_s
         sim_s += len(result.records) * dt
         plan_ms += [r.planning_ms for r in result.records]
         print(
-            f"  episode seed {seed}: {len(result.records)} steps, reached "
-            f"{result.summary['reached']}, {result.summary['wall_time_s']:.2f} s wall "
-            f"(+ {result.summary['setup_s']:.2f} s reset)"
+            f"  episode seed {seed}: {len(result.records)} steps, grasped {summary.grasped}, "
+            f"{summary.wall_time_s:.2f} s wall (+ {summary.setup_s:.2f} s reset)"
         )
     print(
         f"closed loop ({config.planner.kind.value}, {config.planner.budget_simulations} "
