@@ -11,7 +11,7 @@ EXTRAS ?= sim,bench,ray,ros,learn,devices,view,docs,dev
 # directories are per test; see docs/testing.md). PYTEST_WORKERS=0 runs it in one process.
 PYTEST_WORKERS ?= 2
 PYTEST_ARGS ?=
-LINT_PATHS := src tests $(wildcard benchmarks) scripts/docs_site.py
+LINT_PATHS := src tests $(wildcard benchmarks) scripts/docs_site.py scripts/docs_roles.py
 
 .PHONY: demo test test-loaded install system-deps lint typecheck bench docs clean clean-numba
 

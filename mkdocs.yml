@@ -27,6 +27,8 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              - scripts/docs_roles.py:SphinxRolesAsCode
             docstring_style: google
             show_source: false
             show_root_heading: true

@@ -35,17 +35,22 @@ LOOKED_AT = {
 }
 
 
-def _hook() -> ModuleType:
-    """``scripts/docs_site.py``, the site's MkDocs hook, as a module."""
-    spec = importlib.util.spec_from_file_location("docs_site", REPO / "scripts" / "docs_site.py")
+def _script(name: str) -> ModuleType:
+    """``scripts/<name>.py`` (the site's MkDocs hook, its Griffe extension) as a module."""
+    spec = importlib.util.spec_from_file_location(name, REPO / "scripts" / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
-    sys.modules["docs_site"] = module  # dataclasses resolve their module's annotations by name
+    sys.modules[name] = module  # dataclasses resolve their module's annotations by name
     spec.loader.exec_module(module)
     return module
 
 
+def _hook() -> ModuleType:
+    return _script("docs_site")
+
+
 docs_site = _hook()
+docs_roles = _script("docs_roles")
 
 
 def _build(out: Path) -> None:
@@ -80,6 +85,13 @@ def _the_api_pages_carry_the_docstrings(site: Path) -> None:
     assert 'id="sapomdp.benchmarks.speed.run' not in benchmarks
     speed = (site / "api/sapomdp.benchmarks.speed/index.html").read_text(encoding="utf-8")
     assert 'id="sapomdp.benchmarks.speed.run' in speed
+    # the docstrings' Sphinx roles are code, not raw ``:class:`` text
+    config = (site / "api/sapomdp.config/index.html").read_text(encoding="utf-8")
+    assert "<code>SAConfig</code>" in config
+    for page in (site / "api").glob("*/index.html"):
+        text = re.sub(r"<[^>]+>", "", page.read_text(encoding="utf-8"))
+        assert not docs_roles.ROLE.search(text), page
+        assert not re.search(r":(class|func|meth|mod|data|attr):`?\w", text), page
 
 
 def _chromium(*args: str, profile: Path) -> subprocess.CompletedProcess[str]:
@@ -193,3 +205,9 @@ def test_the_generator_reads_metadata_choices_and_defaults() -> None:
     page = docs_site.config_page(rows)
     assert "| `inner.speed`<br>number | `0.1` | how fast — unit: m/s; bounds: > 0 |" in page
     assert '| `colour`<br>string | `"blue"` | one of `"red"`, `"blue"` |' in page
+
+
+def test_a_sphinx_role_becomes_the_name_it_shows_as_code() -> None:
+    text = ":class:`~sapomdp.config.SAConfig` and :func:`sapomdp.config.load`; :py:meth:`X.y`"
+    assert docs_roles.without_roles(text) == "`SAConfig` and `sapomdp.config.load`; `X.y`"
+    assert docs_roles.without_roles("no roles: `code` stays") == "no roles: `code` stays"
