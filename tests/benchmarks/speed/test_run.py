@@ -5,9 +5,12 @@ from pathlib import Path
 
 import pytest
 
+from sapomdp.benchmarks.speed.paper import PAPER
 from sapomdp.benchmarks.speed.settings import QUICK
 from sapomdp.cli import main
-from sapomdp.config import ArmKind
+from sapomdp.config import ArmKind, load
+
+PAPER_CONFIG = load(PAPER)
 
 KEYS = {
     "quick",
@@ -42,7 +45,9 @@ KEYS = {
 }
 
 
-@pytest.mark.slow  # every measurement at --quick sizes, the robosuite arm included (~2 min)
+# every measurement at --quick sizes, the robosuite arm included (~2 min); the real-time factor
+# is checked here only, its two Sawyer episodes being the slowest part of the bench
+@pytest.mark.slow
 def test_bench_quick_writes_every_measurement(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -65,6 +70,10 @@ def test_bench_quick_writes_every_measurement(
     ]
     assert r["bench_wall_s"] >= sum(r["section_wall_s"].values())
     assert set(r["real_time_factor"]) == {b.value for b in ArmKind}
+    for arm in r["real_time_factor"].values():
+        assert set(arm) == {"rtf", "steps", "success", "planning_ms_mean"}
+        assert arm["rtf"] > 0 and arm["planning_ms_mean"] > 0
+        assert 1 <= arm["steps"] <= PAPER_CONFIG.episode.max_steps
     text = capsys.readouterr().out
     assert f"| SAPOMDP search depth, steps | {r['sapomdp_depth']} |" in text
     assert f"{r['tiger_sims_per_s']:,.0f}" in text
