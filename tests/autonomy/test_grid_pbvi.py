@@ -186,3 +186,18 @@ def test_reactive_silence_in_the_grid_silence_over_an_object_is_evidence_against
         operator_input_probs(reactive, points)[1], operator_input_probs(ignore, points)[1]
     )
     assert operator_input_probs(ignore, points)[0, 0, ignore.grasp] == pytest.approx(0.5)
+
+
+def test_the_configured_solve_is_bounded_by_sweeps_not_the_clock() -> None:
+    """``planner.pbvi_iterations`` bounds the solve and no wall-clock cap is set by default, so
+    the same seed gives the same policy on a loaded machine."""
+    from sapomdp.autonomy.planners import make_policy
+    from sapomdp.config import load
+
+    config = load(None, ['planner.kind="pbvi"', 'scene.space="2d"', "planner.pbvi_iterations=2"])
+    assert config.planner.pbvi_time_s == 0.0
+    model = SharedAutonomyPOMDP.from_config(config)
+    first, _ = make_policy(config, model, seed=0)
+    second, _ = make_policy(config, model, seed=0)
+    assert first.values.iterations == second.values.iterations == 2
+    np.testing.assert_array_equal(first.values.alphas, second.values.alphas)

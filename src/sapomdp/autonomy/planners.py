@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -48,7 +49,12 @@ def make_policy(
             anchor=config.scene.ee_start,
             resolution=p.pbvi_resolution,
             margin=p.pbvi_margin,
-            solver=MOMDPPBVISolver(max_time_s=p.pbvi_time_s, max_beliefs=p.pbvi_beliefs, seed=seed),
+            solver=MOMDPPBVISolver(
+                max_time_s=p.pbvi_time_s if p.pbvi_time_s > 0 else math.inf,
+                max_iterations=p.pbvi_iterations,
+                max_beliefs=p.pbvi_beliefs,
+                seed=seed,
+            ),
         )
         return pbvi.solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.BLEND:

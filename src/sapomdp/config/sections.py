@@ -148,6 +148,7 @@ MAX_SECONDS = 3600.0
 MIN_PBVI_RESOLUTION = 0.005  # m; the grid's cell count grows with its cube
 MAX_PBVI_MARGIN = 0.5  # m
 MAX_PBVI_BELIEFS = 10_000
+MAX_PBVI_ITERATIONS = 100_000
 MAX_OBJECTS = 10_000  # belief updates are measured up to 10 000 goals
 MAX_EPISODE_STEPS = 1_000_000
 MAX_SEED = 2**63 - 1
@@ -560,11 +561,18 @@ class PlannerConfig(Section):
         doc="PBVI: cap on belief points (the corners and the centre are always kept).",
         bounds=f"[1, {MAX_PBVI_BELIEFS}]",
     )
+    pbvi_iterations: int = setting(
+        200,
+        doc="PBVI: cap on backup sweeps of the offline solve (it also stops once V changes by "
+        "less than 1e-3); a sweep count, so the same seed gives the same policy on any machine.",
+        bounds=f"[1, {MAX_PBVI_ITERATIONS}]",
+    )
     pbvi_time_s: float = setting(
-        30.0,
-        doc="PBVI: wall-clock cap on the offline solve.",
+        0.0,
+        doc="PBVI: optional wall-clock cap on the offline solve (0: none). A cap that binds "
+        "makes the policy, and so the episode, depend on the machine's speed and load.",
         unit="s",
-        bounds=f"(0, {MAX_SECONDS}]",
+        bounds=f"[0, {MAX_SECONDS}]",
     )
 
     def check(self) -> None:
