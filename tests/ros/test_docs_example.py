@@ -9,8 +9,9 @@ of ``sapomdp ros``), so all that time the belief is exactly the tutorial's prior
 The test paces itself by what the node publishes, not by the wall clock: "reading" is a number
 of the node's control steps; the tutorial's ``timeout 2`` (stop publishing once the belief has
 concentrated, about 2 s on an idle machine) becomes "stop the publisher once ``rostopic echo``
-shows the lemon above 0.99" (on a loaded machine ``rostopic pub`` may take most of 2 s to start,
-and then did not end on ``timeout``'s SIGTERM). Every wait ends only a hang
+shows the lemon above 0.99" (on a loaded machine ``rostopic pub`` may take most of 2 s to start;
+a SIGTERM during its registration can deadlock rospy's shutdown, hence the tutorial's ``-k 1``).
+Every wait ends only a hang
 (:data:`tests.processes.HANG_CEILING_S`), and every child runs in its own process group under
 ``tests/group_guard.py``, killed with the test."""
 
@@ -36,9 +37,11 @@ READING_STEPS = 50
 
 #: The commands of the ROS tutorial, verbatim.
 ECHO = "rostopic echo /sapomdp/belief"
-PUBLISH = "timeout 2 rostopic pub -r 10 /cmd_vel geometry_msgs/Twist '{linear: {x: 0.1, y: 0.1}}'"
+PUBLISH = (
+    "timeout -k 1 2 rostopic pub -r 10 /cmd_vel geometry_msgs/Twist '{linear: {x: 0.1, y: 0.1}}'"
+)
 #: The publisher as the test runs it: stopped once the belief has concentrated (see above).
-PUBLISH_UNTIL_STOPPED = PUBLISH.removeprefix("timeout 2 ")
+PUBLISH_UNTIL_STOPPED = PUBLISH.removeprefix("timeout -k 1 2 ")
 
 
 def test_the_tutorials_commands_are_the_ones_tested() -> None:
@@ -99,7 +102,7 @@ def test_a_diagonal_twist_concentrates_the_belief_on_the_lemon_and_it_is_grasped
             "belief concentrated on the lemon while publishing",
             lambda: running() and publisher is not None and publisher.poll() is None,
         )
-        stop_group(publisher)  # what the tutorial's `timeout 2` does
+        stop_group(publisher)  # what the tutorial's `timeout -k 1 2` does
         # The Sawyer, by default, takes the arm on to the lemon alone ...
         wait_until(lambda: "grasped lemon, lifted" in node.text(), "grasp", node.alive)
         # ... then the new episode starts from the prior again (after the Sawyer's reset)
