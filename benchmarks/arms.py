@@ -63,11 +63,18 @@ def _reach(arm: Any, start: np.ndarray, height: float) -> float:
 
 
 def _grasps(arm: Any, config: Any) -> dict[str, dict[str, Any]]:
-    """Each shipped object grasped from its goal point: held, lift height (m), steps."""
+    """Each shipped object grasped from its goal point: held, lift height (m), steps (a goal
+    point the arm cannot reach is a miss, with the reason)."""
+    from sapomdp.errors import UserError
+
     out = {}
     for name in OBJECTS:
         position = next(o.position for o in config.scene.objects if o.name == name)
-        arm.reset(np.asarray(position) + np.array([0.0, 0.0, config.scene.hover_height]))
+        try:
+            arm.reset(np.asarray(position) + np.array([0.0, 0.0, config.scene.hover_height]))
+        except UserError as exc:
+            out[name] = {"held": False, "lift_m": None, "steps": 0, "error": str(exc)}
+            continue
         steps = sum(1 for _ in arm.grasp_steps(name))
         outcome = arm.grasp_outcome()
         out[name] = {"held": outcome.held, "lift_m": outcome.lift_height_m, "steps": steps}
@@ -175,6 +182,8 @@ def main() -> None:
         row = measure(robot, args.episodes, args.family_seeds)
         rows.append(row)
         print(json.dumps(row), flush=True)
+        if args.json is not None:  # after each arm: a later failure keeps the rows so far
+            args.json.write_text(json.dumps({"rows": rows, "load_before": load_before}, indent=2))
     load_after = os.getloadavg()
     print()
     print(
