@@ -17,6 +17,7 @@ from sapomdp.autonomy.arbitration import ArbitrationMode, Arbitrator
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief_filter import make_belief_filter
 from sapomdp.autonomy.episode import EpisodeResult, StepObserver, run_episode
+from sapomdp.autonomy.goal_set import GoalTracker
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import make_operator
 from sapomdp.autonomy.planners import PolicyFactory, make_policy
@@ -69,6 +70,7 @@ def build(
         operator=make_operator(config),
         streams=streams,
         owns_arm=arm is None,
+        goal_tracker=GoalTracker.from_config(config),
     )
 
 

@@ -8,6 +8,7 @@ and from its own frame.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -35,6 +36,18 @@ class ArmBackend(Protocol):
 
     def close(self) -> None:
         """Release simulator or hardware resources. Idempotent."""
+        ...
+
+
+@runtime_checkable
+class ObjectSensingArm(Protocol):
+    """An arm that knows where the scene's objects are now (the simulated arm's bodies, an
+    object-pose topic); the loop's goal points follow them (docs/moving-goals.md)."""
+
+    def scene_objects_ws(self) -> Mapping[str, Vec3] | None:
+        """Each object present now: name → position (3,), m, workspace frame, in the reference
+        point of ``scene.objects[].position``; ``None`` when nothing has been observed yet
+        (the configured goals stay)."""
         ...
 
 

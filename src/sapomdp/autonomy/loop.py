@@ -10,13 +10,23 @@ robot's ``grasp`` while the operator is silent, with an object within reach; in 
 only the request). The grasp motion then runs as further control steps
 (:meth:`SharedControlLoop.grasp_records`) and the episode is over.
 
-The loop takes finished parts — model, arm, policy, arbitrator, belief filter — made by
-:func:`sapomdp.assembly.build`; :meth:`sapomdp.autonomy.run.Run.loop` is the one place that
-constructs it.
+The loop takes finished parts — model, arm, policy, arbitrator, belief filter, goal tracker —
+made by :func:`sapomdp.assembly.build`; :meth:`sapomdp.autonomy.run.Run.loop` is the one place
+that constructs it.
+
+Goals that follow the world (docs/moving-goals.md): on an arm that senses its objects
+(:class:`~sapomdp.autonomy.arm.ObjectSensingArm`), each step's belief update is followed by
+:meth:`GoalTracker.follow <sapomdp.autonomy.goal_set.GoalTracker.follow>`, and when the goal
+set changed the loop's model becomes :meth:`SharedAutonomyPOMDP.with_goals
+<sapomdp.autonomy.model.SharedAutonomyPOMDP.with_goals>` of it and its policy
+``for_model`` of that (:class:`~sapomdp.core.policy.FollowsModel`), before the next action is
+planned. A policy that cannot follow (PBVI's, solved offline) keeps the configured goals, and
+the loop says so once.
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Iterator
 from typing import Any
@@ -24,16 +34,17 @@ from typing import Any
 import numpy as np
 
 from sapomdp.autonomy.arbitration import ArbitrationMode, Arbitrator
-from sapomdp.autonomy.arm import ArmBackend
+from sapomdp.autonomy.arm import ArmBackend, ObjectSensingArm
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.belief_filter import BeliefFilter
 from sapomdp.autonomy.geometry import FloatArray
+from sapomdp.autonomy.goal_set import GoalTracker
 from sapomdp.autonomy.grasp import GraspingArm, GraspOutcome
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.config import Space
 from sapomdp.core.metrics import cross_entropy_to_index_bits, entropy_bits
-from sapomdp.core.policy import Policy
+from sapomdp.core.policy import FollowsModel, Policy
 from sapomdp.solvers.assistance import WeightedPolicy
 
 #: An action from outside the loop: an action index, a direction (3,) of norm ≤ 1 in units of
@@ -42,6 +53,8 @@ RobotAction = int | FloatArray | None
 
 #: ``robot_action`` of a step driven by a continuous direction.
 CONTINUOUS = "continuous"
+
+_log = logging.getLogger(__name__)
 
 
 def _is_index(action: RobotAction) -> bool:
@@ -63,6 +76,8 @@ class SharedControlLoop:
             may be replaced between steps (a teleop session's assistance toggle).
         belief_filter: the prior and the exact update of the goal belief.
         ee_start: where each episode starts, m, workspace frame.
+        goal_tracker: how the goals follow the objects of an arm that senses them (``None``:
+            the configured goals, ``scene.goal_points = "configured"``).
 
     Raises:
         ValueError: confidence arbitration with a policy that does not choose the weight.
@@ -76,11 +91,19 @@ class SharedControlLoop:
         arbitrator: Arbitrator,
         belief_filter: BeliefFilter,
         ee_start: FloatArray,
+        goal_tracker: GoalTracker | None = None,
     ) -> None:
+        #: the model the planner plans in now: ``model`` over the goal set of the current
+        #: belief (the configured one at every reset)
         self.model = model
+        self._configured_model = model
         self.arm = arm
+        #: the policy planning now: ``policy`` for :attr:`model`
         self.policy = policy
+        self._configured_policy = policy
         self._weighted = policy if isinstance(policy, WeightedPolicy) else None
+        self.goal_tracker = goal_tracker
+        self._said_cannot_follow = False
         if arbitrator.mode is ArbitrationMode.CONFIDENCE and self._weighted is None:
             raise ValueError(
                 f"confidence arbitration needs a policy that chooses its weight (a "
@@ -89,18 +112,55 @@ class SharedControlLoop:
         self.arbitrator = arbitrator
         self.belief_filter = belief_filter
         self.ee_start = np.asarray(ee_start, dtype=np.float64)
-        self.names = belief_filter.names
         self.reset()
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The goals' names, in the belief's (and the model's) order: the configured objects,
+        unless objects appeared or vanished (docs/moving-goals.md)."""
+        return self._belief.names
+
     def reset(self) -> None:
-        """Return the arm to ``ee_start`` and the belief to the prior; plan the first action."""
+        """Return the arm to ``ee_start`` and the belief to the prior (the goals where the arm
+        sees the objects); plan the first action."""
         ee = self.arm.reset(self.ee_start.copy())
         self._belief = self.belief_filter.initial(ee)
+        self.model, self.policy = self._configured_model, self._configured_policy
+        self._weighted = self.policy if isinstance(self.policy, WeightedPolicy) else None
         self.t = 0
         self.grasping: int | None = None
         self.grasp_result: GraspOutcome | None = None
         self._operator_has_acted = False
+        self._follow_objects()
         self._plan()
+
+    def _follow_objects(self) -> None:
+        """The goal set of the objects as the arm sees them now: the belief, the model and the
+        policy over it (:mod:`sapomdp.autonomy.goal_set`); nothing changes when the goal points
+        did not move beyond the tolerance, or the arm does not sense its objects."""
+        if self.goal_tracker is None or not isinstance(self.arm, ObjectSensingArm):
+            return
+        objects = self.arm.scene_objects_ws()
+        if objects is None:
+            return
+        belief = self.goal_tracker.follow(self._belief, objects)
+        if belief is self._belief:
+            return
+        policy = self._configured_policy
+        if not isinstance(policy, FollowsModel):
+            if not self._said_cannot_follow:
+                _log.warning(
+                    "%s cannot follow moving goals (an offline policy, solved for the "
+                    "configured goal points): the goals stay as configured "
+                    "(docs/moving-goals.md)",
+                    type(policy).__name__,
+                )
+                self._said_cannot_follow = True
+            return
+        self._belief = belief
+        self.model = self._configured_model.with_goals(belief.names, belief.positions)
+        self.policy = policy.for_model(self.model)
+        self._weighted = self.policy if isinstance(self.policy, WeightedPolicy) else None
 
     @property
     def robot_waiting(self) -> bool:
@@ -278,6 +338,7 @@ class SharedControlLoop:
             )
         self.t += 1
         if target is None:
+            self._follow_objects()
             self._plan()
         else:
             self.grasping = target
@@ -337,18 +398,22 @@ class SharedControlLoop:
     ) -> StepRecord:
         goals = self._belief.goals
         names = self.model.observation_names()
+        operator_goal = None if true_goal is None else self.belief_filter.names[true_goal]
+        goal_index = None
+        if operator_goal is not None and operator_goal in self.names:
+            goal_index = self.names.index(operator_goal)
         return StepRecord(
             t=self.t,
             time_s=self.t * self.model.dt,
             ee_position=(float(achieved[0]), float(achieved[1]), float(achieved[2])),
             operator_input=names[operator_input],
-            operator_goal=None if true_goal is None else self.names[true_goal],
+            operator_goal=operator_goal,
             robot_action=robot_action,
             command=(float(command[0]), float(command[1]), float(command[2])),
             belief=self._belief.as_dict(),
             entropy_bits=entropy_bits(goals),
             cross_entropy_bits=(
-                None if true_goal is None else cross_entropy_to_index_bits(true_goal, goals)
+                None if goal_index is None else cross_entropy_to_index_bits(goal_index, goals)
             ),
             reached=reached,
             next_action=self.model.action_names()[self._action],
@@ -358,4 +423,17 @@ class SharedControlLoop:
             grasp_phase=grasp_phase,
             grasp_ignored=grasp_ignored,
             operator_velocity=operator_velocity,
+            goal_points=self._goal_points_if_moved(),
         )
+
+    def _goal_points_if_moved(self) -> dict[str, tuple[float, float, float]] | None:
+        """The goal points in use, name → point (m), unless they are the configured ones."""
+        belief, configured = self._belief, self.belief_filter
+        if belief.names == configured.names and np.array_equal(
+            belief.positions, configured.goal_points
+        ):
+            return None
+        return {
+            name: (float(p[0]), float(p[1]), float(p[2]))
+            for name, p in zip(belief.names, belief.positions, strict=True)
+        }

@@ -33,6 +33,8 @@ object), the number of goals, the discount and the time step.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -180,6 +182,22 @@ class SharedAutonomyPOMDP:
             silence=ReactiveSilence.from_config(config),
             robot_grasp=m.robot_grasp,
         )
+
+    def with_goals(self, names: Sequence[str], points: FloatArray) -> SharedAutonomyPOMDP:
+        """This model (the same parameters, workspace and silence model) over the goal set
+        ``names`` at the goal points ``points`` (N, 3), m, workspace frame: the model the
+        planners replan in when objects move, appear or vanish (docs/moving-goals.md).
+
+        Raises:
+            ValueError: not one point (3 numbers) per name, or no name.
+        """
+        goals = np.array(points, dtype=np.float64)
+        if not names or goals.shape != (len(names), 3):
+            raise ValueError(f"{len(names)} goal names for goal points of shape {goals.shape}")
+        model = copy.copy(self)
+        model.environment = dataclasses.replace(self.environment, goals=goals)
+        model.goal_names = tuple(names)
+        return model
 
     # -- GenerativePOMDP ---------------------------------------------------------------------
 

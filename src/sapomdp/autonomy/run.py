@@ -12,6 +12,7 @@ from sapomdp.autonomy.arbitration import Arbitrator
 from sapomdp.autonomy.arm import ArmBackend
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.belief_filter import BeliefFilter
+from sapomdp.autonomy.goal_set import GoalTracker
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
 from sapomdp.autonomy.operators import SimulatedOperator
@@ -52,6 +53,7 @@ class Run:
         operator: the simulated operator (ignored when a person drives).
         streams: the random streams, derived from ``config.episode.seed``.
         owns_arm: :meth:`close` closes the arm.
+        goal_tracker: how the goals follow the arm's objects (``None``: as configured).
     """
 
     config: SAConfig
@@ -63,6 +65,7 @@ class Run:
     operator: SimulatedOperator
     streams: RandomStreams
     owns_arm: bool = True
+    goal_tracker: GoalTracker | None = None
 
     def loop(self) -> SharedControlLoop:
         """A shared-control loop of these parts, at the start of its first episode (the arm
@@ -75,6 +78,7 @@ class Run:
             self.arbitrator,
             self.belief_filter,
             np.asarray(self.config.scene.ee_start, dtype=np.float64),
+            self.goal_tracker,
         )
 
     def close(self) -> None:

@@ -49,6 +49,11 @@ class StepRecord:
     (m/s, workspace frame: a stick, a SpaceMouse, a ROS Twist; ``None`` for keys and simulated
     operators, and then absent from ``episode.jsonl``); ``operator_input`` is then its nearest
     key (:meth:`~sapomdp.autonomy.loop.SharedControlLoop.step_velocity`).
+
+    ``goal_points`` are the goal points the belief and the planner used for this step's update
+    and next action, object name → point (m), when they are not the configured ones (objects
+    moved, appeared or vanished: docs/moving-goals.md); ``None`` otherwise, and then absent
+    from ``episode.jsonl``. ``belief`` is over the same goals.
     """
 
     t: int
@@ -69,6 +74,7 @@ class StepRecord:
     grasp_phase: str | None = None
     grasp_ignored: bool = False
     operator_velocity: tuple[float, float, float] | None = None
+    goal_points: dict[str, tuple[float, float, float]] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The deterministic part, one line of ``episode.jsonl``."""
@@ -93,6 +99,10 @@ class StepRecord:
         }
         if self.operator_velocity is not None:
             line["operator_velocity"] = list(self.operator_velocity)
+        if self.goal_points is not None:
+            line["goal_points"] = {
+                name: [round(x, 9) for x in point] for name, point in self.goal_points.items()
+            }
         return line
 
     @classmethod
@@ -124,6 +134,7 @@ class StepRecord:
                 grasp_phase=line.get("grasp_phase"),
                 grasp_ignored=bool(line.get("grasp_ignored", False)),
                 operator_velocity=_velocity(line.get("operator_velocity")),
+                goal_points=_goal_points(line.get("goal_points")),
             )
         except KeyError as exc:
             raise UserError(f"{where}: step has no {exc.args[0]!r}") from None
@@ -144,6 +155,13 @@ def _velocity(raw: Any) -> tuple[float, float, float] | None:
     if raw is None:
         return None
     return (_finite(raw[0]), _finite(raw[1]), _finite(raw[2]))
+
+
+def _goal_points(raw: Any) -> dict[str, tuple[float, float, float]] | None:
+    """Recorded ``goal_points`` (name → three numbers, m) or ``None``."""
+    if raw is None:
+        return None
+    return {str(name): (_finite(p[0]), _finite(p[1]), _finite(p[2])) for name, p in raw.items()}
 
 
 @dataclass(frozen=True)

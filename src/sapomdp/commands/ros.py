@@ -45,6 +45,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="~ee_pose_in",
         help="external mode: end-effector geometry_msgs/PoseStamped topic",
     )
+    parser.add_argument(
+        "--objects-topic",
+        default="~objects_in",
+        help="external mode: visualization_msgs/MarkerArray of the objects present now (the "
+        "goals follow it; docs/moving-goals.md)",
+    )
     parser.add_argument("--true-goal", help="object the operator wants; enables ~cross_entropy")
     parser.add_argument(
         "--max-steps",
@@ -87,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
         backend=args.backend,
         input_topic=args.input_topic,
         pose_topic=args.pose_topic,
+        objects_topic=args.objects_topic,
         true_goal=args.true_goal,
         max_steps=args.max_steps,
         master_wait_s=args.master_wait,

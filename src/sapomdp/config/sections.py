@@ -48,6 +48,17 @@ class Silence(StrEnum):
     ADAPTIVE = "adaptive"
 
 
+class GoalPoints(StrEnum):
+    """Where the planners' goal points come from during an episode (docs/moving-goals.md)."""
+
+    #: the objects' live poses, every control step (the simulated arm's bodies, the ROS node's
+    #: object topic): a pushed object is planned for where it is, and on the ROS node objects
+    #: may appear and vanish
+    FOLLOW = "follow"
+    #: the configured ``scene.objects`` positions, whatever happens to the objects
+    CONFIGURED = "configured"
+
+
 class AssistFrom(StrEnum):
     """When the robot starts to act on its own in an episode."""
 
@@ -270,6 +281,18 @@ class SceneConfig(Section):
     )
     default_goal: str = setting(
         "bowl", doc="The object the robot's prior favours (Table I); one of the objects' names."
+    )
+    goal_points: GoalPoints = setting(
+        GoalPoints.FOLLOW,
+        doc="Where the goal points come from during an episode: the objects' live poses "
+        "(follow) or the configured positions.",
+    )
+    follow_tolerance: float = setting(
+        0.01,
+        doc="With goal_points = follow, an object's goal point moves to its live pose once the "
+        "object is this far from the point in use (smaller motions, e.g. settling, are ignored).",
+        unit="m",
+        bounds="[0, 1]",
     )
     objects: tuple[SceneObject, ...] = setting(
         _PAPER_OBJECTS,

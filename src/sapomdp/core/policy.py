@@ -24,6 +24,19 @@ class Policy(Protocol[BeliefT_contra]):
 
 
 @runtime_checkable
+class FollowsModel(Protocol):
+    """A policy that can plan in another model of the same kind without being solved again:
+    the same planner (its settings, its random generator, its reused memory) for a model whose
+    goal points moved or whose goal set changed (docs/moving-goals.md). An offline policy
+    (PBVI's) does not have it."""
+
+    def for_model(self, model: Any) -> Policy[Any]:
+        """This planner planning in ``model`` from its next decision on; ``self`` is left as
+        it is (the two share the random generator)."""
+        ...
+
+
+@runtime_checkable
 class Solver(Protocol[ModelT_contra]):
     """A planner's configuration; ``solve`` binds it to a model and returns a policy."""
 

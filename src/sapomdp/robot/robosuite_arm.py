@@ -247,6 +247,8 @@ class RobosuiteArm:
         self._gripper_closed = False
         self._grasp_outcome: GraspOutcome | None = None
         self._grasp_low = self._target_low.copy()
+        #: every object's body position when the last reset had settled, workspace frame, m
+        self._rest_ws: dict[str, Vec3] = {}
         try:
             self._setup_handles()
             self.gripper = self._measure_gripper()
@@ -571,7 +573,9 @@ class RobosuiteArm:
             )
         self._env.reset()  # also puts the objects back at their start poses
         self._controller = self._env.robots[0].part_controllers["right"]
-        return self._settle(start, what=f"ee_start {start.tolist()} m")
+        achieved = self._settle(start, what=f"ee_start {start.tolist()} m")
+        self._rest_ws = self.object_positions_ws()
+        return achieved
 
     def _settle(self, start: Vec3, what: str) -> Vec3:
         """After an ``env.reset``: point the gripper down with the fingers along y, open them
@@ -684,6 +688,17 @@ class RobosuiteArm:
             name: self.frame.to_workspace(self.object_position_world(name))
             for name in self.objects_ws
         }
+
+    def scene_objects_ws(self) -> dict[str, Vec3] | None:
+        """Each object's configured position moved by its body's displacement since the last
+        :meth:`reset` settled, workspace frame, m (:class:`~sapomdp.autonomy.arm.ObjectSensingArm`:
+        the goal points follow it). Measured from the settled pose, not from the configured
+        one, so that a body settling into its resting contact (the lemon rolls a few mm) is
+        no motion; ``None`` before the first reset."""
+        if not self._rest_ws:
+            return None
+        live = self.object_positions_ws()
+        return {name: self.objects_ws[name] + (live[name] - self._rest_ws[name]) for name in live}
 
     def object_up_axis_world(self, name: str) -> Vec3:
         """Object ``name``'s body z axis in the world frame (unit vector; (0, 0, 1) = upright)."""

@@ -1,4 +1,5 @@
-"""Transport-independent ROS bridge: operator input from Twists, and per-step message payloads.
+"""Transport-independent ROS bridge: operator input from Twists, the objects of external mode's
+object topic from MarkerArrays (:func:`objects_from_markers`), and per-step message payloads.
 
 Nothing here imports a ROS client library. The rospy node (:mod:`sapomdp.ros.node`) and the bag
 writer (:mod:`sapomdp.ros.bag`) both turn a :class:`StepState` into :class:`StepMessages` with
@@ -399,3 +400,83 @@ def split_stamp(stamp_s: float) -> tuple[int, int]:
         raise ValueError(f"a ROS time must be finite and non-negative, got {stamp_s}")
     total_ns = round(stamp_s * 1e9)
     return total_ns // 1_000_000_000, total_ns % 1_000_000_000
+
+
+# --------------------------------------------------------------------------------------------
+# Objects from a MarkerArray (external mode's object topic)
+
+
+class MalformedObjects(ValueError):
+    """An object message the node cannot use (wrong frame, non-finite position, bad or
+    duplicate name); the caller drops the whole message."""
+
+
+class MarkerAction(IntEnum):
+    """``visualization_msgs/Marker`` actions (``MODIFY`` is the same value as ``ADD``)."""
+
+    ADD = 0
+    DELETE = 2
+    DELETEALL = 3
+
+
+@dataclass(frozen=True)
+class ObjectMarker:
+    """One ``visualization_msgs/Marker`` of the object topic as plain values: ``position`` is
+    the marker pose's position (the object's centre, m, in ``frame_id``)."""
+
+    ns: str
+    id: int
+    action: int
+    text: str
+    frame_id: str
+    position: Vec3
+
+
+def object_name(marker: ObjectMarker) -> str:
+    """The object a marker names: its ``text``, or ``<ns>_<id>`` when the text is empty."""
+    return marker.text.strip() or f"{marker.ns}_{marker.id}"
+
+
+def objects_from_markers(markers: Sequence[ObjectMarker], frame_id: str) -> dict[str, Vec3]:
+    """The objects a ``visualization_msgs/MarkerArray`` on the object topic reports: object
+    name → position (m, workspace frame), in the message's order.
+
+    A message is the complete set of objects present now: every ``ADD``/``MODIFY`` marker is
+    an object (named by :func:`object_name`), a ``DELETE`` marker is none, a ``DELETEALL``
+    drops the markers before it (RViz's convention). An empty set means "nothing seen" and
+    changes no goal (:mod:`sapomdp.autonomy.goal_set`).
+
+    Raises:
+        MalformedObjects: a marker in another frame than ``frame_id``, with a non-finite
+            position, an unknown action, a name that is empty or holds
+            :data:`BELIEF_LABEL_SEPARATOR`, or two markers of one name.
+    """
+    objects: dict[str, Vec3] = {}
+    for marker in markers:
+        if marker.action == MarkerAction.DELETEALL:
+            objects.clear()
+            continue
+        if marker.action == MarkerAction.DELETE:
+            continue
+        if marker.action != MarkerAction.ADD:
+            raise MalformedObjects(
+                f"marker {marker.ns}/{marker.id}: action {marker.action} is not ADD (0), "
+                "DELETE (2) or DELETEALL (3)"
+            )
+        name = object_name(marker)
+        if marker.frame_id != frame_id:
+            raise MalformedObjects(
+                f"object {name!r} is in frame {marker.frame_id!r}; the node's frame is "
+                f"{frame_id!r} (no TF lookups: publish object poses in the workspace frame)"
+            )
+        if not all(math.isfinite(v) for v in marker.position):
+            raise MalformedObjects(f"object {name!r}: position {marker.position} is not finite")
+        if BELIEF_LABEL_SEPARATOR in name:
+            raise MalformedObjects(
+                f"object name {name!r} must not contain {BELIEF_LABEL_SEPARATOR!r}"
+            )
+        if name in objects:
+            raise MalformedObjects(f"two markers name the object {name!r}")
+        p = marker.position
+        objects[name] = (float(p[0]), float(p[1]), float(p[2]))
+    return objects

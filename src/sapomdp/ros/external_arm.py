@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -20,6 +20,10 @@ class ExternalArm:
     frame) and waits up to ``settle_s`` for a pose newer than the command; it returns the newest
     pose. ``reset`` cannot move a real arm: it waits up to ``first_pose_timeout_s`` for the first
     pose and returns it (the belief then starts where the arm is).
+
+    It also senses the scene (:class:`~sapomdp.autonomy.arm.ObjectSensingArm`): the latest
+    object set fed to :meth:`on_objects` (the node's object topic) is what
+    :meth:`scene_objects_ws` returns, so the loop's goals follow it (docs/moving-goals.md).
     """
 
     def __init__(
@@ -38,6 +42,7 @@ class ExternalArm:
         self._cond = threading.Condition()
         self._pose: Array3 | None = None
         self._pose_seq = 0
+        self._objects: dict[str, Array3] | None = None
 
     def on_pose(self, position: Sequence[float]) -> None:
         """Feed a received end-effector position (m, workspace frame)."""
@@ -45,6 +50,21 @@ class ExternalArm:
             self._pose = np.asarray(position, dtype=np.float64)
             self._pose_seq += 1
             self._cond.notify_all()
+
+    def on_objects(self, objects: Mapping[str, Sequence[float]]) -> None:
+        """Feed the objects present now: name → position (m, workspace frame, the object's
+        centre as in ``scene.objects[].position``); it replaces the previous set."""
+        latest = {name: np.asarray(p, dtype=np.float64) for name, p in objects.items()}
+        with self._cond:
+            self._objects = latest
+
+    def scene_objects_ws(self) -> dict[str, Array3] | None:
+        """The latest object set fed to :meth:`on_objects` (``None``: none yet; the
+        configured goals stay)."""
+        with self._cond:
+            if self._objects is None:
+                return None
+            return {name: p.copy() for name, p in self._objects.items()}
 
     def _wait_for(self, seq: int, timeout_s: float) -> Array3 | None:
         deadline = time.monotonic() + timeout_s

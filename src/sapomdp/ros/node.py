@@ -8,7 +8,12 @@ direction with the continuous progress likelihood
 counts on every control step until it is older than ``~input_timeout`` s; then the input is
 ``none``. Malformed Twists (NaN/inf, or a component beyond ``~max_twist``) are logged
 and dropped. In ``external`` mode the end-effector pose arrives as ``geometry_msgs/PoseStamped``
-on ``~pose_topic`` (position in the workspace frame, m).
+on ``~pose_topic`` (position in the workspace frame, m), and the objects present now as a
+``visualization_msgs/MarkerArray`` on ``~objects_topic``: each message is the complete set, a
+marker's ``text`` (else ``<ns>_<id>``) names its object and its pose's position is the object's
+centre in ``~frame_id`` (:func:`sapomdp.ros.bridge.objects_from_markers`). The goals follow it:
+a moved object is planned for where it is, a new one gets prior mass, a vanished one's mass
+goes to the rest (docs/moving-goals.md); every goal-set change is logged.
 
 **Outputs** (``~`` = ``/<node name>/``, see :class:`sapomdp.ros.bridge.Topic`): ``~belief``,
 ``~entropy``, ``~cross_entropy`` (only with ``~true_goal``), ``~goal``, ``~cmd_vel``,
@@ -43,19 +48,22 @@ from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
-from sapomdp.autonomy.arm import ArmBackend
+from sapomdp.autonomy.arm import ArmBackend, ObjectSensingArm
 from sapomdp.errors import UserError
 from sapomdp.ros._rospy import RosModules, load_ros
 from sapomdp.ros.bridge import (
     NO_COMMAND,
+    MalformedObjects,
     MalformedTwist,
     MarkerPayload,
+    ObjectMarker,
     StepMessages,
     StepState,
     Topic,
     TwistMapping,
     TwistValue,
     Vec3,
+    objects_from_markers,
     split_stamp,
     step_messages,
 )
@@ -155,6 +163,7 @@ class SapomdpNode:
             settle = self.dt / 2 if settings.settle_s is None else settings.settle_s
             self._external = ExternalArm(self._publish_velocity, self.dt, settle, self.stop)
             rospy.Subscriber(settings.pose_topic, gm.PoseStamped, self._on_pose, queue_size=1)
+            rospy.Subscriber(settings.objects_topic, vm.MarkerArray, self._on_objects, queue_size=1)
         rospy.Subscriber(settings.input_topic, gm.Twist, self._on_twist, queue_size=10)
         rospy.Subscriber(
             settings.grasp_topic, sm.Empty, lambda _msg: self.latch.request_grasp(), queue_size=1
@@ -167,6 +176,12 @@ class SapomdpNode:
         self.arm: ArmBackend = self.loop.arm
         self.steps = 0
         self.overruns = 0
+        #: where each object was last seen (m): the configured positions, then the arm's
+        self._object_positions: dict[str, Vec3] = dict(zip(self.names, self.positions, strict=True))
+        self._goal_names = self.names
+        #: object names of the latest object message, and the steps published when it came
+        self._seen_names: tuple[str, ...] | None = None
+        self._seen_after_step = 0
 
     def _report_grasp(self) -> None:
         outcome = self.loop.grasp_result
@@ -203,6 +218,33 @@ class SapomdpNode:
             return
         assert self._external is not None
         self._external.on_pose(position)
+
+    def _on_objects(self, msg: Any) -> None:
+        markers = [
+            ObjectMarker(
+                ns=str(m.ns),
+                id=int(m.id),
+                action=int(m.action),
+                text=str(m.text),
+                frame_id=str(m.header.frame_id),
+                position=(
+                    float(m.pose.position.x),
+                    float(m.pose.position.y),
+                    float(m.pose.position.z),
+                ),
+            )
+            for m in msg.markers
+        ]
+        try:
+            objects = objects_from_markers(markers, self.settings.frame_id)
+        except MalformedObjects as exc:
+            self.ros.rospy.logwarn_throttle(2.0, "sapomdp: dropped an object message: %s", exc)
+            return
+        names = tuple(objects)
+        if names != self._seen_names:
+            self._seen_names, self._seen_after_step = names, self.steps
+        assert self._external is not None
+        self._external.on_objects(objects)
 
     def _publish_velocity(self, velocity: Vec3) -> None:
         msg = self.ros.geometry_msgs.Twist()
@@ -354,6 +396,20 @@ class SapomdpNode:
         return stamp if stamp > 0 else time.time()  # /use_sim_time without a /clock yet
 
     def _state(self, record: Any) -> StepState:
+        names = tuple(str(name) for name in record.belief)
+        if isinstance(self.arm, ObjectSensingArm):
+            seen = self.arm.scene_objects_ws() or {}
+            for name, p in seen.items():
+                self._object_positions[name] = (float(p[0]), float(p[1]), float(p[2]))
+        if names != self._goal_names:
+            self.ros.rospy.loginfo(
+                "sapomdp: goals now %s at step %d (the object set on the topic changed after "
+                "step %d)",
+                ", ".join(names),
+                self.steps,
+                self._seen_after_step,
+            )
+            self._goal_names = names
         return StepState(
             t=int(record.t),
             time_s=float(record.time_s),
@@ -362,9 +418,9 @@ class SapomdpNode:
             robot_action=record.robot_action,
             command_m=record.command,
             dt=self.dt,
-            goal_names=self.names,
-            goal_positions=self.positions,
-            probs=tuple(float(record.belief[name]) for name in self.names),
+            goal_names=names,
+            goal_positions=tuple(self._object_positions[name] for name in names),
+            probs=tuple(float(record.belief[name]) for name in names),
             entropy_bits=float(record.entropy_bits),
             cross_entropy_bits=record.cross_entropy_bits,
         )

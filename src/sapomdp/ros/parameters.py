@@ -3,7 +3,7 @@
 Parameters (private; each overrides the command-line value): ``~config`` (TOML path), ``~set``
 (a list of ``section.key=value`` strings, or one string with ``;`` between them, applied after
 ``--set``), ``~mode``, ``~backend``, ``~input_topic``, ``~grasp_topic``, ``~pose_topic``,
-``~true_goal``,
+``~objects_topic``, ``~true_goal``,
 ``~frame_id``, ``~deadband`` (m/s), ``~max_twist`` (m/s), ``~yaw_as_y``, ``~input_timeout`` (s),
 ``~settle`` (s), ``~max_steps`` (0 = run until shut down), ``~master_check_period`` (s).
 """
@@ -41,6 +41,9 @@ class NodeSettings:
     input_topic: str = "/cmd_vel"
     grasp_topic: str = "~grasp"  #: std_msgs/Empty: the operator asks for the grasp
     pose_topic: str = "~ee_pose_in"
+    #: external mode: visualization_msgs/MarkerArray, the objects present now
+    #: (:func:`sapomdp.ros.bridge.objects_from_markers`; docs/moving-goals.md)
+    objects_topic: str = "~objects_in"
     true_goal: str | None = None
     frame_id: str = DEFAULT_FRAME_ID
     deadband: float = 0.05
@@ -100,7 +103,15 @@ def apply_params(settings: NodeSettings, get_param: Callable[[str], Any | None])
         except ValueError:
             choices = ", ".join(m.value for m in Mode)
             raise UserError(f"parameter ~mode must be one of {choices}, got {v!r}") from None
-    for key in ("backend", "input_topic", "grasp_topic", "pose_topic", "true_goal", "frame_id"):
+    for key in (
+        "backend",
+        "input_topic",
+        "grasp_topic",
+        "pose_topic",
+        "objects_topic",
+        "true_goal",
+        "frame_id",
+    ):
         if (v := get_param(key)) is not None:
             changes[key] = str(v)
     for key, attr in (

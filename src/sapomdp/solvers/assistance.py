@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar, runtime_checkable
@@ -62,6 +63,10 @@ class HindsightSolver:
 @dataclass(frozen=True)
 class HindsightPolicy:
     model: GoalDirectedModel
+
+    def for_model(self, model: GoalDirectedModel) -> HindsightPolicy:
+        """Hindsight optimisation over ``model``'s goals (it plans afresh at every step)."""
+        return dataclasses.replace(self, model=model)
 
     def action(self, belief: GoalBeliefLike) -> int:
         return self.action_info(belief)[0]
@@ -123,6 +128,10 @@ class BlendPolicy:
     max_weight: float
     grasp_confidence: float
 
+    def for_model(self, model: GoalDirectedModel) -> BlendPolicy:
+        """Predict-then-blend toward ``model``'s goals (it plans afresh at every step)."""
+        return dataclasses.replace(self, model=model)
+
     def action(self, belief: GoalBeliefLike) -> int:
         return self.weighted_action(belief).action
 
@@ -158,6 +167,10 @@ class TeleopSolver:
 
 @dataclass(frozen=True)
 class TeleopPolicy:
+    def for_model(self, model: object) -> TeleopPolicy:
+        """No assistance in any model."""
+        return self
+
     def action(self, belief: object) -> int:
         return 0
 

@@ -16,6 +16,7 @@ choose the same actions from the same trees.
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -185,6 +186,11 @@ class POMCPPlanner(Generic[StateT]):
         self._rollout_action = model.rollout_action if uses_model else None  # type: ignore[attr-defined]
         self._stream = rng
         self._last_tree: SearchTree | None = None
+
+    def for_model(self, model: GenerativePOMDP[StateT]) -> POMCPPlanner[StateT]:
+        """The same search (settings and random generator) in ``model``, e.g. one whose goal
+        points moved: every decision builds its tree afresh from the model it is given."""
+        return POMCPPlanner(self.solver, model, self.rng)
 
     def action(self, belief: SamplableBelief[StateT]) -> int:
         return self.action_info(belief)[0]
@@ -368,6 +374,26 @@ class FastPOMCPPlanner:
         #: paid here so that the first decision is as fast as the rest
         self.warm_up_s = pomcp_numba.warm_up(model)
         self._decided = False
+
+    def for_model(self, model: object) -> FastPOMCPPlanner:
+        """The same compiled search (settings, random generator and tree arrays) in ``model``
+        (a model with a compiled form, e.g. a SAPOMDP whose goal points moved), compiled
+        afresh: its arrays are passed to the kernel at every search, so nothing of the old
+        model's goals remains. The kernel of the model's data class is already compiled."""
+        compiled = compile_model(model)
+        planner = copy.copy(self)
+        planner.model = compiled
+        planner._depth = self.solver.effective_depth(compiled.discount)
+        if (compiled.n_actions, compiled.n_observations) != (
+            self.model.n_actions,
+            self.model.n_observations,
+        ):
+            initial = min(self.solver.max_simulations + 1, 1 << 16)
+            planner._tree = self._kernel.ArrayTree(
+                compiled.n_actions, compiled.n_observations, initial
+            )
+        planner._decided = False
+        return planner
 
     def action(self, belief: CategoricalRoot) -> int:
         return self.action_info(belief)[0]
