@@ -138,9 +138,10 @@ def test_objects_that_appear_and_vanish_change_the_goal_set(silence: str) -> Non
     for record in records:
         _sums_to_one(record)
         assert all(np.isfinite(p) for p in record.belief.values())
+    last = records[-1].goal_points
     line = StepRecord.from_json(records[-1].to_json())  # episode.jsonl keeps them (9 digits)
-    assert line.goal_points is not None and line.goal_points.keys() == records[-1].goal_points.keys()
-    for name, point in records[-1].goal_points.items():
+    assert line.goal_points is not None and line.goal_points.keys() == last.keys()
+    for name, point in last.items():
         np.testing.assert_allclose(line.goal_points[name], point, atol=1e-9)
 
 
