@@ -3,19 +3,25 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from sapomdp.ros.bridge import (
+    DEFAULT_FRAME_ID,
     NO_COMMAND,
+    MalformedObjects,
     MalformedTwist,
+    MarkerAction,
     MarkerNamespace,
+    ObjectMarker,
     StepState,
     TwistMapping,
     TwistValue,
     belief_layout_label,
+    objects_from_markers,
     parse_belief_label,
     split_stamp,
     step_messages,
@@ -91,3 +97,48 @@ def test_step_messages_layout() -> None:
 def test_names_that_would_break_the_label_are_rejected() -> None:
     with pytest.raises(ValueError, match="must not contain"):
         belief_layout_label(["a,b", "c"])
+
+
+def _marker(
+    text: str,
+    position: tuple[float, float, float] = (0.6, 0.0, 0.83),
+    action: int = MarkerAction.ADD,
+    ns: str = "objects",
+    marker_id: int = 0,
+    frame_id: str = DEFAULT_FRAME_ID,
+) -> ObjectMarker:
+    return ObjectMarker(ns, marker_id, int(action), text, frame_id, position)
+
+
+def test_a_marker_array_is_the_complete_set_of_objects_named_by_text_or_ns_and_id() -> None:
+    markers = [
+        _marker("bowl", (0.62, -0.15, 0.83)),
+        _marker("", (0.5, 0.1, 0.8), ns="seen", marker_id=7),  # no text: <ns>_<id>
+        _marker("spoon", action=MarkerAction.DELETE),  # deleted: not present
+    ]
+    objects = objects_from_markers(markers, DEFAULT_FRAME_ID)
+    assert objects == {"bowl": (0.62, -0.15, 0.83), "seen_7": (0.5, 0.1, 0.8)}
+    # RViz's convention: DELETEALL drops what came before it in the array
+    after_clear = objects_from_markers(
+        [_marker("bowl"), _marker("", action=MarkerAction.DELETEALL), _marker("cup")],
+        DEFAULT_FRAME_ID,
+    )
+    assert list(after_clear) == ["cup"]
+    assert objects_from_markers([], DEFAULT_FRAME_ID) == {}
+
+
+@pytest.mark.parametrize(
+    ("markers", "problem"),
+    [
+        ([_marker("bowl", frame_id="map")], "frame 'map'"),
+        ([_marker("bowl", (math.nan, 0.0, 0.8))], "not finite"),
+        ([_marker("a,b")], "must not contain ','"),
+        ([_marker("bowl"), _marker("bowl", marker_id=1)], "two markers"),
+        ([_marker("bowl", action=5)], "action 5"),
+    ],
+)
+def test_an_object_message_the_node_cannot_use_names_its_problem(
+    markers: list[ObjectMarker], problem: str
+) -> None:
+    with pytest.raises(MalformedObjects, match=re.escape(problem)):
+        objects_from_markers(markers, DEFAULT_FRAME_ID)

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import json
 import math
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
-from tests.processes import wait_until
+from tests.processes import HANG_CEILING_S, die_with_parent, wait_until
 from tests.ros.conftest import NodeProcess, RosMaster, run_probe
 
 #: Needs a real roscore (scripts/install-system-deps.sh installs ros-core).
@@ -113,5 +116,42 @@ def test_external_mode_commands_an_arm_over_topics(ros_master: RosMaster, tmp_pa
         lemon = (0.70, 0.16, 0.88)
         assert math.dist(ee, lemon) < math.dist((0.5, 0.0, 1.0), lemon) - 0.03
         assert node.interrupt() == 0, node.text()
+    finally:
+        node.kill()
+
+
+def test_external_mode_goals_follow_the_object_topic(ros_master: RosMaster, tmp_path: Path) -> None:
+    # A perception stand-in publishes the objects (MarkerArray, names in the markers' text);
+    # a cup appears, later the lemon vanishes. The node logs each goal-set change with the
+    # step it took effect and the step after which the object message arrived.
+    node = NodeProcess(ros_master, tmp_path / "node.log", "--mode", "external")
+    try:
+        done = subprocess.run(
+            [sys.executable, str(Path(__file__).with_name("object_probe.py"))],
+            env=ros_master.env,
+            capture_output=True,
+            text=True,
+            timeout=HANG_CEILING_S,
+            check=False,
+            start_new_session=True,
+            preexec_fn=die_with_parent,
+        )
+        assert done.stdout.strip(), done.stderr
+        result = json.loads(done.stdout.strip().splitlines()[-1])
+        assert done.returncode == 0 and result["done"], result
+        labels = [b["label"] for b in result["beliefs"]]
+        assert "bowl,spoon,lemon,cup" in labels and labels[-1] == "bowl,spoon,cup"
+        for belief in result["beliefs"]:  # the belief sums to one throughout
+            assert belief["sum"] == pytest.approx(1.0, abs=1e-9), belief
+        assert node.interrupt() == 0, node.text()
+        changes = re.findall(
+            r"goals now ([\w, ]+) at step (\d+) \(the object set on the topic changed after "
+            r"step (\d+)\)",
+            node.text(),
+        )
+        assert [c[0] for c in changes] == ["bowl, spoon, lemon, cup", "bowl, spoon, cup"]
+        for _, step, arrived_after in changes:
+            # read once per control step: a goal in the step the message arrived in, or the next
+            assert 1 <= int(step) - int(arrived_after) <= 2, changes
     finally:
         node.kill()

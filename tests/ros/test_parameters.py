@@ -26,6 +26,7 @@ def test_set_parameters_take_precedence() -> None:
             "set": "planner.kind=blend; episode.seed=2",
             "mode": "external",
             "pose_topic": "/arm/pose",
+            "objects_topic": "/perception/objects",
             "deadband": 0.1,
             "input_timeout": "0.5",
             "settle": 0,
@@ -37,6 +38,7 @@ def test_set_parameters_take_precedence() -> None:
     assert s.overrides == ("episode.seed=1", "planner.kind=blend", "episode.seed=2")
     assert s.mode is Mode.EXTERNAL
     assert s.pose_topic == "/arm/pose"
+    assert s.objects_topic == "/perception/objects"
     assert (s.deadband, s.input_timeout_s, s.settle_s) == (0.1, 0.5, 0.0)
     assert s.yaw_as_y is False
     assert s.max_steps == 20
