@@ -7,10 +7,10 @@ integrating the commanded velocity; its objects fed as the object topic would)."
 from __future__ import annotations
 
 import logging
-import threading
 
 import numpy as np
 import pytest
+from tests.autonomy.goals_setup import PAPER, integrating_arm
 
 from sapomdp.assembly import build
 from sapomdp.autonomy.belief_filter import make_belief_filter
@@ -21,27 +21,13 @@ from sapomdp.config import load
 from sapomdp.ros.external_arm import ExternalArm
 from sapomdp.solvers.pomcp import FastPOMCPPlanner, POMCPSolver, SearchBackend
 
-PAPER = {"bowl": (0.62, -0.15, 0.83), "spoon": (0.48, 0.20, 0.81), "lemon": (0.70, 0.16, 0.83)}
 PUSH = np.array([0.0, 0.10, 0.0])  # 10 cm along +y
 HOVER = np.array([0.0, 0.0, 0.05])
 
 
-def _integrating_arm(start: tuple[float, float, float], dt: float) -> ExternalArm:
-    """An external arm whose pose follows its commands at once (no ROS, no waiting)."""
-    pose = [np.asarray(start, dtype=np.float64)]
-
-    def publish(velocity: tuple[float, float, float]) -> None:
-        pose[0] = pose[0] + dt * np.asarray(velocity)
-        arm.on_pose(pose[0])
-
-    arm = ExternalArm(publish, dt, 0.0, threading.Event())
-    arm.on_pose(pose[0])
-    return arm
-
-
 def _loop(planner: str, *extra: str) -> SharedControlLoop:
     config = load(None, [f'planner.kind="{planner}"', "planner.budget_simulations=300", *extra])
-    arm = _integrating_arm(config.scene.ee_start, config.model.dt)
+    arm = integrating_arm(config.scene.ee_start, config.model.dt)
     return build(config, arm=arm).loop()
 
 
@@ -81,7 +67,7 @@ def test_a_pushed_object_is_planned_for_where_it_is(planner: str) -> None:
             + "]",
         ],
     )
-    fresh = build(moved_config, arm=_integrating_arm(moved_config.scene.ee_start, 0.1)).policy
+    fresh = build(moved_config, arm=integrating_arm(moved_config.scene.ee_start, 0.1)).policy
     if isinstance(fresh, FastPOMCPPlanner):
         assert isinstance(loop.policy, FastPOMCPPlanner)
         np.testing.assert_array_equal(loop.policy.model.data.goals, fresh.model.data.goals)

@@ -18,6 +18,7 @@ from sapomdp.config import PlannerKind, load
 from sapomdp.explorer import recording as rec
 from sapomdp.explorer.episodes import find_episodes
 from sapomdp.explorer.readback import read_recording
+from tests.autonomy.goals_setup import PAPER, integrating_arm
 
 
 def _rgba(rgb: np.ndarray) -> int:
@@ -43,12 +44,18 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
     previous_t = None
     for line in lines:
         t = line["t"]
-        probs = [line["belief"][n] for n in names]
+        probs = [line["belief"].get(n, 0.0) for n in names]  # a vanished object: 0
         objects = steps[rec.OBJECTS][t]
-        np.testing.assert_allclose(objects["Points3D:positions"], positions, rtol=1e-6)
-        labels = [f"{n} {p:.2f}" for n, p in zip(names, probs, strict=True)]
+        shown, where = names, positions
+        if "goal_points" in line:  # moved, new or vanished objects (3D: hover below)
+            shown = list(line["goal_points"])
+            hover = config.scene.hover_height
+            where = [[x, y, z - hover] for x, y, z in line["goal_points"].values()]
+        np.testing.assert_allclose(objects["Points3D:positions"], where, rtol=1e-6)
+        shown_probs = [line["belief"][n] for n in shown]
+        labels = [f"{n} {p:.2f}" for n, p in zip(shown, shown_probs, strict=True)]
         assert objects["Points3D:labels"] == labels
-        assert objects["Points3D:colors"] == [_rgba(c) for c in rec.belief_colors(probs)]
+        assert objects["Points3D:colors"] == [_rgba(c) for c in rec.belief_colors(shown_probs)]
         ee = steps[rec.END_EFFECTOR][t]["Points3D:positions"]
         np.testing.assert_allclose(ee, [line["ee_position"]], rtol=1e-6)
         start = path[-1]
@@ -184,3 +191,31 @@ def test_a_teleop_session_with_assistance_switched_off(tmp_path: Path) -> None:
     steps, _ = read_recording(rrd)
     shares = [v["Scalars:scalars"][0] for _, v in sorted(steps[rec.ARBITRATION_WEIGHT].items())]
     assert shares[-5:] == [0.0] * 5 and 0.0 not in shares[:4]
+
+
+def test_goals_that_moved_appeared_and_vanished_read_back(tmp_path: Path) -> None:
+    """The scene shows the objects where each step's goal points put them (a pushed bowl, a cup
+    that appeared, the lemon gone); the bars keep the configured objects."""
+    config = load(None, ['planner.kind="hindsight"'])
+    arm = integrating_arm(config.scene.ee_start, config.model.dt)
+    loop = build(config, arm=arm).loop()
+    run_dir = tmp_path / "moving"
+    writer = RunWriter(run_dir, config)
+    records = []
+    bowl = (PAPER["bowl"][0], PAPER["bowl"][1] - 0.1, PAPER["bowl"][2])
+    for objects in (
+        PAPER,
+        {**PAPER, "bowl": bowl},
+        {**PAPER, "bowl": bowl, "cup": (0.55, 0.0, 0.83)},
+        {"bowl": bowl, "spoon": PAPER["spoon"], "cup": (0.55, 0.0, 0.83)},
+    ):
+        arm.on_objects(objects)
+        record = loop.step(1, true_goal=0)
+        writer.write_step(record)
+        records.append(record)
+    writer.write_summary(summarize(config, records, "bowl", 0.0, 1.0))
+    writer.close()
+    assert [r.goal_points is None for r in records] == [True, False, False, False]
+    rrd = tmp_path / "moving.rrd"
+    assert main(["view", str(run_dir), "--save", str(rrd)]) == 0
+    _check_recording(run_dir, rrd)

@@ -165,6 +165,11 @@ class EpisodeRecorder:
         self.names = tuple(config.object_names)
         self.actions = tuple(model.action_names())
         self.positions = np.array([o.position for o in config.scene.objects], dtype=np.float64)
+        #: object position − goal point of each configured object, and of one that appeared
+        self._object_offsets = dict(
+            zip(self.names, self.positions - model.environment.goals, strict=True)
+        )
+        self._new_offset = np.array([0.0, 0.0, -config.scene.hover_height])
         self.mode = arbitration_mode(config.planner.kind)
         self.fixed_weight = config.arbitration.weight
         x0, y0, z0 = config.scene.ee_start
@@ -200,14 +205,26 @@ class EpisodeRecorder:
         s = self.stream
         s.set_time(STEP_TIMELINE, sequence=record.t)
         s.set_time(TIME_TIMELINE, duration=record.time_s)
-        probs = [record.belief[name] for name in self.names]
+        # the bars and the history keep the configured objects (one that vanished at 0); the
+        # scene shows every object where the step's goal points put it (docs/moving-goals.md)
+        probs = [record.belief.get(name, 0.0) for name in self.names]
+        shown, positions = self.names, self.positions
+        if record.goal_points is not None:
+            shown = tuple(record.goal_points)
+            positions = np.array(
+                [
+                    np.add(point, self._object_offsets.get(name, self._new_offset))
+                    for name, point in record.goal_points.items()
+                ]
+            )
+        shown_probs = [record.belief.get(name, 0.0) for name in shown]
         s.log(
             OBJECTS,
             rr.Points3D(
-                self.positions,
-                colors=belief_colors(probs),
-                radii=[0.008 + 0.02 * p for p in probs],
-                labels=[f"{n} {p:.2f}" for n, p in zip(self.names, probs, strict=True)],
+                positions,
+                colors=belief_colors(shown_probs),
+                radii=[0.008 + 0.02 * p for p in shown_probs],
+                labels=[f"{n} {p:.2f}" for n, p in zip(shown, shown_probs, strict=True)],
             ),
         )
         start = self._path[-1]
