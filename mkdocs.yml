@@ -83,6 +83,7 @@ nav:
       - "The composition root: build() and Run.loop()": composition-root.md
       - "The config package": configuration-package.md
       - Operators who react, and silence: concepts/operators.md
+      - Goals that follow the world: moving-goals.md
       - Limits and known gaps: concepts/limits.md
   - Results:
       - Benchmarks by measure: benchmarks.md
