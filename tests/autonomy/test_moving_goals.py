@@ -132,7 +132,7 @@ def test_objects_that_appear_and_vanish_change_the_goal_set(silence: str) -> Non
 
 
 def test_pbvi_cannot_follow_and_says_so_once(caplog: pytest.LogCaptureFixture) -> None:
-    loop = _loop("pbvi", "planner.pbvi_time_s=0.5", "planner.pbvi_resolution=0.05")
+    loop = _loop("pbvi", "planner.pbvi_iterations=20", "planner.pbvi_resolution=0.05")
     pushed = {**PAPER, "bowl": tuple(np.add(PAPER["bowl"], PUSH))}
     _feed(loop, pushed)
     with caplog.at_level(logging.WARNING, logger="sapomdp.autonomy.loop"):
