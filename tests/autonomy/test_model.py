@@ -1,10 +1,14 @@
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.model import SAState, SharedAutonomyPOMDP
 from sapomdp.config import SAConfig, SceneObject, Space, load
+from sapomdp.core.belief import CategoricalBelief
 from sapomdp.core.pomdp import GenerativePOMDP
 
 
@@ -114,3 +118,33 @@ def test_goal_q_values_prefer_heading_to_the_goal() -> None:
     q = m.goal_q_values(at_bowl)
     assert int(np.argmax(q[0])) == m.grasp  # known goal, within reach: grasp
     assert q[1, m.grasp] == -m.rewards.wrong_goal_penalty
+
+
+def test_exact_root_values_know_only_a_final_grasp_within_reach() -> None:
+    """The robot's grasp within reach of object o under ``robot_grasp = "final"`` ends the
+    episode with R or −P whatever the operator does: ``b(o)·R − (1 − b(o))·P``, the mean of
+    the model's own step over goals drawn from b. Everything else is unknown (NaN)."""
+    config = load(None, [])
+    model = SharedAutonomyPOMDP.from_config(config)
+    probs = np.array([0.2, 0.1, 0.7])
+    belief = GoalBelief.from_prior(
+        model.environment.goals[2].copy(),
+        CategoricalBelief.from_probs(probs),
+        config.object_names,
+        model.environment.goals,
+        0.0,
+        None,
+    )
+    values = model.exact_root_values(belief)
+    assert np.isnan(values[: model.grasp]).all()
+    assert values[model.grasp] == pytest.approx(0.7 * 10.0 - 0.3 * 10.0)
+    rng = np.random.default_rng(0)
+    returns = [
+        model.step(SAState(belief.ee, int(rng.choice(3, p=probs))), model.grasp, rng).reward
+        for _ in range(4000)
+    ]
+    assert np.mean(returns) == pytest.approx(values[model.grasp], abs=0.4)
+    away = dataclasses.replace(belief, ee=belief.ee + np.array([0.05, 0.0, 0.0]))
+    assert np.isnan(model.exact_root_values(away)).all()
+    vetoable = SharedAutonomyPOMDP.from_config(load(None, ['model.robot_grasp="vetoable"']))
+    assert np.isnan(vetoable.exact_root_values(belief)).all()

@@ -247,3 +247,51 @@ def test_episodes_are_identical_on_both_backends(extra: tuple[str, ...]) -> None
     numba = run_config(load(overrides=[*common, "planner.backend=numba"]))
     python = run_config(load(overrides=[*common, "planner.backend=python"]))
     assert [r.to_json() for r in numba.records] == [r.to_json() for r in python.records]
+
+
+@pytest.mark.parametrize("robot_grasp", ["vetoable", "final"])
+@pytest.mark.parametrize("offset", [0.03, 0.005])
+def test_exact_root_grasp_value_on_both_backends(robot_grasp: str, offset: float) -> None:
+    """``exact_root_values``: the search is the one without it (same visits, same sampled
+    values), and the decision takes the grasp's exact ``b(o)·R − (1 − b(o))·P`` only where the
+    model has one — with a final grasp and an object within reach (offset 5 mm), not 3 cm away
+    and not with a vetoable grasp."""
+    model, belief = _sa_model_and_belief(f'model.robot_grasp="{robot_grasp}"')
+    near = GoalBelief(
+        model.environment.goals[2] + np.array([offset, 0.0, 0.0]),
+        belief.log_joint,
+        belief.names,
+        belief.positions,
+    )
+    plain = POMCPSolver(backend=SearchBackend.NUMBA, max_simulations=300, exploration_constant=5.0)
+    _, sampled = plain.solve(model).action_info(near)
+    python, numba = _both(
+        model, max_simulations=300, exploration_constant=5.0, exact_root_values=True
+    )
+    decision = python.action_info(near)
+    _assert_same_decision(decision, numba.action_info(near))
+    action, info = decision
+    assert info["visits"] == sampled["visits"]
+    np.testing.assert_allclose(info["sampled_q_values"], sampled["q_values"], rtol=1e-12)
+    exact = info["q_values"][model.grasp]
+    if robot_grasp == "final" and offset < model.goal_threshold:
+        b = float(near.probs[2])
+        assert exact == pytest.approx(10.0 * b - 10.0 * (1.0 - b))
+        assert exact != pytest.approx(sampled["q_values"][model.grasp])
+    else:
+        assert exact == sampled["q_values"][model.grasp]
+    tried = np.asarray(info["visits"]) > 0
+    tried[model.grasp] |= np.isfinite(model.exact_root_values(near)[model.grasp])
+    assert action == int(np.argmax(np.where(tried, info["q_values"], -np.inf)))
+
+
+def test_exact_root_grasp_value_is_the_config_setting() -> None:
+    """``planner.grasp_value = "exact"`` builds a POMCP planner that decides with the model's
+    exact root values; the default samples them."""
+    for value, expected in (("sampled", False), ("exact", True)):
+        config = load(None, [f'planner.grasp_value="{value}"'])
+        model = SharedAutonomyPOMDP.from_config(config)
+        policy, _ = make_policy(config, model, 0)
+        assert isinstance(policy, FastPOMCPPlanner)
+        assert (policy.root_values is not None) is expected
+    assert load(None, []).planner.grasp_value.value == "sampled"

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -72,6 +72,21 @@ class SAState(NamedTuple):
     goal: int
     history: FloatArray | None = None
     reactive: bool = False
+
+
+class PositionedGoalBelief(Protocol):
+    """A root belief as :meth:`SharedAutonomyPOMDP.exact_root_values` reads it
+    (:class:`~sapomdp.autonomy.belief.GoalBelief` is one)."""
+
+    @property
+    def ee(self) -> FloatArray:
+        """The known end-effector position (3,), m, workspace frame."""
+        ...
+
+    @property
+    def probs(self) -> FloatArray:
+        """The goal marginal (N,)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -344,6 +359,25 @@ class SharedAutonomyPOMDP:
             scratch_size=cd.SCRATCH_SIZE,
             has_rollout_policy=True,
         )
+
+    def exact_root_values(self, belief: PositionedGoalBelief) -> FloatArray:
+        """The exact value of each root action where this model knows it, NaN elsewhere
+        (:class:`~sapomdp.solvers.pomcp.HasExactRootValues`).
+
+        With ``robot_grasp = "final"`` and an object ``o`` within reach of ``belief.ee``, the
+        robot's ``grasp`` ends the episode whatever the operator presses, with ``R`` if the
+        goal is ``o`` and ``−P`` otherwise: its value is ``b(o)·R − (1 − b(o))·P`` for the
+        goal marginal ``b`` (the operator's kind does not enter it). POMCP's sampled mean of
+        the same action is this plus the noise of the goals its root samples drew.
+        """
+        values = np.full(self.n_actions, np.nan)
+        target = self.reached(belief.ee)
+        if self.robot_grasp is RobotGrasp.FINAL and target is not None:
+            p = float(belief.probs[target])
+            values[self.grasp] = (
+                p * self.rewards.goal_reward - (1.0 - p) * self.rewards.wrong_goal_penalty
+            )
+        return values
 
     def rollout_action(self, state: SAState, rng: np.random.Generator) -> int:
         """:meth:`greedy_rollout_action` (no randomness)."""

@@ -9,7 +9,7 @@ from sapomdp.autonomy.arbitration import ArbitrationMode, arbitration_mode
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.grid import GridPBVISolver
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.config import PlannerBackend, PlannerKind, Rollout, SAConfig
+from sapomdp.config import GraspValue, PlannerBackend, PlannerKind, Rollout, SAConfig
 from sapomdp.core.policy import Policy
 from sapomdp.solvers.assistance import BlendSolver, HindsightSolver, TeleopSolver
 from sapomdp.solvers.momdp_pbvi import MOMDPPBVISolver
@@ -39,6 +39,7 @@ def make_policy(
             backend=(
                 SearchBackend.NUMBA if p.backend is PlannerBackend.NUMBA else SearchBackend.PYTHON
             ),
+            exact_root_values=p.grasp_value is GraspValue.EXACT,
         )
         return solver.solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.HINDSIGHT:

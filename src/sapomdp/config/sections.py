@@ -80,6 +80,16 @@ class RobotGrasp(StrEnum):
     FINAL = "final"
 
 
+class GraspValue(StrEnum):
+    """What POMCP's decision takes as the value of its own ``grasp`` at the root."""
+
+    #: the mean return of the simulations that tried it (noisy: each drew one goal)
+    SAMPLED = "sampled"
+    #: with ``model.robot_grasp = "final"`` and an object within reach, the exact
+    #: ``b(o)·R − (1 − b(o))·P`` of the root belief (docs/planning-pays.md); else sampled
+    EXACT = "exact"
+
+
 class PlannerKind(StrEnum):
     POMCP = "pomcp"
     HINDSIGHT = "hindsight"
@@ -538,6 +548,10 @@ class PlannerConfig(Section):
     )
     exploration_constant: float = setting(5.0, doc="POMCP's UCB1 constant c.", bounds="[0, inf)")
     rollout: Rollout = setting(Rollout.GREEDY, doc="POMCP's rollout policy.")
+    grasp_value: GraspValue = setting(
+        GraspValue.SAMPLED,
+        doc="POMCP: the root grasp's value its decision uses (the search is the same).",
+    )
     backend: PlannerBackend = setting(
         PlannerBackend.NUMBA,
         doc="How POMCP runs: compiled, or the Python reference (~600 simulations/s: lower the "

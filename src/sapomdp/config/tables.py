@@ -58,8 +58,21 @@ def _coerce(key: str, value: Any, annotation: Any) -> Any:
     raise TypeError(f"unsupported config annotation {annotation!r} for {key}")
 
 
+#: ``get_type_hints`` of each config dataclass, computed once (a sweep builds thousands of
+#: configs, and resolving the annotations dominated building one).
+_HINTS: dict[type, dict[str, Any]] = {}
+
+
+def _type_hints(cls: type) -> dict[str, Any]:
+    """``get_type_hints(cls)``, once per class."""
+    hints = _HINTS.get(cls)
+    if hints is None:
+        hints = _HINTS[cls] = get_type_hints(cls)
+    return hints
+
+
 def _build(cls: type[T], table: Mapping[str, Any], prefix: str) -> T:
-    hints = get_type_hints(cls)
+    hints = _type_hints(cls)
     fields = dataclasses.fields(cls)  # type: ignore[arg-type]
     names = [f.name for f in fields]
     unknown = sorted(set(table) - set(names))

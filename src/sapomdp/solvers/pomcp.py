@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, Generic, Protocol, cast, runtime_checkable
@@ -52,6 +53,21 @@ class RandomStream(StrEnum):
     GENERATOR = "generator"
 
 
+#: A root belief's exact action values, (n_actions,), NaN where the model has none.
+RootValues = Callable[[Any], NDArray[np.float64]]
+
+
+@runtime_checkable
+class HasExactRootValues(Protocol):
+    """A model that knows some root actions' values exactly, without simulating them."""
+
+    def exact_root_values(self, belief: Any) -> NDArray[np.float64]:
+        """(n_actions,) the exact expected discounted return of each action at the root
+        belief where the model knows it (e.g. an action that ends the episode with a reward
+        that depends only on the hidden state), NaN for the others."""
+        ...
+
+
 @dataclass(frozen=True)
 class POMCPSolver:
     """POMCP configuration. Every default is listed here.
@@ -68,6 +84,10 @@ class POMCPSolver:
         backend: the reference Python search or the compiled one.
         random_stream: the Python backend's source of randomness (the numba backend always
             uses ``per_decision``).
+        exact_root_values: decide with the model's exact value of a root action where it has
+            one (:class:`HasExactRootValues`, e.g. a terminal grasp whose reward depends only
+            on the hidden goal) instead of that action's sampled mean; the search itself is
+            unchanged.
     """
 
     max_simulations: int = 1000
@@ -79,6 +99,7 @@ class POMCPSolver:
     seed: int = 0
     backend: SearchBackend = SearchBackend.PYTHON
     random_stream: RandomStream = RandomStream.PER_DECISION
+    exact_root_values: bool = False
 
     def __post_init__(self) -> None:
         if self.max_simulations < 1:
@@ -92,12 +113,19 @@ class POMCPSolver:
         if self.backend is SearchBackend.NUMBA and self.random_stream is RandomStream.GENERATOR:
             raise ValueError("the numba backend draws from a per-decision stream only")
 
+    def root_values(self, model: object) -> RootValues | None:
+        """The model's exact root values if asked for (``exact_root_values``) and it has them."""
+        if self.exact_root_values and isinstance(model, HasExactRootValues):
+            return model.exact_root_values
+        return None
+
     def solve(self, model: GenerativePOMDP[Any]) -> POMCPPlanner[Any] | FastPOMCPPlanner:
         """A planner for ``model``; the numba backend needs a compiled form (``TypeError``)."""
         rng = np.random.default_rng(self.seed)
+        exact = self.root_values(model)
         if self.backend is SearchBackend.NUMBA:
-            return FastPOMCPPlanner(self, compile_model(model), rng)
-        return POMCPPlanner(self, model, rng)
+            return FastPOMCPPlanner(self, compile_model(model), rng, exact)
+        return POMCPPlanner(self, model, rng, exact)
 
     def effective_depth(self, discount: float) -> int:
         """``min(max_depth, ceil(log ε / log γ))``."""
@@ -171,11 +199,17 @@ class POMCPPlanner(Generic[StateT]):
     """The policy returned by :meth:`POMCPSolver.solve`: plans afresh at every call."""
 
     def __init__(
-        self, solver: POMCPSolver, model: GenerativePOMDP[StateT], rng: np.random.Generator
+        self,
+        solver: POMCPSolver,
+        model: GenerativePOMDP[StateT],
+        rng: np.random.Generator,
+        root_values: RootValues | None = None,
     ) -> None:
         self.solver = solver
         self.model = model
         self.rng = rng
+        #: the model's exact root values the decision uses (``None``: the sampled means only)
+        self.root_values = root_values
         self._depth = solver.effective_depth(model.discount)
         uses_model = solver.rollout is RolloutPolicy.MODEL
         if uses_model and not isinstance(model, HasRolloutPolicy):
@@ -209,7 +243,10 @@ class POMCPPlanner(Generic[StateT]):
                 break
         elapsed = time.perf_counter() - start
         self._last_tree = tree
-        return _decide(tree.action_values[0], tree.action_visits[0], n_sims, tree.size, elapsed)
+        exact = None if self.root_values is None else self.root_values(belief)
+        return _decide(
+            tree.action_values[0], tree.action_visits[0], n_sims, tree.size, elapsed, exact
+        )
 
     def last_tree(self) -> TreeView:
         """A read-only copy of the latest decision's tree.
@@ -287,21 +324,31 @@ def _decide(
     simulations: int,
     tree_nodes: int,
     planning_s: float,
+    exact: NDArray[np.float64] | None = None,
 ) -> tuple[int, dict[str, Any]]:
-    """The root action with the best mean value among those tried, and the planner info."""
+    """The root action with the best value among those tried — the sampled mean, or the
+    model's exact value where ``exact`` has one (finite), tried or not — and the planner info
+    (``q_values``: the values decided on; ``sampled_q_values`` too when ``exact`` is given)."""
     if visits.sum() == 0:
         raise NoDecision(
             "POMCP ran no simulation from a non-terminal state: every sampled root state was "
             "terminal, or the budget is too small; raise max_simulations or max_time_s"
         )
-    masked = np.where(visits > 0, values, -np.inf)
+    decided = values
+    known = np.zeros(values.shape, dtype=bool)
+    if exact is not None:
+        known = np.isfinite(exact)
+        decided = np.where(known, exact, values)
+    masked = np.where((visits > 0) | known, decided, -np.inf)
     info: dict[str, Any] = {
-        "q_values": values.tolist(),
+        "q_values": decided.tolist(),
         "visits": visits.tolist(),
         "simulations": simulations,
         "tree_nodes": tree_nodes,
         "planning_s": planning_s,
     }
+    if exact is not None:
+        info["sampled_q_values"] = values.tolist()
     return int(np.argmax(masked)), info
 
 
@@ -350,7 +397,13 @@ class FastPOMCPPlanner:
     position and its history under reactive silence), else ``belief.ee``, else zeros.
     """
 
-    def __init__(self, solver: POMCPSolver, model: CompiledModel, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        solver: POMCPSolver,
+        model: CompiledModel,
+        rng: np.random.Generator,
+        root_values: RootValues | None = None,
+    ) -> None:
         from sapomdp.solvers import pomcp_numba
 
         if solver.rollout is RolloutPolicy.MODEL and not model.has_rollout_policy:
@@ -360,6 +413,8 @@ class FastPOMCPPlanner:
         self.solver = solver
         self.model = model
         self.rng = rng
+        #: the source model's exact root values the decision uses (``None``: sampled only)
+        self.root_values = root_values
         self._kernel = pomcp_numba
         self._depth = solver.effective_depth(model.discount)
         initial = min(solver.max_simulations + 1, 1 << 16)
@@ -400,6 +455,7 @@ class FastPOMCPPlanner:
             result.simulations,
             result.tree_nodes,
             result.planning_s,
+            None if self.root_values is None else self.root_values(belief),
         )
 
     def last_tree(self) -> TreeView:
