@@ -90,6 +90,7 @@ nav:
       - "Scaling: 3 to 300 objects": scaling/README.md
       - The committed study: study/README.md
       - "Diagnosis: POMCP's wrong grasps": planning-diagnosis.md
+      - "Planning that pays: the root grasp, POMCP vs hindsight": planning-pays.md
       - "Adaptive silence: held-out measurements": adaptive-silence.md
       - "Diagnosis: Sawyer grasps in clutter": sawyer-grasp.md
   - Reference:
