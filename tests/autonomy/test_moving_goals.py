@@ -81,19 +81,24 @@ def test_a_pushed_object_is_planned_for_where_it_is(planner: str) -> None:
 
 
 def test_the_compiled_planner_for_a_moved_model_is_a_planner_solved_for_it() -> None:
-    """``for_model`` leaves no trace of the old goals: the same decisions, values and visits
-    as a planner solved for the moved model with the same generator state."""
+    """``for_model`` leaves no trace of the old goals: the same decisions, values (the exact
+    root grasp value too) and visits as a planner solved for the moved model with the same
+    generator state."""
     config = load(None)
     model = SharedAutonomyPOMDP.from_config(config)
     points = model.environment.goals + np.array([[0.0, 0.1, 0.0], [0.0, 0.0, 0.0], [-0.1, 0, 0]])
     moved = model.with_goals(model.goal_names, points)
-    solver = POMCPSolver(max_simulations=400, seed=7, backend=SearchBackend.NUMBA)
+    solver = POMCPSolver(
+        max_simulations=400, seed=7, backend=SearchBackend.NUMBA, exact_root_values=True
+    )
     here = solver.solve(model)
     assert isinstance(here, FastPOMCPPlanner)
     there = solver.solve(moved)
     follower = here.for_model(moved)
     belief = make_belief_filter(config, model).initial(np.asarray(config.scene.ee_start))
-    belief = type(belief)(belief.ee, belief.log_joint, belief.names, points)
+    # at the moved bowl's goal point: its grasp's exact value is the moved model's (the old
+    # model has nothing within reach there)
+    belief = type(belief)(points[0], belief.log_joint, belief.names, points)
     for _ in range(3):
         mine, theirs = follower.action_info(belief), there.action_info(belief)
         assert mine[0] == theirs[0]
