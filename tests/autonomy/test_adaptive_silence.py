@@ -87,8 +87,11 @@ def test_the_joint_stays_a_finite_distribution(
     np.testing.assert_allclose(belief.goals.probs.sum(), 1.0, rtol=1e-12)
     np.testing.assert_allclose(belief.hidden_probs.sum(), 1.0, rtol=1e-9)
     assert 0.0 <= belief.p_reactive <= 1.0 + 1e-12
-    if reactive_prior in (0.0, 1.0):  # a kind the prior rules out stays ruled out
-        assert belief.p_reactive == reactive_prior
+    # a kind the prior rules out stays ruled out, exactly (the inconsistent mode is open-loop)
+    if reactive_prior == 0.0:
+        assert belief.p_reactive == 0.0
+    if reactive_prior == 1.0 and inconsistency == 0.0:
+        assert belief.p_reactive == 1.0
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -233,3 +236,11 @@ def test_pbvi_refuses_adaptive_silence_in_one_line() -> None:
         load(None, ["belief.reactive_prior=1.5"])
     with pytest.raises(UserError, match="silence_hold"):
         load(None, ["belief.silence_hold=-0.1"])
+
+
+def test_a_reactive_prior_of_one_stays_exactly_one() -> None:
+    """Found by the property above: the reactive mass was read without dividing by the joint's
+    total (1 up to rounding), so a certain reactive operator came out 0.9999999999999999."""
+    silence = _adaptive(1.0, 0.5, 1)
+    moves = [(1, CENTRE + np.array([0.01, 0.0, 0.0])), (0, CENTRE), (3, CENTRE)]
+    assert _run(silence, 0.0, moves).p_reactive == 1.0

@@ -114,10 +114,14 @@ class GoalBelief:
 
     @property
     def p_reactive(self) -> float:
-        """Probability that the operator is the reactive kind (adaptive silence; else 0)."""
+        """Probability that the operator is the reactive kind (adaptive silence; else 0).
+
+        The reactive mass relative to the whole joint's (which is 1 up to rounding), so that a
+        kind the prior rules out gives exactly 0 or 1."""
         if not self.adaptive:
             return 0.0
-        return float(np.exp(np.logaddexp.reduce(self.log_joint[REACTIVE])))
+        reactive = np.logaddexp.reduce(self.log_joint[REACTIVE])
+        return float(np.exp(reactive - np.logaddexp.reduce(self.log_joint.ravel())))
 
     @property
     def hidden_probs(self) -> FloatArray:
