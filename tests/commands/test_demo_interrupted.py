@@ -13,7 +13,7 @@ from pathlib import Path
 
 import imageio.v3 as iio
 import pytest
-from tests.processes import group_process, sapomdp_argv, sapomdp_env
+from tests.processes import HANG_CEILING_S, group_process, sapomdp_argv, sapomdp_env
 
 #: A demo that never ends on its own: nobody presses, direct teleop grasps only on request.
 ENDLESS = ("--operator", "silent", "--planner", "teleop", "--set", "episode.max_steps=1000000")
@@ -38,7 +38,7 @@ def _interrupt_after(
             assert proc.poll() is None, log.with_suffix(".err").read_text()
             time.sleep(0.1)
         proc.send_signal(signum)
-        status = proc.wait(timeout=120)
+        status = proc.wait(timeout=HANG_CEILING_S)  # only a hang: at load 30 it took > 120 s
         out.seek(0)
         err.seek(0)
         return status, out.read(), err.read()

@@ -66,3 +66,32 @@ def test_a_ray_sweep_without_ray_is_one_line_before_anything_is_created(
         "sapomdp sweep: error: --backend ray needs Ray: pip install 'sapomdp[ray]'"
     ]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_local_ray_that_misses_rays_start_up_deadline_is_started_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Ray's node gives its raylet a fixed 30 s (a loaded run of this suite missed it). The
+    deadline cannot be provoked on demand, so the first ``ray.init`` is made to raise Ray's own
+    exception (its message verbatim); the second is the real one and the sweep runs on it."""
+    import ray
+
+    real_init = ray.init
+    calls: list[int] = []
+
+    def init_missing_the_deadline_once(*args: object, **kwargs: object) -> object:
+        calls.append(1)
+        if len(calls) == 1:
+            raise Exception(
+                "The current node timed out during startup. This could happen because some "
+                "of the raylet failed to startup or the GCS has become overloaded."
+            )
+        return real_init(*args, **kwargs)
+
+    monkeypatch.setattr(ray, "init", init_missing_the_deadline_once)
+    spec = write_spec(tmp_path, SPEC.replace('["pomcp", "hindsight"]', '["hindsight"]'))
+    result = run_sweep(
+        spec, tmp_path / "ray.csv", backend=BackendKind.RAY, workers=1, progress=False
+    )
+    assert len(calls) == 2 and result.ran == 4
+    assert "starting it again (2 of 3)" in capsys.readouterr().err

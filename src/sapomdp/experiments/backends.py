@@ -12,6 +12,7 @@ from __future__ import annotations
 import importlib.util
 import multiprocessing
 import os
+import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -98,6 +99,30 @@ def _source_root() -> str:
     return str(Path(sapomdp.__file__).resolve().parents[1])
 
 
+#: Ray's node waits a fixed 30 s for its raylet to register (``ray/_private/node.py``, not
+#: configurable); on a busy machine it can miss that, so a local start is tried this often.
+RAY_START_ATTEMPTS = 3
+RAY_START_TIMEOUT = "timed out during startup"
+
+
+def _start_local_ray(ray: Any, **init_kwargs: Any) -> None:
+    """``ray.init(**init_kwargs)``, started again (after a shutdown, with a line on stderr) when
+    Ray's own start-up deadline passes; any other failure is raised at once."""
+    for attempt in range(1, RAY_START_ATTEMPTS + 1):
+        try:
+            ray.init(**init_kwargs)
+            return
+        except Exception as error:  # Ray raises a bare Exception for its start-up deadline
+            if RAY_START_TIMEOUT not in str(error) or attempt == RAY_START_ATTEMPTS:
+                raise
+            ray.shutdown()
+            print(
+                f"sapomdp: Ray's node missed Ray's 30 s start-up deadline (a busy machine); "
+                f"starting it again ({attempt + 1} of {RAY_START_ATTEMPTS})",
+                file=sys.stderr,
+            )
+
+
 def run_ray(
     tasks: Sequence[SweepTask],
     workers: int | None,
@@ -121,7 +146,8 @@ def run_ray(
             path = os.pathsep.join(
                 p for p in (_source_root(), os.environ.get("PYTHONPATH", "")) if p
             )
-            ray.init(
+            _start_local_ray(
+                ray,
                 num_cpus=workers,
                 include_dashboard=False,
                 log_to_driver=False,
