@@ -126,7 +126,12 @@ def shot_when(
     viewer draws what the last sync copied, a little later); fails after ``timeout_s``."""
     deadline = time.monotonic() + timeout_s
     while True:
-        rgb = screenshot(display, window, path)
+        try:
+            rgb = screenshot(display, window, path)
+        except subprocess.CalledProcessError:  # xwd of a window being resized (seen at load 30)
+            assert time.monotonic() < deadline, f"{path.name}: xwd never captured the window"
+            time.sleep(0.3)
+            continue
         if ready(rgb):
             return rgb
         assert time.monotonic() < deadline, f"{path.name}: the picture never got ready"
