@@ -85,6 +85,7 @@ nav:
       - "The composition root: build() and Run.loop()": composition-root.md
       - "The config package": configuration-package.md
       - Operators who react, and silence: concepts/operators.md
+      - Goals that follow the world: moving-goals.md
       - Limits and known gaps: concepts/limits.md
   - Results:
       - Benchmarks by measure: benchmarks.md
@@ -92,6 +93,7 @@ nav:
       - "Scaling: 3 to 300 objects": scaling/README.md
       - The committed study: study/README.md
       - "Diagnosis: POMCP's wrong grasps": planning-diagnosis.md
+      - "Planning that pays: the root grasp, POMCP vs hindsight": planning-pays.md
       - "Adaptive silence: held-out measurements": adaptive-silence.md
       - "Diagnosis: Sawyer grasps in clutter": sawyer-grasp.md
   - Reference:
