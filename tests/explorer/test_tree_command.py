@@ -8,6 +8,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from sapomdp.assembly import run_config
@@ -153,3 +154,81 @@ def test_a_teleop_session_replays_from_its_inputs(
     assert tree["chosen"] == steps[at]["next_action"]
     assert status_of(["tree", str(session_dir), "--step", "2", "--episode", "5"]) == 2
     assert "--episode 5 is not one of [1, 2]" in capsys.readouterr().err
+
+
+TIGER = Path(__file__).resolve().parents[2] / "examples" / "problems" / "tiger.pomdp"
+DESPOT = ["--planner", "despot", "--scenarios", "64", "--trials", "40", "--seed", "3"]
+
+
+def test_despot_tree_is_the_decision_the_episode_made(capsys: pytest.CaptureFixture[str]) -> None:
+    """The exported root holds the decision's K scenarios, its trials and bounds; each action's
+    scenarios split among its observations' children; the same seed rebuilds the same tree;
+    and the chosen action is the one the same episode takes at that step."""
+    from sapomdp.core.simulate import HistoryRecorder
+    from sapomdp.core.tabular import DiscreteUpdater
+    from sapomdp.explorer.despot_replay import read_model
+    from sapomdp.solvers.despot import DESPOTSolver
+
+    tree = _tree(TIGER, 2, capsys, *DESPOT, "--depth", "3")
+    root = tree["root"]
+    assert tree["kind"] == "despot" and tree["step"] == 2
+    assert root["scenarios"] == tree["scenarios"] == 64
+    assert 1 <= tree["trials"] <= 40
+    model = read_model(TIGER)
+    solver = DESPOTSolver(scenarios=64, max_time_s=None, max_trials=40, seed=3)
+    history = HistoryRecorder(3).simulate(
+        model, solver.solve(model), DiscreteUpdater(model), model.initial_belief(),
+        np.random.default_rng([3, 0]),
+    )  # fmt: skip
+    decision = history.steps[2]
+    assert tree["chosen"] == model.action_labels[decision.action]
+    assert tree["trials"] == decision.info["trials"]
+    assert tree["nodes"] == decision.info["tree_nodes"]
+    for a, action in enumerate(root["children"]):
+        assert action["scenarios"] == 64
+        assert action["q_interval"] == pytest.approx(
+            [decision.info["q_lower"][a], decision.info["q_upper"][a]]
+        )
+    for node in _belief_nodes(root):
+        for action in node["children"]:
+            if action["children"] and not action["omitted_children"]:
+                assert sum(c["scenarios"] for c in action["children"]) == node["scenarios"]
+    assert _tree(TIGER, 2, capsys, *DESPOT, "--depth", "3") == tree
+
+
+def test_despot_tree_as_dot_and_its_bad_input(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "despot.dot"
+    assert main(["tree", str(TIGER), "--step", "0", *DESPOT, "--format", "dot",
+                 "--out", str(out)]) == 0  # fmt: skip
+    assert "64 scenarios" in capsys.readouterr().out
+    dot = out.read_text()
+    assert dot.startswith("digraph despot_tree {") and "scenarios 64" in dot
+    cases = [
+        (["--step", "500"], "the episode (seed 3) ended after"),
+        (["--step", "-2"], "--step -2 must be >= 0"),
+        (["--step", "0", "--trials", "0"], "--trials must be in 1..10000000, got 0"),
+        (["--step", "0", "--default-policy", "greedy"], "invalid choice"),
+        (["--step", "0", "--episode", "2"], "--episode goes with --planner pomcp"),
+    ]
+    for args, message in cases:
+        assert status_of(["tree", str(TIGER), *DESPOT, *args]) == 2
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1, err
+
+
+def test_planner_and_source_must_match(
+    demo_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cases = [
+        (["tree", str(demo_run), "--step", "1", "--planner", "despot"], "needs a .pomdp model"),
+        (["tree", str(TIGER), "--step", "1"], "needs --planner despot"),
+        (["tree", str(demo_run), "--step", "1", "--trials", "5"], "--trials goes with --planner"),
+        (["tree", str(tmp_path / "no.pomdp"), "--step", "0", "--planner", "despot"],
+         "cannot read"),
+    ]  # fmt: skip
+    for argv, message in cases:
+        assert status_of(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1, err

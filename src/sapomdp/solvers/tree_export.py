@@ -55,6 +55,14 @@ class TreeFormat(StrEnum):
     DOT = "dot"
 
 
+class TreePlanner(StrEnum):
+    """Whose search tree to export: POMCP's (a recorded shared-autonomy run, replayed) or
+    DESPOT's (a tabular ``.pomdp`` model, an episode simulated to the decision)."""
+
+    POMCP = "pomcp"
+    DESPOT = "despot"
+
+
 @dataclass(frozen=True)
 class ExportLimits:
     """How much of a tree to export.
