@@ -32,13 +32,15 @@ from typing import Any
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.config import SAConfig, load
+from sapomdp.explorer.episodes import goal_points_of
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 
 CLI = "import sys; from sapomdp.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
 class _FileRecorder:
-    """The explorer's recorder as a step observer, saving to ``path``."""
+    """The explorer's recorder as a step observer, saving to ``path``: what ``--live`` does
+    per step (:class:`~sapomdp.explorer.live.LiveExplorer`), to a file instead of a viewer."""
 
     def __init__(self, config: SAConfig, path: Path) -> None:
         self.stream = new_stream("bench")
@@ -48,7 +50,8 @@ class _FileRecorder:
 
     def on_step(self, record: StepRecord, loop: object) -> None:
         start = time.perf_counter()
-        self.recorder.log_step(record, timing_of(record))
+        goals = goal_points_of(record.to_json())
+        self.recorder.log_step(record, timing_of(record), None, goals)
         self.in_step_s += time.perf_counter() - start
 
     def close(self) -> None:

@@ -100,12 +100,18 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
         ms = steps[rec.PLANNING_MS][t]["Scalars:scalars"]
         assert ms == pytest.approx([timings[t]["planning_ms"]])
         document = steps[rec.ROOT_CHILDREN][t]["TextDocument:text"][0]
-        assert document == rec.root_children_markdown(actions, timing)
-        if timing is not None and timing.visits is not None:
+        record = next(r for r in episode.records if r.t == t)
+        assert document == rec.root_children_markdown(actions, timing, record)
+        if line["grasp"] is not None:
+            assert document.startswith(f"No decision after step {t}: the grasp of")
+        elif "visits" in timings[t]:
             assert f"({timings[t]['simulations']} simulations)" in document
         previous_t = t
     assert static[rec.BELIEF_HISTORY]["SeriesLines:names"] == names
-    goals = static[rec.GOAL_POINTS]["Points3D:positions"]
+    # the configured goal points, logged once at the first step (they never changed)
+    first = int(lines[0]["t"])
+    assert list(steps[rec.GOAL_POINTS]) == [first]
+    goals = steps[rec.GOAL_POINTS][first]["Points3D:positions"]
     hover = config.scene.hover_height
     np.testing.assert_allclose(goals, [[x, y, z + hover] for x, y, z in positions], rtol=1e-6)
 
@@ -184,3 +190,82 @@ def test_a_teleop_session_with_assistance_switched_off(tmp_path: Path) -> None:
     steps, _ = read_recording(rrd)
     shares = [v["Scalars:scalars"][0] for _, v in sorted(steps[rec.ARBITRATION_WEIGHT].items())]
     assert shares[-5:] == [0.0] * 5 and 0.0 not in shares[:4]
+
+
+def test_recorded_goal_points_are_drawn_per_step(demo_run: Path, tmp_path: Path) -> None:
+    """Steps that record ``goal_points`` (objects moved, appeared, vanished: the record format
+    of moving goals) show them from that step on; each object is drawn its configured height
+    (a new one ``hover_height``) below its goal point; bars and series cover every object of
+    the episode, 0 for one not in the goal set."""
+    run_dir = tmp_path / "moved"
+    shutil.copytree(demo_run, run_dir)
+    config = load(None, ['episode.backend="kinematic"'])
+    hover = config.scene.hover_height
+    bowl, spoon, _ = ([x, y, z + hover] for x, y, z in (o.position for o in config.scene.objects))
+    moved = {"bowl": bowl, "spoon": [spoon[0] + 0.1, spoon[1], spoon[2]], "cup": [0.5, 0.0, 0.9]}
+    lines = [json.loads(x) for x in (run_dir / "episode.jsonl").read_text().splitlines()]
+    for line in lines[10:]:
+        b = line["belief"]
+        line["belief"] = {"bowl": b["bowl"], "spoon": b["spoon"], "cup": b["lemon"]}
+        line["goal_points"] = moved
+    (run_dir / "episode.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    rrd = tmp_path / "moved.rrd"
+    assert main(["view", str(run_dir), "--save", str(rrd)]) == 0
+    steps, static = read_recording(rrd)
+    first, at = int(lines[0]["t"]), int(lines[10]["t"])
+    assert sorted(steps[rec.GOAL_POINTS]) == [first, at]  # logged where they changed
+    goals = steps[rec.GOAL_POINTS][at]["Points3D:positions"]
+    np.testing.assert_allclose(goals, list(moved.values()), rtol=1e-6)
+    assert static[rec.BELIEF_HISTORY]["SeriesLines:names"] == ["bowl", "spoon", "lemon", "cup"]
+    for line in lines[10:]:
+        t, b = int(line["t"]), line["belief"]
+        objects = steps[rec.OBJECTS][t]
+        below = [[x, y, z - hover] for x, y, z in moved.values()]
+        np.testing.assert_allclose(objects["Points3D:positions"], below, rtol=1e-6)
+        assert objects["Points3D:labels"] == [f"{n} {p:.2f}" for n, p in b.items()]
+        expected = [b["bowl"], b["spoon"], 0.0, b["cup"]]
+        history = steps[rec.BELIEF_HISTORY][t]["Scalars:scalars"]
+        assert history == pytest.approx(expected, abs=1e-12)
+        bars = steps[rec.BELIEF_BARS][t]["BarChart:values"][0]["buffer"]
+        assert bars == pytest.approx(expected, abs=1e-12)
+    bad = tmp_path / "bad"
+    shutil.copytree(run_dir, bad)
+    lines[3]["goal_points"] = {"bowl": [0.1, "x", 0.2]}
+    (bad / "episode.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    assert main(["view", str(bad), "--save", str(tmp_path / "bad.rrd")]) == 2
+
+
+def test_every_episode_of_a_session_shows_its_root_children(tmp_path: Path) -> None:
+    """A teleop session's timings restart at t = 1 after a reset; each episode's steps still
+    show their own decision's root (paired with episode.jsonl line by line)."""
+    from sapomdp.assembly import make_arm
+    from sapomdp.teleop.devices import InputFrame
+    from sapomdp.teleop.keymap import Action
+    from sapomdp.teleop.session import TeleopSession
+
+    config = load(None, ['episode.backend="kinematic"'])
+    session_dir = tmp_path / "session"
+    session = TeleopSession(config, make_arm(config), session_dir)
+    frames = [InputFrame((Action.MOVE_POS_Y,))] + [InputFrame()] * 2
+    frames += [InputFrame((Action.RESET,))] + [InputFrame((Action.MOVE_NEG_X,))] * 3
+    for frame in frames:
+        session.apply(frame)
+        session.step()
+    session.close()
+    lines = [json.loads(x) for x in (session_dir / "episode.jsonl").read_text().splitlines()]
+    timings = [json.loads(x) for x in (session_dir / "timings.jsonl").read_text().splitlines()]
+    assert {line["episode"] for line in lines} == {1, 2}
+    saved = tmp_path / "saved"
+    assert main(["view", str(session_dir), "--save", str(saved)]) == 0
+    files = sorted(saved.glob("*.rrd"))
+    assert len(files) == 2
+    for number, rrd in enumerate(files, start=1):
+        steps, _ = read_recording(rrd)
+        mine = [(line, tm) for line, tm in zip(lines, timings, strict=True)
+                if line["episode"] == number]  # fmt: skip
+        assert sorted(steps[rec.ROOT_CHILDREN]) == [line["t"] for line, _ in mine]
+        for line, timing in mine:
+            document = steps[rec.ROOT_CHILDREN][line["t"]]["TextDocument:text"][0]
+            assert f"({timing['simulations']} simulations)" in document
+            ms = steps[rec.PLANNING_MS][line["t"]]["Scalars:scalars"]
+            assert ms == pytest.approx([timing["planning_ms"]])

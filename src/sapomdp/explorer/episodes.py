@@ -1,9 +1,15 @@
 """What the explorer opens: the episodes of a run directory, a teleop session, or every run
 directory under a study (or any directory holding run directories), read through
-:mod:`sapomdp.autonomy.run_directory`."""
+:mod:`sapomdp.autonomy.run_directory`.
+
+``timings.jsonl`` is written line for line with ``episode.jsonl`` (one timing per step), so a
+teleop session's timings, whose ``t`` restarts every episode, are paired with its steps by
+line."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,6 +23,9 @@ from sapomdp.autonomy.run_directory import (
 )
 from sapomdp.config import SAConfig, read_run_config
 from sapomdp.errors import UserError
+
+#: Object name → goal point (m, workspace frame), in the belief's order.
+GoalPoints = dict[str, tuple[float, float, float]]
 
 #: The video ``sapomdp demo`` renders on the Sawyer (:data:`sapomdp.robot.video.VIDEO_NAME`).
 VIDEO_FILE = "episode.mp4"
@@ -50,6 +59,8 @@ class Episode:
         video: the camera video of the episode, or ``None``.
         assistance: per step, whether assistance was on (a teleop session's ``assistance``;
             always on in other runs).
+        goal_points: per step, the goal points it recorded (objects that moved, appeared or
+            vanished), or ``None`` where they were the configured ones.
     """
 
     label: str
@@ -60,6 +71,26 @@ class Episode:
     timings: dict[int, Timing]
     video: Path | None
     assistance: tuple[bool, ...]
+    goal_points: tuple[GoalPoints | None, ...]
+
+
+def goal_points_of(line: Mapping[str, Any], where: str = "step") -> GoalPoints | None:
+    """A step's ``goal_points`` (``episode.jsonl``: object name → [x, y, z], m), or ``None``
+    when it has none (the configured goal points were in force).
+
+    Raises:
+        UserError: they are not a mapping of names to three finite numbers.
+    """
+    raw = line.get("goal_points")
+    if raw is None:
+        return None
+    try:
+        points = {str(name): (float(p[0]), float(p[1]), float(p[2])) for name, p in raw.items()}
+    except (AttributeError, TypeError, ValueError, IndexError, KeyError):
+        raise UserError(f"{where}: goal_points must map names to [x, y, z]") from None
+    if not points or not all(math.isfinite(x) for p in points.values() for x in p):
+        raise UserError(f"{where}: goal_points must be finite and name at least one object")
+    return points
 
 
 def _timing(line: dict[str, Any], where: str) -> Timing:
@@ -81,13 +112,12 @@ def _timing(line: dict[str, Any], where: str) -> Timing:
         raise UserError(f"{where}: malformed timing ({exc})") from None
 
 
-def read_timings(run_dir: Path) -> dict[int, Timing]:
-    """``timings.jsonl`` by step (empty when the run has none)."""
+def read_timings(run_dir: Path) -> list[Timing]:
+    """``timings.jsonl``, line by line (empty when the run has none)."""
     path = run_dir / TIMINGS_FILE
     if not path.exists():
-        return {}
-    lines = read_json_lines(path, f"{path} is missing")
-    return {timing.t: timing for timing in (_timing(line, where) for where, line in lines)}
+        return []
+    return [_timing(line, where) for where, line in read_json_lines(path, f"{path} is missing")]
 
 
 def read_run(run_dir: Path, label: str) -> list[Episode]:
@@ -99,6 +129,8 @@ def read_run(run_dir: Path, label: str) -> list[Episode]:
     config = read_run_config(run_dir)
     grouped: dict[int, list[StepRecord]] = {}
     assisted: dict[int, list[bool]] = {}
+    goals: dict[int, list[GoalPoints | None]] = {}
+    steps: list[tuple[int, int]] = []  # (episode, t) of each line
     for where, line in read_step_lines(run_dir):
         number, assistance = line.get("episode", 1), line.get("assistance", True)
         if not isinstance(number, int):
@@ -107,9 +139,11 @@ def read_run(run_dir: Path, label: str) -> list[Episode]:
             raise UserError(f"{where}: assistance must be true or false, got {assistance!r}")
         grouped.setdefault(number, []).append(StepRecord.from_json(line, where))
         assisted.setdefault(number, []).append(assistance)
+        goals.setdefault(number, []).append(goal_points_of(line, where))
+        steps.append((number, grouped[number][-1].t))
     if not grouped:
         raise UserError(f"{run_dir / EPISODE_FILE}: no steps")
-    timings = read_timings(run_dir)
+    timings = _timings_by_episode(run_dir, steps)
     video = run_dir / VIDEO_FILE
     single = len(grouped) == 1
     return [
@@ -119,12 +153,34 @@ def read_run(run_dir: Path, label: str) -> list[Episode]:
             number=number,
             config=config,
             records=tuple(records),
-            timings=timings if single else {},
+            timings=timings.get(number, {}),
             video=video if single and video.exists() else None,
             assistance=tuple(assisted[number]),
+            goal_points=tuple(goals[number]),
         )
         for number, records in sorted(grouped.items())
     ]
+
+
+def _timings_by_episode(
+    run_dir: Path, steps: list[tuple[int, int]]
+) -> dict[int, dict[int, Timing]]:
+    """Each episode's timings by step, from ``steps`` = (episode, ``t``) of every line of
+    ``episode.jsonl``: paired line by line when ``timings.jsonl`` has one line per step with
+    the same ``t`` (as :class:`~sapomdp.autonomy.run_directory.RunWriter` writes them), else
+    by ``t`` for a single episode (and none for a session's episodes)."""
+    timings = read_timings(run_dir)
+    if len(timings) == len(steps) and all(
+        timing.t == t for timing, (_, t) in zip(timings, steps, strict=True)
+    ):
+        out: dict[int, dict[int, Timing]] = {}
+        for timing, (number, t) in zip(timings, steps, strict=True):
+            out.setdefault(number, {})[t] = timing
+        return out
+    numbers = {number for number, _ in steps}
+    if len(numbers) == 1:
+        return {numbers.pop(): {timing.t: timing for timing in timings}}
+    return {}
 
 
 def find_episodes(path: Path) -> list[Episode]:

@@ -1,14 +1,17 @@
 """The run explorer live: a step observer (:class:`~sapomdp.autonomy.episode.StepObserver`)
 that logs every step to the web viewer as it happens (``sapomdp demo --live``,
-``sapomdp teleop --live``, ``sapomdp ros --live``). A step whose ``t`` does not follow the
-last one starts a new episode (a teleop reset, the ROS node's next episode), shown as its own
-recording."""
+``sapomdp teleop --live``, ``sapomdp ros --live``), sent every
+:data:`~sapomdp.explorer.recording.LIVE_BATCH_STEPS` steps. A step whose ``t`` does not follow
+the last one starts a new episode (a teleop reset, the ROS node's next episode), shown as its
+own recording. A step's goal points are read from its ``episode.jsonl`` line
+(``goal_points``), as ``sapomdp view`` reads them afterwards."""
 
 from __future__ import annotations
 
 from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.config import SAConfig
+from sapomdp.explorer.episodes import goal_points_of
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 from sapomdp.explorer.viewer import live_stream
 
@@ -42,7 +45,8 @@ class LiveExplorer:
             stream.connect_grpc(self.served.source_url)
             self._streams.append(stream)
             self._recorder = EpisodeRecorder(stream, self.config, None)
-        self._recorder.log_step(record, timing_of(record), loop.arbitrator.mode)
+        goals = goal_points_of(record.to_json())
+        self._recorder.log_step(record, timing_of(record), loop.arbitrator.mode, goals)
         self._last_t = record.t
 
     def close(self) -> None:
