@@ -94,26 +94,41 @@ def recording_overhead(backend: str, pairs: int) -> list[Pair]:
     return out
 
 
-def _until_shown(url: str, start: float, png: Path) -> float:
-    """Seconds from ``start`` until the page at ``url`` shows the scene and the plot."""
+@dataclass(frozen=True)
+class Opening:
+    """One ``sapomdp view RUN_DIR`` opened in headless chromium: seconds from the command's
+    start until it printed the address and until the page showed the scene, the belief plot
+    and (for a run with a video) the camera frame; chromium's CPU seconds (all processes)
+    until then."""
+
+    serve_s: float
+    shown_s: float
+    chromium_cpu_s: float
+
+
+def _until_shown(url: str, start: float, png: Path, has_video: bool) -> tuple[float, float]:
+    """Seconds from ``start`` until the page at ``url`` shows the scene, the plot and the
+    camera (screenshots every 0.5 s), and chromium's CPU seconds by then."""
     from tests.explorer.chromium import HeadlessChromium
-    from tests.explorer.test_web_viewer import _pixels, _scene_and_plot
+    from tests.explorer.test_web_viewer import _camera_pixels, _pixels, _scene_and_plot
 
     with HeadlessChromium() as browser:
         browser.open(url)
-        for _ in range(600):
-            red, blue, plot = _scene_and_plot(_pixels(browser.screenshot(png)))
-            if red > 200 and blue > 50 and plot > 300:
-                return time.perf_counter() - start
-            time.sleep(1.0)
-    raise RuntimeError("the page never showed the scene and the plot")
+        for _ in range(1200):
+            pixels = _pixels(browser.screenshot(png))
+            red, blue, plot = _scene_and_plot(pixels)
+            camera = _camera_pixels(pixels) > 2000 or not has_video
+            if red > 200 and blue > 50 and plot > 300 and camera:
+                return time.perf_counter() - start, browser.cpu_seconds()
+            time.sleep(0.5)
+    raise RuntimeError("the page never showed the scene, the plot and the camera")
 
 
-def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], list[float]]:
-    """Seconds of ``sapomdp view RUN_DIR`` until it prints the address and until the page
-    shows, and of ``--save``."""
-    serve, shown, save = [], [], []
+def open_times(run_dir: Path, repeats: int) -> tuple[list[Opening], list[float]]:
+    """Each repeat opens ``run_dir`` in headless chromium and times ``--save``."""
+    openings, save = [], []
     env = dict(os.environ)
+    has_video = (run_dir / "episode.mp4").exists()
     for _ in range(repeats):
         start = time.perf_counter()
         process = subprocess.Popen(
@@ -124,12 +139,14 @@ def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], l
         try:
             assert process.stdout is not None
             line = process.stdout.readline()
-            serve.append(time.perf_counter() - start)
+            served = time.perf_counter() - start
             if "http://" not in line:
                 raise RuntimeError(f"sapomdp view printed {line!r}")
             url = line.split(" at ", 1)[1].split()[0]
             with tempfile.TemporaryDirectory() as tmp:
-                shown.append(_until_shown(url, start, Path(tmp) / "page.png"))
+                png = Path(tmp) / "page.png"
+                shown, cpu = _until_shown(url, start, png, has_video)
+            openings.append(Opening(served, shown, cpu))
         finally:
             process.kill()
             process.wait(timeout=30)
@@ -140,7 +157,7 @@ def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], l
                 check=True, capture_output=True, env=env,
             )  # fmt: skip
             save.append(time.perf_counter() - start)
-    return serve, shown, save
+    return openings, save
 
 
 def _print_overhead(backend: str, n_pairs: int) -> None:
@@ -180,12 +197,14 @@ def main() -> None:
     if not args.no_overhead:
         _print_overhead(args.backend, args.pairs)
     if args.open is not None:
-        serve, shown, save = open_times(args.open, args.repeats)
+        openings, save = open_times(args.open, args.repeats)
         steps = len((args.open / "episode.jsonl").read_text().splitlines())
         print(f"\n### Opening {args.open} ({steps} steps)\n")
-        print(f"- `sapomdp view` until the address is printed: {[round(s, 2) for s in serve]} s")
-        print(f"- until chromium shows scene and plot: {[round(s, 2) for s in shown]} s")
-        print(f"- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
+        print("| address printed (s) | page shown (s) | chromium CPU (s) |")
+        print("|---:|---:|---:|")
+        for o in openings:
+            print(f"| {o.serve_s:.2f} | {o.shown_s:.2f} | {o.chromium_cpu_s:.1f} |")
+        print(f"\n- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
         started = time.perf_counter()
         subprocess.run([sys.executable, "-c", CLI, "--help"], check=True, capture_output=True)
         print(f"- `sapomdp --help` (the CLI's start-up): {time.perf_counter() - started:.2f} s")

@@ -1,7 +1,8 @@
 """Screenshots of a web page in headless Debian chromium, driven over the DevTools protocol on
 a pipe (``--remote-debugging-pipe``: file descriptors 3 and 4, NUL-separated JSON), so no
 WebSocket client is needed. WebGL runs on SwiftShader (software), as on a machine without a
-GPU."""
+GPU. (Compositing the page in software, ``--disable-gpu-compositing``, costs SwiftShader less
+but leaves the camera panel's video undecoded: docs/explorer.md, Costs.)"""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+#: Chromium's options for a headless machine without a GPU: WebGL on SwiftShader.
 CHROMIUM_FLAGS = (
     "--headless",
     "--no-sandbox",
@@ -36,7 +38,9 @@ class HeadlessChromium:
     """One headless chromium with a fresh profile; :meth:`open` a page, :meth:`screenshot`
     it. Closed (and its profile removed) on exit."""
 
-    def __init__(self, width: int = 1600, height: int = 900) -> None:
+    def __init__(
+        self, width: int = 1600, height: int = 900, flags: tuple[str, ...] = CHROMIUM_FLAGS
+    ) -> None:
         exe = chromium_path()
         if exe is None:
             raise RuntimeError("chromium is not installed (scripts/install-system-deps.sh)")
@@ -50,7 +54,7 @@ class HeadlessChromium:
             os.dup2(write_end, 4)
 
         self._process = subprocess.Popen(
-            [exe, *CHROMIUM_FLAGS, f"--user-data-dir={self._profile}",
+            [exe, *flags, f"--user-data-dir={self._profile}",
              f"--window-size={width},{height}"],
             preexec_fn=wire_pipes, close_fds=False,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -90,6 +94,28 @@ class HeadlessChromium:
             "Emulation.setDeviceMetricsOverride",
             {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False},
         )
+
+    def cpu_seconds(self) -> float:
+        """CPU time (user + system, s) used so far by chromium and every process it started
+        (renderer, GPU process, utilities), from ``/proc``."""
+        parents: dict[int, int] = {}
+        ticks: dict[int, int] = {}
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text()
+            except OSError:  # the process ended meanwhile
+                continue
+            fields = stat[stat.rindex(")") + 2 :].split()
+            parents[int(entry)] = int(fields[1])
+            ticks[int(entry)] = int(fields[11]) + int(fields[12])
+        total, todo = 0, [self._process.pid]
+        while todo:
+            pid = todo.pop()
+            total += ticks.get(pid, 0)
+            todo += [child for child, parent in parents.items() if parent == pid]
+        return total / os.sysconf("SC_CLK_TCK")
 
     def screenshot(self, path: Path) -> Path:
         data = self._call("Page.captureScreenshot", {"format": "png"})["data"]

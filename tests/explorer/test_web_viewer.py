@@ -78,6 +78,14 @@ def _scene_and_plot(pixels: np.ndarray) -> tuple[int, int, int]:
     return int(red[body, :third].sum()), int(blue[body, :third].sum()), int(plot.sum())
 
 
+def _camera_pixels(pixels: np.ndarray) -> int:
+    """Coloured pixels in the camera panel (left column, lower half): the Sawyer's frame, not
+    the panel's loading dots."""
+    height, width, _ = pixels.shape
+    camera = pixels[int(0.52 * height) : int(0.95 * height), : width // 3]
+    return int(((camera.max(axis=2) - camera.min(axis=2)) > 60).sum())
+
+
 def _look(url: str, out: Path) -> tuple[np.ndarray, str]:
     """Screenshot ``url`` until the scene and the plot show (or the attempts run out); the
     last image (RGB) and the text OCR reads in it."""
