@@ -47,12 +47,14 @@ class _FileRecorder:
         self.stream.save(path)
         self.recorder = EpisodeRecorder(self.stream, config, None)
         self.in_step_s = 0.0
+        self.in_step_cpu_s = 0.0
 
     def on_step(self, record: StepRecord, loop: object) -> None:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         goals = goal_points_of(record.to_json())
         self.recorder.log_step(record, timing_of(record), None, goals)
         self.in_step_s += time.perf_counter() - start
+        self.in_step_cpu_s += time.thread_time() - cpu
 
     def close(self) -> None:
         self.recorder.finish()
@@ -62,13 +64,15 @@ class _FileRecorder:
 @dataclass(frozen=True)
 class Pair:
     """One run without and one with recording: wall s of the control steps, CPU s of the
-    episode (all threads), and the wall s inside the recorder."""
+    episode (all threads), and the wall s and the calling thread's CPU s inside the
+    recorder."""
 
     wall_without: float
     wall_with: float
     cpu_without: float
     cpu_with: float
     in_recorder: float
+    in_recorder_cpu: float
     steps: int
 
 
@@ -89,7 +93,10 @@ def recording_overhead(backend: str, pairs: int) -> list[Pair]:
             recorder = _FileRecorder(config, Path(tmp) / f"run{i}.rrd")
             cpu_rec, recorded = _cpu_run(config, Path(tmp) / f"rec{i}", [recorder])
             walls = (plain.summary.wall_time_s, recorded.summary.wall_time_s)
-            pair = Pair(*walls, cpu_plain, cpu_rec, recorder.in_step_s, recorded.summary.steps)
+            pair = Pair(
+                *walls, cpu_plain, cpu_rec, recorder.in_step_s, recorder.in_step_cpu_s,
+                recorded.summary.steps,
+            )  # fmt: skip
             out.append(pair)
     return out
 
@@ -165,23 +172,26 @@ def _print_overhead(backend: str, n_pairs: int) -> None:
     print(f"\n### Recording overhead, {backend} arm, {n_pairs} pairs\n")
     print(
         "| pair | steps | wall without (s) | wall with (s) | CPU without (s) | CPU with (s) "
-        "| CPU ratio | in recorder (s) | in recorder / wall without |"
+        "| CPU ratio | in recorder (s) | in recorder / wall without | recorder CPU / CPU without |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for i, p in enumerate(pairs, start=1):
         print(
             f"| {i} | {p.steps} | {p.wall_without:.3f} | {p.wall_with:.3f} | "
             f"{p.cpu_without:.3f} | {p.cpu_with:.3f} | {p.cpu_with / p.cpu_without:.3f} | "
-            f"{p.in_recorder:.3f} | {p.in_recorder / p.wall_without:.3f} |"
+            f"{p.in_recorder:.3f} | {p.in_recorder / p.wall_without:.3f} | "
+            f"{p.in_recorder_cpu / p.cpu_without:.3f} |"
         )
     cpu = [p.cpu_with / p.cpu_without for p in pairs]
     wall = [p.wall_with / p.wall_without for p in pairs]
     share = [p.in_recorder / p.wall_without for p in pairs]
+    cpu_share = [p.in_recorder_cpu / p.cpu_without for p in pairs]
     print(
         f"\nmedian CPU ratio {statistics.median(cpu):.3f} (range {min(cpu):.3f}–{max(cpu):.3f});"
         f" median wall ratio {statistics.median(wall):.3f} (range {min(wall):.3f}–"
         f"{max(wall):.3f}); median time in the recorder {statistics.median(share):.1%} of the "
-        "wall time without it"
+        f"wall time without it; the recorder's own CPU {statistics.median(cpu_share):.1%} "
+        f"(range {min(cpu_share):.1%}–{max(cpu_share):.1%}) of the demo's CPU without it"
     )
 
 
