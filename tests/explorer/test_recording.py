@@ -18,6 +18,7 @@ from sapomdp.config import PlannerKind, load
 from sapomdp.explorer import recording as rec
 from sapomdp.explorer.episodes import find_episodes
 from sapomdp.explorer.readback import read_recording
+from tests.autonomy.goals_setup import PAPER, integrating_arm
 
 
 def _rgba(rgb: np.ndarray) -> int:
@@ -35,6 +36,7 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
     }
     config = episode.config
     names = list(config.object_names)
+    every = rec.episode_names(config, (line["belief"] for line in lines))  # bars and series
     positions = [list(o.position) for o in config.scene.objects]
     actions = SharedAutonomyPOMDP.from_config(config).action_names()
     blend = config.planner.kind is PlannerKind.BLEND
@@ -43,12 +45,18 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
     previous_t = None
     for line in lines:
         t = line["t"]
-        probs = [line["belief"][n] for n in names]
+        probs = [line["belief"].get(n, 0.0) for n in every]  # a vanished object: 0
         objects = steps[rec.OBJECTS][t]
-        np.testing.assert_allclose(objects["Points3D:positions"], positions, rtol=1e-6)
-        labels = [f"{n} {p:.2f}" for n, p in zip(names, probs, strict=True)]
+        shown, where = names, positions
+        if "goal_points" in line:  # moved, new or vanished objects (3D: hover below)
+            shown = list(line["goal_points"])
+            hover = config.scene.hover_height
+            where = [[x, y, z - hover] for x, y, z in line["goal_points"].values()]
+        np.testing.assert_allclose(objects["Points3D:positions"], where, rtol=1e-6)
+        shown_probs = [line["belief"][n] for n in shown]
+        labels = [f"{n} {p:.2f}" for n, p in zip(shown, shown_probs, strict=True)]
         assert objects["Points3D:labels"] == labels
-        assert objects["Points3D:colors"] == [_rgba(c) for c in rec.belief_colors(probs)]
+        assert objects["Points3D:colors"] == [_rgba(c) for c in rec.belief_colors(shown_probs)]
         ee = steps[rec.END_EFFECTOR][t]["Points3D:positions"]
         np.testing.assert_allclose(ee, [line["ee_position"]], rtol=1e-6)
         start = path[-1]
@@ -107,13 +115,18 @@ def _check_recording(run_dir: Path, rrd: Path) -> None:
         elif "visits" in timings[t]:
             assert f"({timings[t]['simulations']} simulations)" in document
         previous_t = t
-    assert static[rec.BELIEF_HISTORY]["SeriesLines:names"] == names
-    # the configured goal points, logged once at the first step (they never changed)
-    first = int(lines[0]["t"])
-    assert list(steps[rec.GOAL_POINTS]) == [first]
-    goals = steps[rec.GOAL_POINTS][first]["Points3D:positions"]
+    assert static[rec.BELIEF_HISTORY]["SeriesLines:names"] == every
+    # the goal points in force at every step (logged at the first step and where they change):
+    # the step's recorded ones, else the configured ones
     hover = config.scene.hover_height
-    np.testing.assert_allclose(goals, [[x, y, z + hover] for x, y, z in positions], rtol=1e-6)
+    configured = [[x, y, z + hover] for x, y, z in positions]
+    logged = sorted(steps[rec.GOAL_POINTS])
+    assert logged[0] == int(lines[0]["t"])
+    for line in lines:
+        latest = max(t for t in logged if t <= line["t"])
+        goals = steps[rec.GOAL_POINTS][latest]["Points3D:positions"]
+        expected = list(line["goal_points"].values()) if "goal_points" in line else configured
+        np.testing.assert_allclose(goals, expected, rtol=1e-6)
 
 
 def test_demo_recording_reads_back_equal_to_the_run(demo_run: Path, tmp_path: Path) -> None:
@@ -269,3 +282,31 @@ def test_every_episode_of_a_session_shows_its_root_children(tmp_path: Path) -> N
             assert f"({timing['simulations']} simulations)" in document
             ms = steps[rec.PLANNING_MS][line["t"]]["Scalars:scalars"]
             assert ms == pytest.approx([timing["planning_ms"]])
+
+
+def test_goals_that_moved_appeared_and_vanished_read_back(tmp_path: Path) -> None:
+    """The scene shows the objects where each step's goal points put them (a pushed bowl, a cup
+    that appeared, the lemon gone); the bars keep the configured objects."""
+    config = load(None, ['planner.kind="hindsight"'])
+    arm = integrating_arm(config.scene.ee_start, config.model.dt)
+    loop = build(config, arm=arm).loop()
+    run_dir = tmp_path / "moving"
+    writer = RunWriter(run_dir, config)
+    records = []
+    bowl = (PAPER["bowl"][0], PAPER["bowl"][1] - 0.1, PAPER["bowl"][2])
+    for objects in (
+        PAPER,
+        {**PAPER, "bowl": bowl},
+        {**PAPER, "bowl": bowl, "cup": (0.55, 0.0, 0.83)},
+        {"bowl": bowl, "spoon": PAPER["spoon"], "cup": (0.55, 0.0, 0.83)},
+    ):
+        arm.on_objects(objects)
+        record = loop.step(1, true_goal=0)
+        writer.write_step(record)
+        records.append(record)
+    writer.write_summary(summarize(config, records, "bowl", 0.0, 1.0))
+    writer.close()
+    assert [r.goal_points is None for r in records] == [True, False, False, False]
+    rrd = tmp_path / "moving.rrd"
+    assert main(["view", str(run_dir), "--save", str(rrd)]) == 0
+    _check_recording(run_dir, rrd)

@@ -48,6 +48,17 @@ class Silence(StrEnum):
     ADAPTIVE = "adaptive"
 
 
+class GoalPoints(StrEnum):
+    """Where the planners' goal points come from during an episode (docs/moving-goals.md)."""
+
+    #: the objects' live poses, every control step (the simulated arm's bodies, the ROS node's
+    #: object topic): a pushed object is planned for where it is, and on the ROS node objects
+    #: may appear and vanish
+    FOLLOW = "follow"
+    #: the configured ``scene.objects`` positions, whatever happens to the objects
+    CONFIGURED = "configured"
+
+
 class AssistFrom(StrEnum):
     """When the robot starts to act on its own in an episode."""
 
@@ -78,6 +89,16 @@ class RobotGrasp(StrEnum):
     #: the model counts on no rescue: within reach the robot's grasp happens whatever the
     #: operator presses (docs/planning-diagnosis.md)
     FINAL = "final"
+
+
+class GraspValue(StrEnum):
+    """What POMCP's decision takes as the value of its own ``grasp`` at the root."""
+
+    #: the mean return of the simulations that tried it (noisy: each drew one goal)
+    SAMPLED = "sampled"
+    #: with ``model.robot_grasp = "final"`` and an object within reach, the exact
+    #: ``b(o)·R − (1 − b(o))·P`` of the root belief (docs/planning-pays.md); else sampled
+    EXACT = "exact"
 
 
 class PlannerKind(StrEnum):
@@ -271,6 +292,18 @@ class SceneConfig(Section):
     )
     default_goal: str = setting(
         "bowl", doc="The object the robot's prior favours (Table I); one of the objects' names."
+    )
+    goal_points: GoalPoints = setting(
+        GoalPoints.FOLLOW,
+        doc="Where the goal points come from during an episode: the objects' live poses "
+        "(follow) or the configured positions.",
+    )
+    follow_tolerance: float = setting(
+        0.01,
+        doc="With goal_points = follow, an object's goal point moves to its live pose once the "
+        "object is this far from the point in use (smaller motions, e.g. settling, are ignored).",
+        unit="m",
+        bounds="[0, 1]",
     )
     objects: tuple[SceneObject, ...] = setting(
         _PAPER_OBJECTS,
@@ -539,6 +572,10 @@ class PlannerConfig(Section):
     )
     exploration_constant: float = setting(5.0, doc="POMCP's UCB1 constant c.", bounds="[0, inf)")
     rollout: Rollout = setting(Rollout.GREEDY, doc="POMCP's rollout policy.")
+    grasp_value: GraspValue = setting(
+        GraspValue.SAMPLED,
+        doc="POMCP: the root grasp's value its decision uses (the search is the same).",
+    )
     backend: PlannerBackend = setting(
         PlannerBackend.NUMBA,
         doc="How POMCP runs: compiled, or the Python reference (~600 simulations/s: lower the "
