@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 
-from sapomdp.compiled import dynamics
+from sapomdp.compiled import dynamics, mt19937
 from sapomdp.compiled.dynamics import dynamics_fingerprint
 from sapomdp.compiled.model import CompiledModel
 from sapomdp.problems.rocksample_compiled import RockSampleData
@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit
 
 from sapomdp.compiled.dynamics import register_dynamics
+from sapomdp.compiled.mt19937 import uniform
 
 
 class CoinData(NamedTuple):
@@ -37,12 +38,12 @@ class CoinData(NamedTuple):
 
 
 @njit
-def step(data, x, hidden, action, x_out, scratch):
-    return hidden, int(np.random.random() < {p}), 0.0, False
+def step(data, x, hidden, action, x_out, scratch, rng):
+    return hidden, int(uniform(rng) < {p}), 0.0, False
 
 
 @njit
-def rollout_action(data, x, hidden):
+def rollout_action(data, x, hidden, rng):
     return 0
 
 
@@ -71,9 +72,9 @@ def test_the_fingerprint_follows_the_files_of_the_registered_dynamics(tmp_path: 
     path.write_text(_DYNAMICS.format(p=0.25))  # the dynamics edited
     assert dynamics_fingerprint(_load(path, "coin_c").CoinData) != first
 
-    contract = Path(dynamics.__file__)
+    contract, stream = Path(dynamics.__file__), Path(mt19937.__file__)
     expected = hashlib.sha256()
-    for file in sorted([path, contract]):
+    for file in sorted([path, contract, stream]):
         expected.update(file.name.encode())
         expected.update(file.read_bytes())
     assert dynamics_fingerprint(_load(path, "coin_d").CoinData) == expected.hexdigest()

@@ -26,6 +26,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from sapomdp.compiled.dynamics import register_dynamics
+from sapomdp.compiled.mt19937 import uniform
 
 # Indices into params.
 (
@@ -123,6 +124,7 @@ def _sa_input(
     params: NDArray[np.float64],
     scratch: NDArray[np.float64],
     press: float,
+    rng: NDArray[np.uint32],
 ) -> int:
     """The operator's key: ``SharedAutonomyPOMDP.sample_input`` (``key_log_probs`` + choice).
     ``before`` is the distance from ``ee`` to ``goal``, m; ``press`` the chance of an input.
@@ -131,7 +133,7 @@ def _sa_input(
     ``exp(u − log Z)``; the two differ in the last bits only (as NumPy's and libm's ``exp``
     already do), which moves a choice only if the uniform lands within an ulp of a boundary.
     """
-    if np.random.random() >= press:
+    if uniform(rng) >= press:
         return 0
     if before <= params[REACH_RADIUS]:
         return dirs.shape[0]  # at the goal: the grasp request
@@ -149,7 +151,7 @@ def _sa_input(
     for k in range(n_keys):
         total += math.exp(scratch[k] - peak)
         scratch[k] = total
-    target = np.random.random() * total
+    target = uniform(rng) * total
     key = 0
     while key < n_keys - 1 and scratch[key] <= target:
         key += 1
@@ -164,6 +166,7 @@ def _step(
     action: int,
     ee_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     """One generative step; writes the next position (and history) into ``ee_out``.
 
@@ -179,7 +182,7 @@ def _step(
     press = params[INPUT_PROBABILITY]
     if n_x > 3 and (params[ADAPTIVE] == 0.0 or hidden >= n):
         press = _press_probability(ee, goal, before, params)
-    key = _sa_input(ee, goal, before, dirs, params, scratch, press)
+    key = _sa_input(ee, goal, before, dirs, params, scratch, press, rng)
     if key == grasp or (action == grasp and (key == 0 or params[FINAL_GRASP] != 0.0)):
         target = _nearest_within(ee, goals, params[REACH_RADIUS])
         if target >= 0:
@@ -204,13 +207,15 @@ def _step(
     progress = before - _dist(goal, ee_out)
     reward = params[PROGRESS_REWARD] * progress - params[STEP_COST]
     nxt = hidden
-    if n > 1 and np.random.random() < params[SWITCH_PROBABILITY]:
-        nxt = (hidden - goal_index) + (goal_index + 1 + int(np.random.random() * (n - 1))) % n
+    if n > 1 and uniform(rng) < params[SWITCH_PROBABILITY]:
+        nxt = (hidden - goal_index) + (goal_index + 1 + int(uniform(rng) * (n - 1))) % n
     return nxt, key, reward, False
 
 
 @njit(cache=True, error_model="numpy")
-def _rollout_action(data: Any, ee: NDArray[np.float64], hidden: int) -> int:
+def _rollout_action(
+    data: Any, ee: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]
+) -> int:
     """``grasp`` at the state's goal, else greedy toward it
     (``SharedAutonomyPOMDP.rollout_action``)."""
     params, goals, dirs, _ = data

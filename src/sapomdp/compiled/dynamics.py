@@ -24,6 +24,8 @@ from numba import njit, types
 from numba.extending import overload
 from numpy.typing import NDArray
 
+from sapomdp.compiled import mt19937
+
 #: data class -> :func:`dynamics_fingerprint` of its registered functions
 _FINGERPRINTS: dict[type, str] = {}
 
@@ -35,15 +37,20 @@ def model_step(
     action: int,
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     """The model's generative step, resolved in compiled code by the type of ``data``
     (:func:`register_dynamics`): writes the next known state into ``x_out`` and returns
-    ``(next hidden, observation, reward, terminal)``."""
+    ``(next hidden, observation, reward, terminal)``. Its random draws are
+    :func:`~sapomdp.compiled.mt19937.uniform` of ``rng``, the search's stream."""
     raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
 
 
-def model_rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
-    """The model's rollout action in state ``(x, hidden)`` (:func:`register_dynamics`)."""
+def model_rollout_action(
+    data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]
+) -> int:
+    """The model's rollout action in state ``(x, hidden)``, drawing (if it draws) from
+    ``rng`` (:func:`register_dynamics`)."""
     raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
 
 
@@ -95,16 +102,20 @@ def register_dynamics(
         jit_options={"error_model": "numpy"},
         inline="always" if inline_step else "never",
     )
-    def _step(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
-        def impl(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
-            return step(data, x, hidden, action, x_out, scratch)
+    def _step(
+        data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any, rng: Any
+    ) -> Any:
+        def impl(
+            data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any, rng: Any
+        ) -> Any:
+            return step(data, x, hidden, action, x_out, scratch, rng)
 
         return impl if matches(data) else None
 
     @overload(model_rollout_action, jit_options={"error_model": "numpy"}, inline="always")
-    def _rollout_action(data: Any, x: Any, hidden: Any) -> Any:
-        def impl(data: Any, x: Any, hidden: Any) -> Any:
-            return rollout_action(data, x, hidden)
+    def _rollout_action(data: Any, x: Any, hidden: Any, rng: Any) -> Any:
+        def impl(data: Any, x: Any, hidden: Any, rng: Any) -> Any:
+            return rollout_action(data, x, hidden, rng)
 
         return impl if matches(data) else None
 
@@ -124,9 +135,9 @@ def register_dynamics(
 
 
 def dynamics_fingerprint(data_class: type) -> str:
-    """The SHA-256 (hex) of the source files holding ``data_class``'s registered functions and
-    of this module, as they were when they were registered (the code itself of a function with
-    no source file).
+    """The SHA-256 (hex) of the source files holding ``data_class``'s registered functions, of
+    this module and of the random stream's (:mod:`~sapomdp.compiled.mt19937`), as they were
+    when they were registered (the code itself of a function with no source file).
 
     Raises:
         TypeError: no dynamics are registered for ``data_class``.
@@ -141,11 +152,12 @@ def dynamics_fingerprint(data_class: type) -> str:
 
 
 def _digest(functions: tuple[Any, ...]) -> str:
-    """SHA-256 over this file and each function's source file, in path order; a function with
-    no source file (defined in a notebook or ``python -c``) adds its marshalled code object
-    (whose bytes may differ between processes: then a recompile, never a stale entry)."""
+    """SHA-256 over this file, :mod:`~sapomdp.compiled.mt19937` and each function's source
+    file, in path order; a function with no source file (defined in a notebook or
+    ``python -c``) adds its marshalled code object (whose bytes may differ between processes:
+    then a recompile, never a stale entry)."""
     digest = hashlib.sha256()
-    files = {Path(__file__)}
+    files = {Path(__file__), Path(mt19937.__file__)}  # the contract and its random stream
     for function in functions:
         path = Path(inspect.getfile(function.py_func))
         if path.is_file():

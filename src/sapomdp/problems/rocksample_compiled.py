@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from sapomdp.compiled.dynamics import register_dynamics
 from sapomdp.compiled.model import CompiledModel
+from sapomdp.compiled.mt19937 import uniform
 
 #: ``RockSampleData.sizes``: grid side, rocks, the terminal state
 _N, _K, _TERMINAL = 0, 1, 2
@@ -51,6 +52,7 @@ def _step(
     action: int,
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     sizes = data.sizes
     n, k, terminal = sizes[_N], sizes[_K], sizes[_TERMINAL]
@@ -81,12 +83,12 @@ def _step(
         if p == 1.0 or p == 0.0:  # a sure reading takes no draw
             obs = _OBS_GOOD if p == 1.0 else _OBS_BAD
         else:
-            obs = _OBS_GOOD if np.random.random() < p else _OBS_BAD
+            obs = _OBS_GOOD if uniform(rng) < p else _OBS_BAD
     return ((col * n + row) << k) | bits, obs, reward, False
 
 
 @njit(cache=True, error_model="numpy")
-def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
+def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]) -> int:
     return 0  # never used: the model has no rollout policy (MDPRolloutModel adds one)
 
 

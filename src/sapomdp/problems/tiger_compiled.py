@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from sapomdp.compiled.dynamics import register_dynamics
 from sapomdp.compiled.model import CompiledModel
+from sapomdp.compiled.mt19937 import uniform
 
 _ACCURACY, _LISTEN_REWARD, _TIGER_REWARD, _TREASURE_REWARD = 0, 1, 2, 3
 
@@ -32,20 +33,21 @@ def _step(
     action: int,
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     params = data.params
     if action == 0:
-        correct = np.random.random() < params[_ACCURACY]
+        correct = uniform(rng) < params[_ACCURACY]
         return hidden, hidden if correct else 1 - hidden, params[_LISTEN_REWARD], False
     opened_tiger = (action == 1) == (hidden == 0)
     reward = params[_TIGER_REWARD] if opened_tiger else params[_TREASURE_REWARD]
-    nxt = int(np.random.random() * 2)
-    obs = int(np.random.random() * 2)
+    nxt = int(uniform(rng) * 2)
+    obs = int(uniform(rng) * 2)
     return nxt, obs, reward, False
 
 
 @njit(cache=True, error_model="numpy")
-def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
+def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]) -> int:
     return 0  # never used: Tiger has no rollout policy
 
 

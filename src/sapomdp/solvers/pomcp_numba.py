@@ -7,9 +7,11 @@ layout (per node a visit count, per (node, action) a count and a mean value, chi
 ``(node, action, observation)`` table, ``-1`` = none). It takes the model's generative step as a
 parameter (:func:`search_tree`), resolved by the type of the model's data
 (:mod:`sapomdp.compiled.dynamics`); :func:`search_entry` makes, once per model, the cached entry
-point that binds the kernel to that model. The steps consume numba's MT19937 exactly as the
-Python models consume a :class:`~sapomdp.solvers.random_stream.UniformStream`, so with the same
-32-bit seed both backends build the same tree.
+point that binds the kernel to that model. The kernel and the steps draw from one explicit
+MT19937 stream (:mod:`sapomdp.compiled.mt19937`, an array the search holds and passes to the
+steps), the stream the Python models consume as a
+:class:`~sapomdp.solvers.random_stream.UniformStream`, so with the same 32-bit seed both
+backends build the same tree.
 
 Compiled code is cached on disk (``cache=True``: next to each source file, or in
 ``NUMBA_CACHE_DIR`` / the user cache when that is not writable), so only the first run on a
@@ -40,11 +42,7 @@ from sapomdp.compiled.dynamics import (
     model_step,
 )
 from sapomdp.compiled.model import CompiledModel
-
-
-@njit(cache=True, error_model="numpy")
-def _seed(seed: int) -> None:
-    np.random.seed(seed)
+from sapomdp.compiled.mt19937 import stream_state, uniform
 
 
 @njit(cache=True, error_model="numpy")
@@ -76,6 +74,7 @@ def _ucb(
     action_values: NDArray[np.float64],
     c: float,
     untried: NDArray[np.int64],
+    rng: NDArray[np.uint32],
 ) -> int:
     n_actions = action_visits.shape[1]
     count = 0
@@ -84,7 +83,7 @@ def _ucb(
             untried[count] = a
             count += 1
     if count > 0:
-        return untried[int(np.random.random() * count)]
+        return untried[int(uniform(rng) * count)]
     log_n = math.log(node_visits[node])
     best, best_score = 0, -math.inf
     for a in range(n_actions):
@@ -110,14 +109,16 @@ def search_tree(
     action_values: NDArray[np.float64],
     children: NDArray[np.int32],
     size: int,
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int]:
     """Run up to ``n_sims`` simulations from the root (node 0); stop early when the tree has
     no room for another node. Returns ``(simulations run, tree size)``.
 
     The model is its ``data`` (a named tuple of arrays whose class has compiled dynamics,
     :func:`~sapomdp.compiled.dynamics.register_dynamics`); its step gets ``scratch_size`` floats
-    of scratch. Not cached itself: called through the model's cached entry point
-    (:func:`search_entry`).
+    of scratch and the random stream ``rng`` (:mod:`sapomdp.compiled.mt19937`, advanced in
+    place: the next call continues it). Not cached itself: called through the model's cached
+    entry point (:func:`search_entry`).
     """
     capacity, n_actions = action_visits.shape
     n_hidden = root_cdf.shape[0]
@@ -134,7 +135,7 @@ def search_tree(
     scratch = np.empty(scratch_size)
     done = 0
     while done < n_sims and size < capacity:
-        hidden = _choice(root_cdf, n_hidden, np.random.random())
+        hidden = _choice(root_cdf, n_hidden, uniform(rng))
         done += 1
         if root_terminal or model_hidden_terminal(data, hidden):
             continue
@@ -142,8 +143,10 @@ def search_tree(
         node, depth, length = 0, 0, 0
         leaf = 0.0
         while depth < max_depth:
-            action = _ucb(node, node_visits, action_visits, action_values, c, untried)
-            hidden, obs, reward, terminal = model_step(data, x, hidden, action, x_next, scratch)
+            action = _ucb(node, node_visits, action_visits, action_values, c, untried, rng)
+            hidden, obs, reward, terminal = model_step(
+                data, x, hidden, action, x_next, scratch, rng
+            )
             path_nodes[length] = node
             path_actions[length] = action
             path_rewards[length] = reward
@@ -162,11 +165,11 @@ def search_tree(
                 _copy(x_next, cur)
                 while rollout_depth < max_depth:
                     if greedy:
-                        rollout = model_rollout_action(data, cur, hidden)
+                        rollout = model_rollout_action(data, cur, hidden, rng)
                     else:
-                        rollout = int(np.random.random() * n_actions)
+                        rollout = int(uniform(rng) * n_actions)
                     hidden, _, reward, terminal = model_step(
-                        data, cur, hidden, rollout, buf, scratch
+                        data, cur, hidden, rollout, buf, scratch, rng
                     )
                     _copy(buf, cur)
                     leaf += disc * reward
@@ -288,7 +291,8 @@ def search(
     Args:
         model: the compiled model.
         tree: reusable arrays (cleared here).
-        seed: 32-bit seed for numba's generator for this decision.
+        seed: 32-bit seed of this decision's random stream (:func:`~sapomdp.compiled.mt19937.
+            stream_state`).
         root_cdf: inverse-CDF table of the root's hidden index
             (:func:`~sapomdp.solvers.random_stream.inverse_cdf` of its probabilities).
         root_x: the known part of the root state (``model.state_size``,), e.g. the end-effector
@@ -305,7 +309,7 @@ def search(
     root_cdf = np.ascontiguousarray(root_cdf, dtype=np.float64)
     kernel = search_entry(type(model.data))
     deadline = None if max_time_s is None else start + max_time_s
-    _seed(seed)
+    rng = stream_state(seed)
     done = 0
     while done < max_simulations:
         batch = max_simulations - done if deadline is None else min(chunk, max_simulations - done)
@@ -314,7 +318,7 @@ def search(
             model.data, model.scratch_size, float(model.discount), root_cdf, root_x,
             int(batch), int(max_depth), float(exploration_constant), bool(greedy_rollout),
             tree.node_visits, tree.action_visits, tree.action_values, tree.children,
-            int(tree.size),
+            int(tree.size), rng,
         )  # fmt: skip
         done += ran
         tree.size = size

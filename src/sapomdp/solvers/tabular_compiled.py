@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from sapomdp.compiled.dynamics import register_dynamics
 from sapomdp.compiled.model import CompiledModel
+from sapomdp.compiled.mt19937 import uniform
 from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularPOMDP
 
@@ -115,26 +116,29 @@ def determinized_step(
 
 
 @njit(cache=True, error_model="numpy")
-def _draw_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
+def _draw_row(
+    ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
+    rng: NDArray[np.uint32],
+) -> int:  # fmt: skip
     """A row of three or more entries: one uniform, then :func:`_pick` on the CSR (its own
     compiled function, so that the step stays loop-free)."""
-    return _pick(ints, floats, table, row, n_cols, np.random.random())
+    return _pick(ints, floats, table, row, n_cols, uniform(rng))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _record_column(
     ints: IntArray, floats: FloatArray, cols: NDArray[np.int32], cums: FloatArray,
-    record: int, first: int, table: int, row: int, n_cols: int,
+    record: int, first: int, table: int, row: int, n_cols: int, rng: NDArray[np.uint32],
 ) -> int:  # fmt: skip
     """The column of one table's row from its record (columns ``first``, ``first + 1``):
     the sure column, or :func:`_column`'s bisection over two entries written out (the first
     entry whose sum exceeds ``u``), or the CSR for a longer row."""
     c0, c1 = int(cols[record, first]), int(cols[record, first + 1])
     if c0 < 0:
-        return _draw_row(ints, floats, table, row, n_cols)
+        return _draw_row(ints, floats, table, row, n_cols, rng)
     if c1 < 0:
         return c0
-    u = np.random.random()
+    u = uniform(rng)
     cum1 = cums[record, first + 1]
     if ints[_SCALE_BY_TOTAL] != 0:
         u *= cum1
@@ -153,6 +157,7 @@ def _step(
     action: int,
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     """One drawn step: the rows ``T[a, s]`` then ``O[a, s']`` each take one uniform (none for a
     one-entry row of a sparse model) and pick as :func:`_pick` does, from the state-major
@@ -164,18 +169,18 @@ def _step(
     n_states, n_actions = ints[_N_STATES], ints[_N_ACTIONS]
     record = hidden * n_actions + action
     nxt = _record_column(
-        ints, floats, cols, cums, record, 0, _T_PTR, action * n_states + hidden, n_states
+        ints, floats, cols, cums, record, 0, _T_PTR, action * n_states + hidden, n_states, rng
     )
     record_next = nxt * n_actions + action
     obs = _record_column(
         ints, floats, cols, cums, record_next, 2, _O_PTR, action * n_states + nxt,
-        ints[_N_OBSERVATIONS],
+        ints[_N_OBSERVATIONS], rng,
     )  # fmt: skip
     return nxt, obs, cums[record, 4], ints[ints[_TERMINAL] + nxt] != 0
 
 
 @njit(cache=True, error_model="numpy")
-def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
+def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]) -> int:
     ints = data.ints
     return ints[ints[_ROLLOUT] + hidden]
 
