@@ -21,11 +21,16 @@ and built (``make core``, then ``make`` in ``examples/cpp_models/<problem>``)::
 
 The C++ command of a round is printed with its numbers (the peer's exact command).
 
-``--rollouts default`` pairs each library's own default rollout instead — the C++ POMCP's
-``--prior DEFAULT`` (RockSample: Silver & Veness's preferred actions from the history; Tag: tag
-when the last observation says co-located, else a uniform move) with sapomdp's ``rollout =
-model`` (the MDP-greedy action of the state, :class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel`):
-not the same work per simulation, so those ratios are not equal-work comparisons.
+``--rollouts default`` pairs each library's own default rollout instead, the C++ POMCP's
+``--prior DEFAULT``: on RockSample Silver & Veness's preferred actions from the history, which
+sapomdp runs as :class:`~sapomdp.problems.rocksample_preferred.PreferredRockSample` with
+``rollout = model`` (the same policy; the C++ replays the history at each step, sapomdp carries
+a summary in the state; the C++ tree also starts new nodes from the prior's preferred and legal
+actions, sapomdp's does not); on Tiger the C++ default is uniform (the same as ``uniform``); on
+Tag the C++'s "tag when the last observation says co-located, else a uniform move" has no
+sapomdp counterpart, and sapomdp's ``rollout = model`` there is MDP-greedy
+(:class:`~sapomdp.solvers.mdp_rollout.MDPRolloutModel`): not the same policy. Each problem's
+line says whether the rollout policy is the same.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ import numpy as np
 
 from sapomdp.core.belief import CategoricalBelief
 from sapomdp.problems.rocksample import rocksample
+from sapomdp.problems.rocksample_preferred import PreferredBelief, PreferredRockSample, RockHistory
 from sapomdp.problems.tag import N_CELLS, N_STATES, tag
 from sapomdp.problems.tiger import Tiger
 from sapomdp.solvers.mdp_rollout import MDPRolloutModel
@@ -85,37 +91,37 @@ def cpp_rate(command: list[str]) -> tuple[float, int]:
     return int(sims.group(1)) / float(cpu.group(1)), int(sims.group(1))
 
 
-#: --rollouts → (the C++ POMCP's --prior, sapomdp's rollout policy)
-ROLLOUTS = {
-    "uniform": ("UNIFORM", RolloutPolicy.RANDOM),
-    "default": ("DEFAULT", RolloutPolicy.MODEL),
-}
+#: --rollouts → the C++ POMCP's --prior
+PRIORS = {"uniform": "UNIFORM", "default": "DEFAULT"}
 
 
-def _start(problem: str, rollout: RolloutPolicy) -> tuple[Any, CategoricalBelief]:
-    """The model (with its MDP-greedy rollout policy for ``model`` rollouts) and the start
-    belief."""
+def _start(problem: str, rollouts: str) -> tuple[Any, Any, RolloutPolicy, bool]:
+    """The model, the start belief, sapomdp's rollout policy for ``rollouts`` and whether it
+    is the C++ prior's policy."""
     model: Any
+    belief: Any
     if problem == "rocksample_7_8":
         model = rocksample(7, 8)
         belief = model.initial_belief()
+        if rollouts == "default":  # the C++ RockSamplePOMCPPrior
+            belief = PreferredBelief(belief, RockHistory.empty(model.k))
+            return PreferredRockSample(model), belief, RolloutPolicy.MODEL, True
     elif problem == "tag":
         model = tag()
         probs = np.zeros(N_STATES)  # robot at cell 0, the opponent anywhere (not tagged)
         probs[:N_CELLS] = 1.0 / N_CELLS
         belief = CategoricalBelief.from_probs(probs)
-    else:
+        if rollouts == "default":  # MDP-greedy; the C++ TagPOMCPPrior is another policy
+            return MDPRolloutModel.from_model(model), belief, RolloutPolicy.MODEL, False
+    else:  # the C++ Tiger's DEFAULT prior is its UNIFORM one
         model = Tiger()
         belief = CategoricalBelief.from_probs(np.full(2, 0.5))
-    if rollout is RolloutPolicy.MODEL:
-        model = MDPRolloutModel.from_model(model if problem != "tiger" else model.to_tabular())
-    return model, belief
+    return model, belief, RolloutPolicy.RANDOM, True
 
 
-def sapomdp_rate(problem: str, rollout: RolloutPolicy) -> Callable[[int], float]:
+def sapomdp_rate(model: Any, belief: Any, rollout: RolloutPolicy) -> Callable[[int], float]:
     """A function returning simulations per CPU second of one decision of ``n`` simulations
     (the C++ search's count in the same round: the same tree size)."""
-    model, belief = _start(problem, rollout)
 
     def measure(n: int) -> float:
         planner = POMCPSolver(
@@ -135,7 +141,7 @@ def main() -> None:
     parser.add_argument("--despot-examples", type=Path, required=True)
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--problems", nargs="+", default=list(CPP), choices=list(CPP))
-    parser.add_argument("--rollouts", choices=list(ROLLOUTS), default="uniform")
+    parser.add_argument("--rollouts", choices=list(PRIORS), default="uniform")
     args = parser.parse_args()
     for problem in args.problems:
         binary = args.despot_examples / CPP[problem][0]
@@ -143,8 +149,9 @@ def main() -> None:
             sys.exit(f"no DESPOT binary at {binary}; build examples/cpp_models first")
     print(f"load before: {os.getloadavg()}")
     for problem in args.problems:
-        prior, rollout = ROLLOUTS[args.rollouts]
-        ours = sapomdp_rate(problem, rollout)
+        prior = PRIORS[args.rollouts]
+        model, belief, rollout, same = _start(problem, args.rollouts)
+        ours = sapomdp_rate(model, belief, rollout)
         cpp, mine, ratios = [], [], []
         for seed in range(1, args.rounds + 1):
             command = cpp_command(args.despot_examples, problem, seed, prior)
@@ -160,6 +167,8 @@ def main() -> None:
               f"{statistics.median(mine):,.0f} simulations per CPU s; ratio median "
               f"{statistics.median(ratios):.2f} {spread}")  # fmt: skip
         print(f"  C++ command: {' '.join(command)}")
+        print(f"  sapomdp rollout = {rollout.value} on {type(model).__name__}; the C++ prior's "
+              f"policy: {'yes' if same else 'no'}")  # fmt: skip
     print(f"load after: {os.getloadavg()}")
 
 

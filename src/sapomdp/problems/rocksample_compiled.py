@@ -44,16 +44,12 @@ class RockSampleData(NamedTuple):
     p_good: NDArray[np.float64]
 
 
-@njit(cache=True, error_model="numpy")
-def _step(
-    data: Any,
-    x: NDArray[np.float64],
-    hidden: int,
-    action: int,
-    x_out: NDArray[np.float64],
-    scratch: NDArray[np.float64],
-    rng: NDArray[np.uint32],
+@njit(cache=True, error_model="numpy", inline="always")
+def _rock_step(
+    data: Any, hidden: int, action: int, rng: NDArray[np.uint32]
 ) -> tuple[int, int, float, bool]:
+    """RockSample's step from state ``hidden``: ``(next state, observation, reward,
+    terminal)``; ``data`` is a :class:`RockSampleData` or a :class:`PreferredRockSampleData`."""
     sizes = data.sizes
     n, k, terminal = sizes[_N], sizes[_K], sizes[_TERMINAL]
     if hidden == terminal:
@@ -88,6 +84,19 @@ def _step(
 
 
 @njit(cache=True, error_model="numpy")
+def _step(
+    data: Any,
+    x: NDArray[np.float64],
+    hidden: int,
+    action: int,
+    x_out: NDArray[np.float64],
+    scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
+) -> tuple[int, int, float, bool]:
+    return _rock_step(data, hidden, action, rng)
+
+
+@njit(cache=True, error_model="numpy")
 def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]) -> int:
     return 0  # never used: the model has no rollout policy (MDPRolloutModel adds one)
 
@@ -105,17 +114,16 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
 register_dynamics(RockSampleData, _step, _rollout_action, _is_terminal, _hidden_terminal)
 
 
-def rocksample_compiled_model(
+def rocksample_data(
     n: int,
     rocks: Sequence[tuple[int, int]],
     observations: NDArray[np.float64],
     terminal_state: int,
     rewards: tuple[float, float, float],
-    discount: float,
-) -> CompiledModel:
-    """RockSample(``n``, ``len(rocks)``) for the compiled POMCP kernel (random rollouts), from
-    the tabular model's observation table ``observations[a, s', o]`` and its terminal state;
-    ``rewards`` are (exit, good sample, bad sample)."""
+) -> RockSampleData:
+    """RockSample(``n``, ``len(rocks)``)'s arrays from the tabular model's observation table
+    ``observations[a, s', o]`` and its terminal state; ``rewards`` are (exit, good sample,
+    bad sample)."""
     k = len(rocks)
     rock_at = np.full(n * n, -1, np.int64)
     for i, (rx, ry) in enumerate(rocks):
@@ -126,13 +134,200 @@ def rocksample_compiled_model(
         check = _SAMPLE + 1 + i
         for bit in (0, 1):
             p_good[:, i, bit] = observations[check, (cells << k) | (bit << i), _OBS_GOOD]
-    data = RockSampleData(
+    return RockSampleData(
         np.array([n, k, terminal_state], np.int64),
         np.array(rewards, np.float64),
         rock_at,
         p_good,
     )
+
+
+def rocksample_compiled_model(
+    n: int,
+    rocks: Sequence[tuple[int, int]],
+    observations: NDArray[np.float64],
+    terminal_state: int,
+    rewards: tuple[float, float, float],
+    discount: float,
+) -> CompiledModel:
+    """RockSample(``n``, ``len(rocks)``) for the compiled POMCP kernel (random rollouts), from
+    :func:`rocksample_data`'s arguments and the discount."""
+    data = rocksample_data(n, rocks, observations, terminal_state, rewards)
     return CompiledModel(
-        f"rocksample ({n}, {k})", float(discount), _SAMPLE + 1 + k, 3, data,
+        f"rocksample ({n}, {len(rocks)})", float(discount), _SAMPLE + 1 + len(rocks), 3, data,
         state_size=0,
+    )  # fmt: skip
+
+
+# --- preferred-action rollouts ---------------------------------------------------------------
+
+#: The known part ``x`` of :class:`PreferredRockSampleData`'s states, what the preferred-action
+#: policy keeps of the history since the search's root: the sampled rocks' and the rocks
+#: checked from their own cell's bit masks, then per rock the sum of its check results
+#: (+1 good, −1 bad), then the number of its checks.
+MEMORY_SAMPLED, MEMORY_CERTAIN, MEMORY_COUNTS = 0, 1, 2
+
+
+def memory_size(k: int) -> int:
+    """Floats of the known state part for ``k`` rocks: two masks, then ``k`` sums and ``k``
+    counts."""
+    return MEMORY_COUNTS + 2 * k
+
+
+class PreferredRockSampleData(NamedTuple):
+    """:class:`RockSampleData`'s arrays and ``rock_xy[i] = (x, y)`` of rock ``i``: RockSample
+    whose known state part is the history summary (:data:`MEMORY_SAMPLED` …) and whose rollout
+    action is Silver & Veness's preferred action
+    (:class:`~sapomdp.problems.rocksample_preferred.PreferredRockSample`)."""
+
+    sizes: NDArray[np.int64]
+    rewards: NDArray[np.float64]
+    rock_at: NDArray[np.int64]
+    p_good: NDArray[np.float64]
+    rock_xy: NDArray[np.int64]
+
+
+@njit(cache=True, error_model="numpy")
+def _preferred_step(
+    data: Any,
+    x: NDArray[np.float64],
+    hidden: int,
+    action: int,
+    x_out: NDArray[np.float64],
+    scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
+) -> tuple[int, int, float, bool]:
+    """:func:`_rock_step`, and the summary in ``x_out``: a check counts its result (and marks
+    the rock certain when made from the rock's cell), a sample on a rock marks it sampled."""
+    nxt, obs, reward, terminal = _rock_step(data, hidden, action, rng)
+    for i in range(x.shape[0]):
+        x_out[i] = x[i]
+    k = data.sizes[_K]
+    if hidden == data.sizes[_TERMINAL]:
+        return nxt, obs, reward, terminal
+    cell = hidden >> k
+    if action > _SAMPLE:
+        rock = action - _SAMPLE - 1
+        x_out[MEMORY_COUNTS + rock] += 1.0 if obs == _OBS_GOOD else -1.0
+        x_out[MEMORY_COUNTS + k + rock] += 1.0
+        if data.rock_at[cell] == rock:
+            x_out[MEMORY_CERTAIN] = float(int(x[MEMORY_CERTAIN]) | (1 << rock))
+    elif action == _SAMPLE and data.rock_at[cell] >= 0:
+        x_out[MEMORY_SAMPLED] = float(int(x[MEMORY_SAMPLED]) | (1 << data.rock_at[cell]))
+    return nxt, obs, reward, terminal
+
+
+@njit(cache=True, error_model="numpy")
+def _preferred_choice(data: Any, x: NDArray[np.float64], hidden: int, pick: int) -> tuple[int, int]:
+    """``(number of preferred actions, the one at index pick)`` in the C++ prior's order
+    (``RockSamplePOMCPPrior::ComputePreference``): ``sample`` alone on an unsampled rock
+    whose checks summed positive; ``east`` alone when every unsampled rock's checks summed
+    negative; else the moves (north, east, south, west) toward an unsampled rock not
+    measured bad, then the checks of unsampled rocks not checked from their cell, with
+    ``|sum| < 2`` and fewer than 5 checks. ``pick = −1`` only counts."""
+    n, k = data.sizes[_N], data.sizes[_K]
+    cell = hidden >> k
+    col, row = cell // n, cell % n
+    sampled = int(x[MEMORY_SAMPLED])
+    here = data.rock_at[cell]
+    if here >= 0 and not (sampled >> here) & 1 and x[MEMORY_COUNTS + here] > 0:
+        return 1, _SAMPLE
+    north = south = east = west = False
+    all_bad = True
+    for i in range(k):
+        if not (sampled >> i) & 1 and x[MEMORY_COUNTS + i] >= 0:
+            all_bad = False
+            rx, ry = data.rock_xy[i, 0], data.rock_xy[i, 1]
+            north |= ry > row
+            south |= ry < row
+            west |= rx < col
+            east |= rx > col
+    if all_bad:
+        return 1, _EAST
+    count, chosen = 0, -1
+    for action, wanted in ((_NORTH, north), (_EAST, east), (_SOUTH, south), (_WEST, west)):
+        if wanted:
+            if count == pick:
+                chosen = action
+            count += 1
+    certain = int(x[MEMORY_CERTAIN])
+    for i in range(k):
+        if (
+            not (sampled >> i) & 1
+            and not (certain >> i) & 1
+            and abs(x[MEMORY_COUNTS + i]) < 2
+            and x[MEMORY_COUNTS + k + i] < 5
+        ):
+            if count == pick:
+                chosen = _SAMPLE + 1 + i
+            count += 1
+    return count, chosen
+
+
+@njit(cache=True, error_model="numpy")
+def _legal_choice(data: Any, x: NDArray[np.float64], hidden: int, pick: int) -> tuple[int, int]:
+    """``(number of legal actions, the one at index pick)`` in the C++ prior's order: the
+    moves that stay on the grid (north, east — always, it may exit — south, west), the checks
+    of unsampled rocks, ``sample`` on an unsampled rock."""
+    n, k = data.sizes[_N], data.sizes[_K]
+    cell = hidden >> k
+    col, row = cell // n, cell % n
+    sampled = int(x[MEMORY_SAMPLED])
+    count, chosen = 0, -1
+    for action, legal in (
+        (_NORTH, row + 1 < n), (_EAST, True), (_SOUTH, row - 1 >= 0), (_WEST, col - 1 >= 0)
+    ):  # fmt: skip
+        if legal:
+            if count == pick:
+                chosen = action
+            count += 1
+    for i in range(k):
+        if not (sampled >> i) & 1:
+            if count == pick:
+                chosen = _SAMPLE + 1 + i
+            count += 1
+    here = data.rock_at[cell]
+    if here >= 0 and not (sampled >> here) & 1:
+        if count == pick:
+            chosen = _SAMPLE
+        count += 1
+    return count, chosen
+
+
+@njit(cache=True, error_model="numpy")
+def _preferred_action(
+    data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]
+) -> int:
+    """The C++ ``POMCPPrior::GetAction``: a preferred action uniformly, else a legal one (one
+    draw, ``⌊u·m⌋`` of the ``m`` listed; the ``sample`` and ``east`` rules take none)."""
+    count, chosen = _preferred_choice(data, x, hidden, -1)
+    if chosen >= 0:  # the sample or east rule
+        return chosen
+    if count > 0:
+        return _preferred_choice(data, x, hidden, int(uniform(rng) * count))[1]
+    count, _ = _legal_choice(data, x, hidden, -1)
+    return _legal_choice(data, x, hidden, int(uniform(rng) * count))[1]
+
+
+register_dynamics(
+    PreferredRockSampleData, _preferred_step, _preferred_action, _is_terminal, _hidden_terminal
+)
+
+
+def preferred_rocksample_compiled_model(
+    n: int,
+    rocks: Sequence[tuple[int, int]],
+    observations: NDArray[np.float64],
+    terminal_state: int,
+    rewards: tuple[float, float, float],
+    discount: float,
+) -> CompiledModel:
+    """RockSample with preferred-action rollouts (:class:`PreferredRockSampleData`), from the
+    same tables as :func:`rocksample_compiled_model`."""
+    plain = rocksample_data(n, rocks, observations, terminal_state, rewards)
+    data = PreferredRockSampleData(*plain, np.array(rocks, np.int64).reshape(-1, 2))
+    return CompiledModel(
+        f"rocksample ({n}, {len(rocks)}), preferred-action rollouts", float(discount),
+        _SAMPLE + 1 + len(rocks), 3, data, state_size=memory_size(len(rocks)),
+        has_rollout_policy=True,
     )  # fmt: skip
