@@ -76,7 +76,6 @@ def register_dynamics(
     rollout_action: Any,
     is_terminal: Any,
     hidden_terminal: Any = _never_terminal,
-    inline_step: bool = True,
 ) -> None:
     """Make :func:`model_step`, :func:`model_rollout_action`, :func:`model_is_terminal` and
     :func:`model_hidden_terminal` call these ``@njit`` functions when ``data`` is a
@@ -84,9 +83,11 @@ def register_dynamics(
     by its class). ``hidden_terminal`` defaults to "no hidden index is terminal" (models whose
     terminal states show in the known part ``x``).
 
-    ``inline_step`` inlines the step's stub into the kernel (numba IR inlining). A step that is
-    itself ``inline="always"`` and holds loops passes ``False`` instead: numba's inliner does
-    not nest such bodies two levels deep cleanly (it warns ``NumbaIRAssumptionWarning``)."""
+    The step's stub is inlined into the kernel (numba IR inlining); a step declared
+    ``inline="always"`` is inlined with it, so its arrays are not passed to a call field by
+    field (a call to a cached step costs 2–3× Tiger's and RockSample's steps, #26). numba's
+    inliner reports pedantic ``NumbaIRAssumptionWarning`` for such bodies; the kernel's call
+    silences that category (:func:`sapomdp.solvers.pomcp_numba.search`)."""
     _FINGERPRINTS[data_class] = _digest((step, rollout_action, is_terminal, hidden_terminal))
 
     def matches(data: Any) -> bool:
@@ -97,11 +98,7 @@ def register_dynamics(
 
     # the implementations repeat the typing functions' parameters exactly (numba compares
     # them, annotations included)
-    @overload(
-        model_step,
-        jit_options={"error_model": "numpy"},
-        inline="always" if inline_step else "never",
-    )
+    @overload(model_step, jit_options={"error_model": "numpy"}, inline="always")
     def _step(
         data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any, rng: Any
     ) -> Any:

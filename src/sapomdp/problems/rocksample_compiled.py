@@ -83,7 +83,7 @@ def _rock_step(
     return ((col * n + row) << k) | bits, obs, reward, False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _step(
     data: Any,
     x: NDArray[np.float64],
@@ -187,7 +187,7 @@ class PreferredRockSampleData(NamedTuple):
     rock_xy: NDArray[np.int64]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _preferred_step(
     data: Any,
     x: NDArray[np.float64],

@@ -25,7 +25,7 @@ class TigerData(NamedTuple):
     params: NDArray[np.float64]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _step(
     data: Any,
     x: NDArray[np.float64],

@@ -26,12 +26,14 @@ from __future__ import annotations
 import functools
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.core.errors import NumbaIRAssumptionWarning
 from numpy.typing import NDArray
 
 from sapomdp.compiled.dynamics import (
@@ -314,12 +316,19 @@ def search(
     while done < max_simulations:
         batch = max_simulations - done if deadline is None else min(chunk, max_simulations - done)
         tree.reserve(tree.size + batch + 1)
-        ran, size = kernel(
-            model.data, model.scratch_size, float(model.discount), root_cdf, root_x,
-            int(batch), int(max_depth), float(exploration_constant), bool(greedy_rollout),
-            tree.node_visits, tree.action_visits, tree.action_values, tree.children,
-            int(tree.size), rng,
-        )  # fmt: skip
+        with warnings.catch_warnings():
+            # Compiling inlines the model's step into the kernel (``inline="always"``: a call
+            # to a cached step passes each array field by field, 2-3x the cost of Tiger's and
+            # RockSample's steps, #26); numba's IR inliner then reports variables "not in
+            # scope" from an internal pedantic check. The trees are unchanged (the seeded-tree
+            # and Python-reference tests), so only this category is silenced, only here.
+            warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
+            ran, size = kernel(
+                model.data, model.scratch_size, float(model.discount), root_cdf, root_x,
+                int(batch), int(max_depth), float(exploration_constant), bool(greedy_rollout),
+                tree.node_visits, tree.action_visits, tree.action_values, tree.children,
+                int(tree.size), rng,
+            )  # fmt: skip
         done += ran
         tree.size = size
         if deadline is not None and time.perf_counter() >= deadline:

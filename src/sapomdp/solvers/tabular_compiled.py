@@ -115,13 +115,12 @@ def determinized_step(
     return nxt, obs, floats[ints[_REWARD] + action * n_states + state]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _draw_row(
     ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
     rng: NDArray[np.uint32],
 ) -> int:  # fmt: skip
-    """A row of three or more entries: one uniform, then :func:`_pick` on the CSR (its own
-    compiled function, so that the step stays loop-free)."""
+    """A row of three or more entries: one uniform, then :func:`_pick` on the CSR."""
     return _pick(ints, floats, table, row, n_cols, uniform(rng))
 
 
@@ -161,7 +160,7 @@ def _step(
 ) -> tuple[int, int, float, bool]:
     """One drawn step: the rows ``T[a, s]`` then ``O[a, s']`` each take one uniform (none for a
     one-entry row of a sparse model) and pick as :func:`_pick` does, from the state-major
-    records for rows of one or two entries (:func:`_record_column`). Loop-free; the reward is
+    records for rows of one or two entries (:func:`_record_column`). The reward is
     in ``T``'s record. Reads two records near ``s`` and ``s'``: on RockSample(7,8), whose
     12 545 × 13 rows do not stay in cache, that is 4–5× the action-major CSR's rate (#26)."""
     ints, floats = data.ints, data.floats
@@ -196,9 +195,7 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
     return ints[ints[_TERMINAL] + hidden] != 0
 
 
-register_dynamics(
-    TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal, inline_step=False
-)
+register_dynamics(TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal)
 
 
 def row_cumsums(indptr: IntArray, values: FloatArray) -> FloatArray:
