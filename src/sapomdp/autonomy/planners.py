@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -9,7 +10,7 @@ from sapomdp.autonomy.arbitration import ArbitrationMode, arbitration_mode
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.grid import GridPBVISolver
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.config import PlannerBackend, PlannerKind, Rollout, SAConfig
+from sapomdp.config import GraspValue, PlannerBackend, PlannerKind, Rollout, SAConfig
 from sapomdp.core.policy import Policy
 from sapomdp.solvers.assistance import BlendSolver, HindsightSolver, TeleopSolver
 from sapomdp.solvers.momdp_pbvi import MOMDPPBVISolver
@@ -39,6 +40,7 @@ def make_policy(
             backend=(
                 SearchBackend.NUMBA if p.backend is PlannerBackend.NUMBA else SearchBackend.PYTHON
             ),
+            exact_root_values=p.grasp_value is GraspValue.EXACT,
         )
         return solver.solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.HINDSIGHT:
@@ -48,7 +50,12 @@ def make_policy(
             anchor=config.scene.ee_start,
             resolution=p.pbvi_resolution,
             margin=p.pbvi_margin,
-            solver=MOMDPPBVISolver(max_time_s=p.pbvi_time_s, max_beliefs=p.pbvi_beliefs, seed=seed),
+            solver=MOMDPPBVISolver(
+                max_time_s=p.pbvi_time_s if p.pbvi_time_s > 0 else math.inf,
+                max_iterations=p.pbvi_iterations,
+                max_beliefs=p.pbvi_beliefs,
+                seed=seed,
+            ),
         )
         return pbvi.solve(model), arbitration_mode(p.kind)
     if p.kind is PlannerKind.BLEND:
