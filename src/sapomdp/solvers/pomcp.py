@@ -16,6 +16,7 @@ choose the same actions from the same trees.
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Callable
@@ -220,6 +221,12 @@ class POMCPPlanner(Generic[StateT]):
         self._stream = rng
         self._last_tree: SearchTree | None = None
 
+    def for_model(self, model: GenerativePOMDP[StateT]) -> POMCPPlanner[StateT]:
+        """The same search (settings and random generator) in ``model``, e.g. one whose goal
+        points moved: every decision builds its tree afresh from the model it is given, and
+        the exact root values (if used) are ``model``'s."""
+        return POMCPPlanner(self.solver, model, self.rng, self.solver.root_values(model))
+
     def action(self, belief: SamplableBelief[StateT]) -> int:
         return self.action_info(belief)[0]
 
@@ -423,6 +430,28 @@ class FastPOMCPPlanner:
         #: paid here so that the first decision is as fast as the rest
         self.warm_up_s = pomcp_numba.warm_up(model)
         self._decided = False
+
+    def for_model(self, model: object) -> FastPOMCPPlanner:
+        """The same compiled search (settings, random generator and tree arrays) in ``model``
+        (a model with a compiled form, e.g. a SAPOMDP whose goal points moved), compiled
+        afresh: its arrays are passed to the kernel at every search, so nothing of the old
+        model's goals remains, and the exact root values (if used) are ``model``'s. The
+        kernel of the model's data class is already compiled."""
+        compiled = compile_model(model)
+        planner = copy.copy(self)
+        planner.model = compiled
+        planner.root_values = self.solver.root_values(model)
+        planner._depth = self.solver.effective_depth(compiled.discount)
+        if (compiled.n_actions, compiled.n_observations) != (
+            self.model.n_actions,
+            self.model.n_observations,
+        ):
+            initial = min(self.solver.max_simulations + 1, 1 << 16)
+            planner._tree = self._kernel.ArrayTree(
+                compiled.n_actions, compiled.n_observations, initial
+            )
+        planner._decided = False
+        return planner
 
     def action(self, belief: CategoricalRoot) -> int:
         return self.action_info(belief)[0]
