@@ -24,6 +24,8 @@ from numba import njit, types
 from numba.extending import overload
 from numpy.typing import NDArray
 
+from sapomdp.compiled import mt19937
+
 #: data class -> :func:`dynamics_fingerprint` of its registered functions
 _FINGERPRINTS: dict[type, str] = {}
 
@@ -35,15 +37,20 @@ def model_step(
     action: int,
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     """The model's generative step, resolved in compiled code by the type of ``data``
     (:func:`register_dynamics`): writes the next known state into ``x_out`` and returns
-    ``(next hidden, observation, reward, terminal)``."""
+    ``(next hidden, observation, reward, terminal)``. Its random draws are
+    :func:`~sapomdp.compiled.mt19937.uniform` of ``rng``, the search's stream."""
     raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
 
 
-def model_rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
-    """The model's rollout action in state ``(x, hidden)`` (:func:`register_dynamics`)."""
+def model_rollout_action(
+    data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]
+) -> int:
+    """The model's rollout action in state ``(x, hidden)``, drawing (if it draws) from
+    ``rng`` (:func:`register_dynamics`)."""
     raise TypeError(f"no compiled dynamics registered for {type(data).__name__}")
 
 
@@ -69,7 +76,6 @@ def register_dynamics(
     rollout_action: Any,
     is_terminal: Any,
     hidden_terminal: Any = _never_terminal,
-    inline_step: bool = True,
 ) -> None:
     """Make :func:`model_step`, :func:`model_rollout_action`, :func:`model_is_terminal` and
     :func:`model_hidden_terminal` call these ``@njit`` functions when ``data`` is a
@@ -77,9 +83,11 @@ def register_dynamics(
     by its class). ``hidden_terminal`` defaults to "no hidden index is terminal" (models whose
     terminal states show in the known part ``x``).
 
-    ``inline_step`` inlines the step's stub into the kernel (numba IR inlining). A step that is
-    itself ``inline="always"`` and holds loops passes ``False`` instead: numba's inliner does
-    not nest such bodies two levels deep cleanly (it warns ``NumbaIRAssumptionWarning``)."""
+    The step's stub is inlined into the kernel (numba IR inlining); a step declared
+    ``inline="always"`` is inlined with it, so its arrays are not passed to a call field by
+    field (a call to a cached step costs 2–3× Tiger's and RockSample's steps, #26). numba's
+    inliner reports pedantic ``NumbaIRAssumptionWarning`` for such bodies; the kernel's call
+    silences that category (:func:`sapomdp.solvers.pomcp_numba.search`)."""
     _FINGERPRINTS[data_class] = _digest((step, rollout_action, is_terminal, hidden_terminal))
 
     def matches(data: Any) -> bool:
@@ -90,21 +98,21 @@ def register_dynamics(
 
     # the implementations repeat the typing functions' parameters exactly (numba compares
     # them, annotations included)
-    @overload(
-        model_step,
-        jit_options={"error_model": "numpy"},
-        inline="always" if inline_step else "never",
-    )
-    def _step(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
-        def impl(data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any) -> Any:
-            return step(data, x, hidden, action, x_out, scratch)
+    @overload(model_step, jit_options={"error_model": "numpy"}, inline="always")
+    def _step(
+        data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any, rng: Any
+    ) -> Any:
+        def impl(
+            data: Any, x: Any, hidden: Any, action: Any, x_out: Any, scratch: Any, rng: Any
+        ) -> Any:
+            return step(data, x, hidden, action, x_out, scratch, rng)
 
         return impl if matches(data) else None
 
     @overload(model_rollout_action, jit_options={"error_model": "numpy"}, inline="always")
-    def _rollout_action(data: Any, x: Any, hidden: Any) -> Any:
-        def impl(data: Any, x: Any, hidden: Any) -> Any:
-            return rollout_action(data, x, hidden)
+    def _rollout_action(data: Any, x: Any, hidden: Any, rng: Any) -> Any:
+        def impl(data: Any, x: Any, hidden: Any, rng: Any) -> Any:
+            return rollout_action(data, x, hidden, rng)
 
         return impl if matches(data) else None
 
@@ -124,9 +132,9 @@ def register_dynamics(
 
 
 def dynamics_fingerprint(data_class: type) -> str:
-    """The SHA-256 (hex) of the source files holding ``data_class``'s registered functions and
-    of this module, as they were when they were registered (the code itself of a function with
-    no source file).
+    """The SHA-256 (hex) of the source files holding ``data_class``'s registered functions, of
+    this module and of the random stream's (:mod:`~sapomdp.compiled.mt19937`), as they were
+    when they were registered (the code itself of a function with no source file).
 
     Raises:
         TypeError: no dynamics are registered for ``data_class``.
@@ -141,11 +149,12 @@ def dynamics_fingerprint(data_class: type) -> str:
 
 
 def _digest(functions: tuple[Any, ...]) -> str:
-    """SHA-256 over this file and each function's source file, in path order; a function with
-    no source file (defined in a notebook or ``python -c``) adds its marshalled code object
-    (whose bytes may differ between processes: then a recompile, never a stale entry)."""
+    """SHA-256 over this file, :mod:`~sapomdp.compiled.mt19937` and each function's source
+    file, in path order; a function with no source file (defined in a notebook or
+    ``python -c``) adds its marshalled code object (whose bytes may differ between processes:
+    then a recompile, never a stale entry)."""
     digest = hashlib.sha256()
-    files = {Path(__file__)}
+    files = {Path(__file__), Path(mt19937.__file__)}  # the contract and its random stream
     for function in functions:
         path = Path(inspect.getfile(function.py_func))
         if path.is_file():

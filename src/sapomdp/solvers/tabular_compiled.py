@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from sapomdp.compiled.dynamics import register_dynamics
 from sapomdp.compiled.model import CompiledModel
+from sapomdp.compiled.mt19937 import uniform
 from sapomdp.core.sparse import SparseTabularPOMDP, TabularModel
 from sapomdp.core.tabular import TabularPOMDP
 
@@ -114,27 +115,29 @@ def determinized_step(
     return nxt, obs, floats[ints[_REWARD] + action * n_states + state]
 
 
-@njit(cache=True, error_model="numpy")
-def _draw_row(ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int) -> int:
-    """A row of three or more entries: one uniform, then :func:`_pick` on the CSR (its own
-    compiled function, so that the step stays loop-free)."""
-    return _pick(ints, floats, table, row, n_cols, np.random.random())
+@njit(cache=True, error_model="numpy", inline="always")
+def _draw_row(
+    ints: IntArray, floats: FloatArray, table: int, row: int, n_cols: int,
+    rng: NDArray[np.uint32],
+) -> int:  # fmt: skip
+    """A row of three or more entries: one uniform, then :func:`_pick` on the CSR."""
+    return _pick(ints, floats, table, row, n_cols, uniform(rng))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _record_column(
     ints: IntArray, floats: FloatArray, cols: NDArray[np.int32], cums: FloatArray,
-    record: int, first: int, table: int, row: int, n_cols: int,
+    record: int, first: int, table: int, row: int, n_cols: int, rng: NDArray[np.uint32],
 ) -> int:  # fmt: skip
     """The column of one table's row from its record (columns ``first``, ``first + 1``):
     the sure column, or :func:`_column`'s bisection over two entries written out (the first
     entry whose sum exceeds ``u``), or the CSR for a longer row."""
     c0, c1 = int(cols[record, first]), int(cols[record, first + 1])
     if c0 < 0:
-        return _draw_row(ints, floats, table, row, n_cols)
+        return _draw_row(ints, floats, table, row, n_cols, rng)
     if c1 < 0:
         return c0
-    u = np.random.random()
+    u = uniform(rng)
     cum1 = cums[record, first + 1]
     if ints[_SCALE_BY_TOTAL] != 0:
         u *= cum1
@@ -153,10 +156,11 @@ def _step(
     action: int,
     x_out: NDArray[np.float64],
     scratch: NDArray[np.float64],
+    rng: NDArray[np.uint32],
 ) -> tuple[int, int, float, bool]:
     """One drawn step: the rows ``T[a, s]`` then ``O[a, s']`` each take one uniform (none for a
     one-entry row of a sparse model) and pick as :func:`_pick` does, from the state-major
-    records for rows of one or two entries (:func:`_record_column`). Loop-free; the reward is
+    records for rows of one or two entries (:func:`_record_column`). The reward is
     in ``T``'s record. Reads two records near ``s`` and ``s'``: on RockSample(7,8), whose
     12 545 × 13 rows do not stay in cache, that is 4–5× the action-major CSR's rate (#26)."""
     ints, floats = data.ints, data.floats
@@ -164,18 +168,18 @@ def _step(
     n_states, n_actions = ints[_N_STATES], ints[_N_ACTIONS]
     record = hidden * n_actions + action
     nxt = _record_column(
-        ints, floats, cols, cums, record, 0, _T_PTR, action * n_states + hidden, n_states
+        ints, floats, cols, cums, record, 0, _T_PTR, action * n_states + hidden, n_states, rng
     )
     record_next = nxt * n_actions + action
     obs = _record_column(
         ints, floats, cols, cums, record_next, 2, _O_PTR, action * n_states + nxt,
-        ints[_N_OBSERVATIONS],
+        ints[_N_OBSERVATIONS], rng,
     )  # fmt: skip
     return nxt, obs, cums[record, 4], ints[ints[_TERMINAL] + nxt] != 0
 
 
 @njit(cache=True, error_model="numpy")
-def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int) -> int:
+def _rollout_action(data: Any, x: NDArray[np.float64], hidden: int, rng: NDArray[np.uint32]) -> int:
     ints = data.ints
     return ints[ints[_ROLLOUT] + hidden]
 
@@ -191,9 +195,7 @@ def _hidden_terminal(data: Any, hidden: int) -> bool:
     return ints[ints[_TERMINAL] + hidden] != 0
 
 
-register_dynamics(
-    TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal, inline_step=False
-)
+register_dynamics(TabularData, _step, _rollout_action, _is_terminal, _hidden_terminal)
 
 
 def row_cumsums(indptr: IntArray, values: FloatArray) -> FloatArray:
