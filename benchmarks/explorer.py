@@ -32,24 +32,29 @@ from typing import Any
 from sapomdp.assembly import run_config
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.config import SAConfig, load
+from sapomdp.explorer.episodes import goal_points_of
 from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
 
 CLI = "import sys; from sapomdp.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
 class _FileRecorder:
-    """The explorer's recorder as a step observer, saving to ``path``."""
+    """The explorer's recorder as a step observer, saving to ``path``: what ``--live`` does
+    per step (:class:`~sapomdp.explorer.live.LiveExplorer`), to a file instead of a viewer."""
 
     def __init__(self, config: SAConfig, path: Path) -> None:
         self.stream = new_stream("bench")
         self.stream.save(path)
         self.recorder = EpisodeRecorder(self.stream, config, None)
         self.in_step_s = 0.0
+        self.in_step_cpu_s = 0.0
 
     def on_step(self, record: StepRecord, loop: object) -> None:
-        start = time.perf_counter()
-        self.recorder.log_step(record, timing_of(record))
+        start, cpu = time.perf_counter(), time.thread_time()
+        goals = goal_points_of(record.to_json())
+        self.recorder.log_step(record, timing_of(record), None, goals)
         self.in_step_s += time.perf_counter() - start
+        self.in_step_cpu_s += time.thread_time() - cpu
 
     def close(self) -> None:
         self.recorder.finish()
@@ -59,13 +64,15 @@ class _FileRecorder:
 @dataclass(frozen=True)
 class Pair:
     """One run without and one with recording: wall s of the control steps, CPU s of the
-    episode (all threads), and the wall s inside the recorder."""
+    episode (all threads), and the wall s and the calling thread's CPU s inside the
+    recorder."""
 
     wall_without: float
     wall_with: float
     cpu_without: float
     cpu_with: float
     in_recorder: float
+    in_recorder_cpu: float
     steps: int
 
 
@@ -86,31 +93,49 @@ def recording_overhead(backend: str, pairs: int) -> list[Pair]:
             recorder = _FileRecorder(config, Path(tmp) / f"run{i}.rrd")
             cpu_rec, recorded = _cpu_run(config, Path(tmp) / f"rec{i}", [recorder])
             walls = (plain.summary.wall_time_s, recorded.summary.wall_time_s)
-            pair = Pair(*walls, cpu_plain, cpu_rec, recorder.in_step_s, recorded.summary.steps)
+            pair = Pair(
+                *walls, cpu_plain, cpu_rec, recorder.in_step_s, recorder.in_step_cpu_s,
+                recorded.summary.steps,
+            )  # fmt: skip
             out.append(pair)
     return out
 
 
-def _until_shown(url: str, start: float, png: Path) -> float:
-    """Seconds from ``start`` until the page at ``url`` shows the scene and the plot."""
+@dataclass(frozen=True)
+class Opening:
+    """One ``sapomdp view RUN_DIR`` opened in headless chromium: seconds from the command's
+    start until it printed the address and until the page showed the scene, the belief plot
+    and (for a run with a video) the camera frame; chromium's CPU seconds (all processes)
+    until then."""
+
+    serve_s: float
+    shown_s: float
+    chromium_cpu_s: float
+
+
+def _until_shown(url: str, start: float, png: Path, has_video: bool) -> tuple[float, float]:
+    """Seconds from ``start`` until the page at ``url`` shows the scene, the plot and the
+    camera (screenshots every 0.5 s), and chromium's CPU seconds by then."""
     from tests.explorer.chromium import HeadlessChromium
-    from tests.explorer.test_web_viewer import _pixels, _scene_and_plot
+    from tests.explorer.test_web_viewer import _camera_pixels, _pixels, _scene_and_plot
 
     with HeadlessChromium() as browser:
         browser.open(url)
-        for _ in range(600):
-            red, blue, plot = _scene_and_plot(_pixels(browser.screenshot(png)))
-            if red > 200 and blue > 50 and plot > 300:
-                return time.perf_counter() - start
-            time.sleep(1.0)
-    raise RuntimeError("the page never showed the scene and the plot")
+        for _ in range(1200):
+            pixels = _pixels(browser.screenshot(png))
+            red, blue, plot = _scene_and_plot(pixels)
+            camera = _camera_pixels(pixels) > 2000 or not has_video
+            if red > 200 and blue > 50 and plot > 300 and camera:
+                return time.perf_counter() - start, browser.cpu_seconds()
+            time.sleep(0.5)
+    raise RuntimeError("the page never showed the scene, the plot and the camera")
 
 
-def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], list[float]]:
-    """Seconds of ``sapomdp view RUN_DIR`` until it prints the address and until the page
-    shows, and of ``--save``."""
-    serve, shown, save = [], [], []
+def open_times(run_dir: Path, repeats: int) -> tuple[list[Opening], list[float]]:
+    """Each repeat opens ``run_dir`` in headless chromium and times ``--save``."""
+    openings, save = [], []
     env = dict(os.environ)
+    has_video = (run_dir / "episode.mp4").exists()
     for _ in range(repeats):
         start = time.perf_counter()
         process = subprocess.Popen(
@@ -121,12 +146,14 @@ def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], l
         try:
             assert process.stdout is not None
             line = process.stdout.readline()
-            serve.append(time.perf_counter() - start)
+            served = time.perf_counter() - start
             if "http://" not in line:
                 raise RuntimeError(f"sapomdp view printed {line!r}")
             url = line.split(" at ", 1)[1].split()[0]
             with tempfile.TemporaryDirectory() as tmp:
-                shown.append(_until_shown(url, start, Path(tmp) / "page.png"))
+                png = Path(tmp) / "page.png"
+                shown, cpu = _until_shown(url, start, png, has_video)
+            openings.append(Opening(served, shown, cpu))
         finally:
             process.kill()
             process.wait(timeout=30)
@@ -137,7 +164,7 @@ def open_times(run_dir: Path, repeats: int) -> tuple[list[float], list[float], l
                 check=True, capture_output=True, env=env,
             )  # fmt: skip
             save.append(time.perf_counter() - start)
-    return serve, shown, save
+    return openings, save
 
 
 def _print_overhead(backend: str, n_pairs: int) -> None:
@@ -145,23 +172,26 @@ def _print_overhead(backend: str, n_pairs: int) -> None:
     print(f"\n### Recording overhead, {backend} arm, {n_pairs} pairs\n")
     print(
         "| pair | steps | wall without (s) | wall with (s) | CPU without (s) | CPU with (s) "
-        "| CPU ratio | in recorder (s) | in recorder / wall without |"
+        "| CPU ratio | in recorder (s) | in recorder / wall without | recorder CPU / CPU without |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for i, p in enumerate(pairs, start=1):
         print(
             f"| {i} | {p.steps} | {p.wall_without:.3f} | {p.wall_with:.3f} | "
             f"{p.cpu_without:.3f} | {p.cpu_with:.3f} | {p.cpu_with / p.cpu_without:.3f} | "
-            f"{p.in_recorder:.3f} | {p.in_recorder / p.wall_without:.3f} |"
+            f"{p.in_recorder:.3f} | {p.in_recorder / p.wall_without:.3f} | "
+            f"{p.in_recorder_cpu / p.cpu_without:.3f} |"
         )
     cpu = [p.cpu_with / p.cpu_without for p in pairs]
     wall = [p.wall_with / p.wall_without for p in pairs]
     share = [p.in_recorder / p.wall_without for p in pairs]
+    cpu_share = [p.in_recorder_cpu / p.cpu_without for p in pairs]
     print(
         f"\nmedian CPU ratio {statistics.median(cpu):.3f} (range {min(cpu):.3f}–{max(cpu):.3f});"
         f" median wall ratio {statistics.median(wall):.3f} (range {min(wall):.3f}–"
         f"{max(wall):.3f}); median time in the recorder {statistics.median(share):.1%} of the "
-        "wall time without it"
+        f"wall time without it; the recorder's own CPU {statistics.median(cpu_share):.1%} "
+        f"(range {min(cpu_share):.1%}–{max(cpu_share):.1%}) of the demo's CPU without it"
     )
 
 
@@ -177,12 +207,14 @@ def main() -> None:
     if not args.no_overhead:
         _print_overhead(args.backend, args.pairs)
     if args.open is not None:
-        serve, shown, save = open_times(args.open, args.repeats)
+        openings, save = open_times(args.open, args.repeats)
         steps = len((args.open / "episode.jsonl").read_text().splitlines())
         print(f"\n### Opening {args.open} ({steps} steps)\n")
-        print(f"- `sapomdp view` until the address is printed: {[round(s, 2) for s in serve]} s")
-        print(f"- until chromium shows scene and plot: {[round(s, 2) for s in shown]} s")
-        print(f"- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
+        print("| address printed (s) | page shown (s) | chromium CPU (s) |")
+        print("|---:|---:|---:|")
+        for o in openings:
+            print(f"| {o.serve_s:.2f} | {o.shown_s:.2f} | {o.chromium_cpu_s:.1f} |")
+        print(f"\n- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
         started = time.perf_counter()
         subprocess.run([sys.executable, "-c", CLI, "--help"], check=True, capture_output=True)
         print(f"- `sapomdp --help` (the CLI's start-up): {time.perf_counter() - started:.2f} s")
