@@ -28,8 +28,12 @@ _libc = ctypes.CDLL(None, use_errno=True)
 
 
 def die_with_parent() -> None:
-    """``preexec_fn`` of every child: SIGKILL when its parent (the pytest process) dies."""
+    """``preexec_fn`` of every child: SIGKILL when its parent (the pytest process) dies, and
+    SIGINT at its default. A suite started in the background (``make test &`` from a script)
+    inherits SIGINT ignored, as a non-interactive shell sets it for ``&``; Python keeps an
+    ignored SIGINT, so the children sent SIGINT by the interrupt tests ran on until killed."""
     _libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def sapomdp_env(**extra: str) -> dict[str, str]:
