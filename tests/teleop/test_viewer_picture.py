@@ -232,6 +232,10 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
     assert float(rate.group(1)) >= 4.0, rate.group(0)
 
 
+#: The post-grasp line's words, its last ones included ("... keypad -: new episode, q: quit").
+POST_GRASP_WORDS = ("grasped", "lifted", "lemon", "keypad", "new", "episode", "quit")
+
+
 def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> None:
     """Grasp the lemon from over it in a 480 px wide window: the whole post-grasp line (what
     happened, then the keys for a new episode and quit) is on the screen, wrapped, and read
@@ -255,7 +259,9 @@ def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> 
             panel = ocr(
                 tmp_path / "grasped.png", f"{rgb.shape[1]}x{rgb.shape[0] // 2}+0+0", tmp_path
             )
-            return reads("grasped", panel) and reads("lifted", panel)
+            # every word of the post-grasp line: OCR's tolerance also reads the mid-grasp
+            # "grasping the lemon: lift..." as "grasped"/"lifted" (seen in a suite run)
+            return all(reads(w, panel) for w in POST_GRASP_WORDS)
 
         shot_when(xvfb, window, tmp_path / "grasped.png", grasped)
         xdotool(xvfb, "key", "KP_Subtract")
@@ -263,5 +269,5 @@ def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> 
     finally:
         kill_group(app)
     assert app.returncode == 0
-    for word in ("lemon", "keypad", "new", "episode", "quit"):
+    for word in POST_GRASP_WORDS:
         assert reads(word, panel), (word, panel)
