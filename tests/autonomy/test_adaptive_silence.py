@@ -229,9 +229,7 @@ def test_the_loop_infers_a_reactive_operator_and_an_open_loop_one(
     assert final > 0.9 if reactive else final < 0.1
 
 
-def test_pbvi_refuses_adaptive_silence_in_one_line() -> None:
-    with pytest.raises(UserError, match=r"pbvi.*adaptive"):
-        load(None, ['belief.silence="adaptive"', 'planner.kind="pbvi"'])
+def test_bad_adaptive_settings_are_refused_in_one_line() -> None:
     with pytest.raises(UserError, match="reactive_prior"):
         load(None, ["belief.reactive_prior=1.5"])
     with pytest.raises(UserError, match="silence_hold"):

@@ -169,23 +169,33 @@ def test_demo_pbvi_2d(tmp_path: Path, operator: str, goal: str) -> None:
 
 def test_reactive_silence_in_the_grid_silence_over_an_object_is_evidence_against_it() -> None:
     """The memoryless part of reactive silence: within reach of g the grasp request comes with
-    press_when_stalled (0.9); elsewhere the grid keeps input_probability (module docstring)."""
+    press_when_stalled (0.9); elsewhere the grid keeps input_probability (module docstring).
+    Adaptive silence (the default) mixes the two kinds at their prior: 0.5·0.9 + 0.5·0.5; a
+    one-hot kind prior gives the reactive or the open-loop (``ignore``) grid exactly."""
     from sapomdp.autonomy.grid import operator_input_probs
     from sapomdp.config import load
 
-    ignore = SharedAutonomyPOMDP.from_config(load())
-    reactive = SharedAutonomyPOMDP.from_config(load(None, ['belief.silence="reactive"']))
+    def model(*overrides: str) -> SharedAutonomyPOMDP:
+        return SharedAutonomyPOMDP.from_config(load(None, list(overrides)))
+
+    ignore = model('belief.silence="ignore"')
+    reactive = model('belief.silence="reactive"')
+    adaptive = model()
     goals = reactive.environment.goals
     points = np.array([goals[0], (0.5, 0.0, 1.0)])
-    for model in (ignore, reactive):
-        probs = operator_input_probs(model, points)  # (P, N, O)
+    for m in (ignore, reactive, adaptive):
+        probs = operator_input_probs(m, points)  # (P, N, O)
         np.testing.assert_allclose(probs.sum(axis=2), 1.0, rtol=1e-12)
+        np.testing.assert_array_equal(probs[1], operator_input_probs(ignore, points)[1])
     at_bowl = operator_input_probs(reactive, points)[0, 0]
     assert at_bowl[reactive.grasp] == pytest.approx(0.9) and at_bowl[0] == pytest.approx(0.1)
-    np.testing.assert_array_equal(
-        operator_input_probs(reactive, points)[1], operator_input_probs(ignore, points)[1]
-    )
     assert operator_input_probs(ignore, points)[0, 0, ignore.grasp] == pytest.approx(0.5)
+    assert operator_input_probs(adaptive, points)[0, 0, adaptive.grasp] == pytest.approx(0.7)
+    for prior, matched in (("1.0", reactive), ("0.0", ignore)):
+        one_hot = model(f"belief.reactive_prior={prior}")
+        np.testing.assert_allclose(
+            operator_input_probs(one_hot, points), operator_input_probs(matched, points)
+        )
 
 
 def test_the_configured_solve_is_bounded_by_sweeps_not_the_clock() -> None:

@@ -22,7 +22,7 @@ def test_paper_toml_holds_table_one_and_matches_the_defaults(paper_config_path: 
     assert c.model.dt == 0.1
     assert c.scene.workspace_low == (0.0, -1.0, 0.0)
     assert c.scene.workspace_high == (2.0, 1.0, 2.0)
-    assert c.belief.silence == "ignore"
+    assert c.belief.silence == "adaptive"
     assert (c.operator.reaction_delay, c.operator.hold_time) == (0.2, 0.2)
     assert c.operator.progress_tolerance == c.belief.silence_tolerance == 0.5
     assert c == SAConfig(), "paper.toml and the dataclass defaults have drifted apart"

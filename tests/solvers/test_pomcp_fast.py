@@ -287,11 +287,11 @@ def test_exact_root_grasp_value_on_both_backends(robot_grasp: str, offset: float
 
 def test_exact_root_grasp_value_is_the_config_setting() -> None:
     """``planner.grasp_value = "exact"`` builds a POMCP planner that decides with the model's
-    exact root values; the default samples them."""
+    exact root values (the default); ``"sampled"`` decides with the search's own means."""
     for value, expected in (("sampled", False), ("exact", True)):
         config = load(None, [f'planner.grasp_value="{value}"'])
         model = SharedAutonomyPOMDP.from_config(config)
         policy, _ = make_policy(config, model, 0)
         assert isinstance(policy, FastPOMCPPlanner)
         assert (policy.root_values is not None) is expected
-    assert load(None, []).planner.grasp_value.value == "sampled"
+    assert load(None, []).planner.grasp_value.value == "exact"

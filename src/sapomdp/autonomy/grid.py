@@ -24,7 +24,11 @@ Discretisation (:class:`WorkspaceGrid`, :func:`discretise`):
   operator saw is not modelled: a cell does not say how the arm got there, and the last
   ``d + 1`` moves (``d`` the reaction delay in steps) would multiply the cells by
   ``7^(d + 1)`` (343 in 3D at the default 2 steps); away from the objects the grid presses with
-  ``input_probability``. The loop's belief, which PBVI acts on, uses the whole model;
+  ``input_probability``. Under adaptive silence the grid has no operator kind either: its
+  grasp-request rate within reach is the consistent operator's kinds mixed at their prior,
+  ``ρ·press_when_stalled + (1 − ρ)·input_probability`` (``ρ = belief.reactive_prior``), and PBVI
+  acts on the adaptive filter's goal marginal. The loop's belief, which PBVI acts on, uses the
+  whole model (with adaptive silence it learns the kind; the grid's value function does not);
 - the immediate reward is the model's progress reward and step cost for the continuous move from
   the cell centre; a cell is *at object j* if its centre lies within ``goal_threshold`` of
   ``j``'s goal point, the continuous test at the centre (with ``resolution`` at most
@@ -166,7 +170,8 @@ def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> Floa
     """``P(o | ee, g)`` of the model's operator model at each point (P, 3): shape (P, N, O).
 
     ``o = 0`` (no key) has ``1 − input_probability``; within reach of ``g`` the grasp request
-    has ``input_probability`` (``press_when_stalled`` under reactive silence, and no key
+    has ``input_probability`` (under reactive or adaptive silence
+    :attr:`~sapomdp.autonomy.silence.ReactiveSilence.at_goal_press_probability`, and no key
     ``1 −`` that); elsewhere key ``o`` has ``input_probability`` times the
     noisy-rational progress probability (vectorised
     :func:`~sapomdp.autonomy.likelihood.key_log_probs`)."""
@@ -181,8 +186,8 @@ def operator_input_probs(model: SharedAutonomyPOMDP, points: FloatArray) -> Floa
     keys /= keys.sum(axis=2, keepdims=True)
     at_goal = (before <= model.goal_threshold + REACH_TOLERANCE)[:, :, None]  # (P, N, 1)
     p = np.full(at_goal.shape, model.input_probability)
-    if model.silence is not None:  # reactive silence: at the goal, the grasp request's rate
-        p[at_goal] = model.silence.press_when_stalled
+    if model.silence is not None:  # reactive or adaptive silence: the grasp request's rate
+        p[at_goal] = model.silence.at_goal_press_probability
     none = 1.0 - p
     return np.concatenate([none, np.where(at_goal, 0.0, p * keys), p * at_goal], axis=2)
 

@@ -1,6 +1,6 @@
 """Silence as evidence: the reactive operator model the filter and the planners' model share.
 
-With ``belief.silence = "ignore"`` (the default) the operator presses at a fixed rate whatever
+With ``belief.silence = "ignore"`` the operator presses at a fixed rate whatever
 the robot does, so a step without input says nothing about the goal. A *reactive* operator
 (``operator.kind = "reactive"`` or ``"corrective"``, :mod:`sapomdp.autonomy.operators`) lets go
 while the robot goes their way and presses when it does not; under
@@ -107,6 +107,18 @@ class ReactiveSilence:
             reactive_prior=b.reactive_prior if b.silence is Silence.ADAPTIVE else 1.0,
             hold_steps=max(1, steps_of(b.silence_hold, m.dt)),
         )
+
+    @property
+    def at_goal_press_probability(self) -> float:
+        """``P(press | g)`` within reach of ``g`` for a model without the operator's kind in its
+        state (PBVI's grid, :func:`~sapomdp.autonomy.grid.operator_input_probs`): the reactive
+        kind's ``press_when_stalled``; ``adaptive``: the consistent operator's kinds mixed at
+        their prior, ``ρ·press_when_stalled + (1 − ρ)·open_loop_press`` (``ρ``
+        ``reactive_prior``: the kind is marginalised at its prior, not learnt)."""
+        if not self.adaptive:
+            return self.press_when_stalled
+        rho = self.reactive_prior
+        return rho * self.press_when_stalled + (1.0 - rho) * self.open_loop_press
 
     @property
     def history_length(self) -> int:

@@ -16,7 +16,6 @@ from sapomdp.config.sections import (
     ModelConfig,
     OperatorConfig,
     PlannerConfig,
-    PlannerKind,
     RobotConfig,
     SceneConfig,
     Silence,
@@ -51,12 +50,6 @@ class SAConfig:
                 0 < m.input_probability < 1,
                 f"model.input_probability = {m.input_probability} must be in (0, 1) with "
                 'belief.silence = "adaptive" (the open-loop kind presses at this rate)',
-            )
-            require(
-                self.planner.kind is not PlannerKind.PBVI,
-                'planner.kind = "pbvi" cannot plan with belief.silence = "adaptive": its grid '
-                "model has no operator kind; choose pomcp, hindsight, blend or teleop, or "
-                "silence ignore or reactive",
             )
         if o.kind in GOAL_DIRECTED:
             require(o.goal in names, f"operator.goal = {o.goal!r} is not an object; one of {names}")

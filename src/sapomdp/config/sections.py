@@ -437,7 +437,7 @@ class BeliefConfig(Section):
         bounds="[0, 1)",
     )
     silence: Silence = setting(
-        Silence.IGNORE,
+        Silence.ADAPTIVE,
         doc="The observation model of a step without input, in the filter and the planners' model.",
     )
     silence_delay: float = setting(
@@ -573,7 +573,7 @@ class PlannerConfig(Section):
     exploration_constant: float = setting(5.0, doc="POMCP's UCB1 constant c.", bounds="[0, inf)")
     rollout: Rollout = setting(Rollout.GREEDY, doc="POMCP's rollout policy.")
     grasp_value: GraspValue = setting(
-        GraspValue.SAMPLED,
+        GraspValue.EXACT,
         doc="POMCP: the root grasp's value its decision uses (the search is the same).",
     )
     backend: PlannerBackend = setting(
