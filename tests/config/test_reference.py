@@ -70,7 +70,7 @@ def test_a_row_shows_type_default_unit_bounds_and_choices() -> None:
     assert silence == ReferenceRow(
         key="belief.silence",
         type="string",
-        default='"ignore"',
+        default='"adaptive"',
         unit="",
         bounds="",
         choices=('"ignore"', '"reactive"', '"adaptive"'),

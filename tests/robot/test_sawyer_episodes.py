@@ -62,9 +62,12 @@ def test_silent_operator_a_vetoable_pomcp_grasps_the_bowl_itself(
 ) -> None:
     # The default model (robot_grasp = "final") does not grasp on the prior alone; the vetoable
     # one does, which is what this test needs: a grasp the robot decides, physically made.
+    # Silence says nothing here (``ignore``): under the default adaptive silence a silent
+    # operator over the bowl is evidence against it (a reactive one would ask for the grasp),
+    # the belief falls to 0.50 and the robot rightly waits (docs/adaptive-silence.md §5).
     result = _episode(
         paper_config_path,
-        ["operator.kind=silent", 'model.robot_grasp="vetoable"'],
+        ["operator.kind=silent", 'model.robot_grasp="vetoable"', 'belief.silence="ignore"'],
         sawyer,
         tmp_path,
     )
