@@ -96,14 +96,8 @@ def test_the_study_participant_error(scratch: Path) -> None:
     assert done.returncode == 2 and printed(done) == shown, done.stderr
 
 
-#: solve's JSON: wall-clock seconds, not compared. PBVI gives its upper bound as much wall time
-#: as its lower bound had, so where the gap closes (the sweeps, vectors and bounds at the stop)
-#: depends on the machine's load: the bounds are compared within the solver's target gap
-#: (10⁻³), which brackets the value; the counts must be positive (a loaded run: 19.3711 against
-#: the page's 19.3709).
+#: solve's JSON: wall-clock seconds, not compared; everything else is the same on any load.
 WALL_CLOCK_KEYS = {"time_s"}
-TIME_DEPENDENT_KEYS = {"value", "lower", "upper", "gap"}
-TIME_DEPENDENT_COUNTS = {"iterations", "alphas"}
 
 
 def test_the_solve_json(scratch: Path) -> None:
@@ -117,10 +111,8 @@ def test_the_solve_json(scratch: Path) -> None:
             continue
         if isinstance(value, float):
             digits = len(repr(value).split(".")[1])
-            tolerance = 1e-3 if key in TIME_DEPENDENT_KEYS else 0.5 * 10.0**-digits
+            tolerance = 0.5 * 10.0**-digits
             assert math.isclose(got[key], value, abs_tol=tolerance + 1e-12), (key, got[key])
-        elif key in TIME_DEPENDENT_COUNTS:
-            assert isinstance(got[key], int) and got[key] > 0, key
         else:
             assert got[key] == value, key
 

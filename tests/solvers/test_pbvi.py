@@ -11,6 +11,7 @@ from sapomdp.core.evaluate import evaluate
 from sapomdp.core.tabular import DiscreteUpdater, TabularPOMDP
 from sapomdp.problems.rocksample import rocksample
 from sapomdp.problems.tiger import Tiger
+from sapomdp.solvers import pbvi as pbvi_module
 from sapomdp.solvers.alpha import AlphaVectorPolicy
 from sapomdp.solvers.bounds import UnsupportedModelError
 from sapomdp.solvers.hsvi import HSVISolver
@@ -100,6 +101,25 @@ def test_a_zero_time_budget_stops_at_the_first_check() -> None:
     for stats in solved:
         assert stats is not None and stats.lower is not None and stats.upper is not None
         assert stats.lower <= 19.3711 and stats.upper >= 19.3721 and stats.upper - stats.lower > 1
+
+
+def test_pbvi_splits_work_not_time_between_its_bounds(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where PBVI stops does not depend on how fast the machine is: the same solve with a clock
+    whose every reading is a second later than the last (a very slow machine)
+    gives the same vectors and bounds, as long as the budget itself does not bind."""
+    model = Tiger().to_tabular()
+    solver = PBVISolver(max_time_s=1e9, max_iterations=120)
+    calm = solver.solve(model)
+    readings = iter(range(10**9))
+    monkeypatch.setattr(pbvi_module.time, "perf_counter", lambda: float(next(readings)))
+    loaded = solver.solve(model)
+    assert calm.stats is not None and loaded.stats is not None
+    assert (calm.stats.iterations, calm.stats.lower, calm.stats.upper) == (
+        loaded.stats.iterations,
+        loaded.stats.lower,
+        loaded.stats.upper,
+    )
+    assert np.array_equal(calm.alphas, loaded.alphas)
 
 
 def test_pbvi_policy_achieves_its_lower_bound_on_tiger() -> None:

@@ -13,11 +13,13 @@ initial belief by expansion:
 Each backup sweep keeps, of the new and the previous vectors, those best at some point of ``B``
 and the vectors they were built from (:mod:`sapomdp.solvers.vector_set`), so the lower bound at
 ``b0`` never decreases and the set stays uniformly improvable. The upper bound starts as the fast
-informed bound and is improved by sawtooth backups at the points of ``B`` (and the corners they can
-reach), given at most as much time as the lower bound has had so far (each sweep is cut at that
-budget: on RockSample(7, 8) one sweep over its 12 545 corners had taken the whole 20 s). The
-solver is anytime: it stops at the time or iteration limit or when ``upper − lower ≤ target_gap``
-at the initial belief, and reports both bounds.
+informed bound and is improved by sawtooth backups at the points of ``B`` and the corners they can
+reach. It is given as much work as the lower bound: each sweep, as many point backups as ``B``
+has points, taken in turn from those candidates (a full pass over RockSample(7, 8)'s 12 545
+corners had taken the whole 20 s). Counting work, not seconds, makes where the solver stops
+the same on an idle and a loaded machine. The solver is anytime: it stops at the time or
+iteration limit or when ``upper − lower ≤ target_gap`` at the initial belief, and reports both
+bounds.
 
 Its limit: the belief set grows breadth-first, one step from every point per expansion, so in
 20 s on RockSample(7, 8) it holds beliefs a few moves from the start and none where a rock is
@@ -88,17 +90,11 @@ class PBVISolver:
         upper = SawtoothUpperBound(fast_informed_bound(model, q_upper, deadline).max(axis=0))
         trace: list[BoundPoint] = []
         iterations = expansions = 0
-        lower_time = upper_time = 0.0  # seconds spent on each bound; the upper gets no more
+        upper_turn = 0  # where the upper bound's next backups start among its candidates
         while True:
             for _ in range(self.sweeps_per_expansion):
-                tick = time.perf_counter()
                 vectors = self._backup(model, vectors, beliefs)
-                tock = time.perf_counter()
-                lower_time += tock - tick
-                if upper_time <= lower_time:  # no more time than the lower bound had, so far
-                    budget = min(deadline, tock + lower_time - upper_time)
-                    self._improve_upper(model, upper, beliefs, budget)
-                    upper_time += time.perf_counter() - tock
+                upper_turn = self._improve_upper(model, upper, beliefs, upper_turn)
                 iterations += 1
                 if iterations >= self.max_iterations or time.perf_counter() >= deadline:
                     break
@@ -111,9 +107,7 @@ class PBVISolver:
             ):
                 break
             if expansions < self.expansions and beliefs.shape[0] < self.max_beliefs:
-                tick = time.perf_counter()
                 beliefs = self._expand(model, beliefs, vectors.alphas, rng)
-                lower_time += time.perf_counter() - tick
                 expansions += 1
         stats = SolveStats(
             "pbvi",
@@ -136,11 +130,12 @@ class PBVISolver:
 
     @staticmethod
     def _improve_upper(
-        model: TabularModel, upper: SawtoothUpperBound, beliefs: FloatArray, deadline: float
-    ) -> None:
-        """A sawtooth backup sweep over the corners of the states that ``B`` or its one-step
-        successors can occupy (the only corners ``U`` uses there) and ``B``, newest points first,
-        in chunks, stopping at ``deadline`` (``time.perf_counter()`` seconds)."""
+        model: TabularModel, upper: SawtoothUpperBound, beliefs: FloatArray, turn: int
+    ) -> int:
+        """Sawtooth backups at ``|B|`` candidates, the lower bound's work in a sweep: the corners of
+        the states that ``B`` or its one-step successors can occupy (the only corners ``U`` uses
+        there), then ``B`` newest first, from position ``turn`` on, wrapping round. Returns where
+        the next sweep's backups start."""
         if isinstance(model, SparseTabularPOMDP):
             reach = sparse_bounds.reachable(model, beliefs)
             size = min(64, sparse_bounds.chunk_size(model))
@@ -148,19 +143,17 @@ class PBVISolver:
             mass = beliefs.sum(axis=0)
             reach = np.flatnonzero((mass > 0) | (mass @ model.T.sum(axis=0) > 0))
             size = 64
-        n_points = reach.size + beliefs.shape[0]
-        for lo in range(0, n_points, size):
-            hi = min(lo + size, n_points)
-            chunk = np.zeros((hi - lo, model.n_states))
-            corners = np.arange(lo, min(hi, reach.size))
-            chunk[corners - lo, reach[corners]] = 1.0
-            if hi > reach.size:
-                rest = max(lo, reach.size)
-                chunk[rest - lo :] = beliefs[::-1][rest - reach.size : hi - reach.size]
+        n_candidates = reach.size + beliefs.shape[0]
+        order = (turn + np.arange(min(beliefs.shape[0], n_candidates))) % n_candidates
+        for lo in range(0, order.size, size):
+            picked = order[lo : lo + size]
+            chunk = np.zeros((picked.size, model.n_states))
+            is_corner = picked < reach.size
+            chunk[np.flatnonzero(is_corner), reach[picked[is_corner]]] = 1.0
+            chunk[~is_corner] = beliefs[::-1][picked[~is_corner] - reach.size]
             for b, u in zip(chunk, upper.q_values(model, chunk).max(axis=1), strict=True):
                 upper.add(b, float(u))
-            if time.perf_counter() >= deadline:
-                return
+        return int((turn + order.size) % n_candidates)
 
     def _expand(
         self, model: TabularModel, beliefs: FloatArray, alphas: FloatArray, rng: np.random.Generator
