@@ -30,7 +30,9 @@ def test_direct_teleop_moves_by_the_stick_s_speed_share() -> None:
 
 
 def test_the_belief_scores_the_direction_continuously() -> None:
-    loop = kinematic_loop()
+    # ignore silence: the step's evidence is the direction alone (under the default adaptive
+    # silence the filter adds the nearest key's per-mode press factor, ``silence_factors``)
+    loop = kinematic_loop('belief.silence="ignore"')
     before = loop.belief
     u = np.array([0.6, 0.8, 0.0])
     record = loop.step_velocity((0.06, 0.08, 0.0))

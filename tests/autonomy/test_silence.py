@@ -19,8 +19,9 @@ point = st.tuples(coordinate, coordinate, coordinate).map(lambda p: np.array(p) 
 
 
 def test_the_config_selects_the_model_and_ignore_means_none() -> None:
-    assert ReactiveSilence.from_config(load()) is None
-    model = SharedAutonomyPOMDP.from_config(load())
+    ignore = load(None, ['belief.silence="ignore"'])
+    assert ReactiveSilence.from_config(ignore) is None
+    model = SharedAutonomyPOMDP.from_config(ignore)
     assert model.silence is None and model.compiled_model().state_size == 3
     reactive = ReactiveSilence.from_config(load(None, ['belief.silence="reactive"']))
     assert reactive is not None
