@@ -201,12 +201,13 @@ class GoalBeliefUpdater:
         random_key = -np.log(self.n_keys) if operator_input != 0 else 0.0
         silence = self.silence_factors(belief, operator_input)
         updated = self.update_with_evidence(belief, ee_after, loglik, random_key, silence)
-        return self._with_hold(belief, updated, operator_input)
+        return self.with_hold(belief, updated, operator_input)
 
-    def _with_hold(self, before: GoalBelief, after: GoalBelief, operator_input: int) -> GoalBelief:
+    def with_hold(self, before: GoalBelief, after: GoalBelief, operator_input: int) -> GoalBelief:
         """Under adaptive silence, ``after`` with the held press moved on; a repeat of the held
         key keeps each mode's probability of ``before`` (the goal evidence within each mode
-        stays). Without adaptive silence ``after`` itself."""
+        stays). Without adaptive silence ``after`` itself. A continuous command counts as its
+        nearest key (:meth:`BeliefFilter.update_direction`): a stick held one way is one press."""
         silence = self.silence
         if silence is None or not silence.adaptive:
             return after

@@ -109,9 +109,10 @@ class BeliefFilter:
             belief.ee, direction, fraction, belief.positions
         )
         silence = self.updater.silence_factors(belief, operator_input)
-        return self.updater.update_with_evidence(
+        updated = self.updater.update_with_evidence(
             belief, ee_after, loglik, RANDOM_DIRECTION_LOG_DENSITY, silence
         )
+        return self.updater.with_hold(belief, updated, operator_input)
 
     def unchanged(self, belief: GoalBelief, ee: FloatArray) -> GoalBelief:
         """``belief``'s probabilities at the position ``ee`` (m), with the silence history of
