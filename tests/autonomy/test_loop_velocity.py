@@ -78,3 +78,39 @@ def test_the_record_keeps_the_command_through_json() -> None:
     record = loop.step_velocity((0.1, 0.1, -0.0123456789012345))
     line = json.loads(json.dumps(record.to_json()))
     assert StepRecord.from_json(line).operator_velocity == record.operator_velocity
+
+
+def test_under_adaptive_silence_a_held_stick_is_one_press() -> None:
+    # The stick's first step decides *when* the operator pressed: it carries the silence
+    # model's factor. Every later step of the hold is its direction alone, whichever key is
+    # nearest, until the stick returns to rest.
+    loop = kinematic_loop('belief.silence="adaptive"')
+    updater = loop.belief_filter.updater
+    first = loop.step_velocity((0.1, 0.1, 0.0))
+    pressed = loop.belief
+    assert pressed.held_key == loop.model.action_names().index(first.operator_input)
+    turned = loop.step_velocity((0.1, -0.1, 0.0))  # nearest key changes: still the same press
+    loglik = DirectionLikelihood(0.01, 0.01, loop.model.space).log_likelihood(
+        pressed.ee, np.array([1.0, -1.0, 0.0]) / math.sqrt(2.0), 1.0, pressed.positions
+    )
+    expected = updater.update_with_evidence(
+        pressed, np.array(turned.ee_position), loglik, RANDOM_DIRECTION_LOG_DENSITY
+    )
+    np.testing.assert_array_equal(loop.belief.log_joint, expected.log_joint)
+    assert loop.belief.held_key == pressed.held_key and loop.belief.hold_left > 0
+    loop.step_velocity((0.0, 0.0, 0.0))  # released
+    assert loop.belief.held_key == 0
+
+
+def test_a_stick_held_at_the_goal_the_robot_heads_for_concentrates_the_belief() -> None:
+    # The ROS tutorial's diagonal Twist toward the lemon (docs/tutorials/ros.md), on the
+    # kinematic arm with the person-facing defaults: under adaptive silence the lemon passes
+    # 0.99 within 2 s of holding (the reactive kind does not read the hold as "the robot is
+    # not heading to my goal" once per step).
+    loop = kinematic_loop('arbitration.assist_from="first_input"')
+    lemon = loop.names.index("lemon")
+    peak = 0.0
+    for _ in range(20):
+        loop.step_velocity((0.1, 0.1, 0.0))
+        peak = max(peak, float(loop.belief.probs[lemon]))
+    assert peak > 0.99

@@ -102,17 +102,43 @@ class BeliefFilter:
         """The belief after a step to ``ee_after`` (m) with a continuous command along the
         unit ``direction`` for ``fraction`` of a step (its nearest key ``operator_input``
         times the silence model). With the ``seed`` likelihood the achieved motion is
-        scored as for the key."""
+        scored as for the key.
+
+        Under adaptive silence a stick pushed out of its deadband is one press until it is
+        released, whichever way it turns meanwhile (:meth:`_held_stick`): only its first step
+        is a decision about *when* to press, so only that step carries the silence model's
+        factor. Its later steps are evidence through their direction alone, about the goal
+        and, as any evidence is, about the kinds whose goal beliefs predict it. (Scoring every step of the hold with the
+        reactive kind's "pressing means the robot is not heading to my goal" made a stick
+        held toward the goal the robot already heads to evidence *against* that goal.)"""
         if self.direction_likelihood is None:
             return self.updater.update(belief, ee_after, operator_input)
         loglik = self.direction_likelihood.log_likelihood(
             belief.ee, direction, fraction, belief.positions
         )
-        silence = self.updater.silence_factors(belief, operator_input)
+        held = self._held_stick(belief)
+        silence = None if held else self.updater.silence_factors(belief, operator_input)
         updated = self.updater.update_with_evidence(
             belief, ee_after, loglik, RANDOM_DIRECTION_LOG_DENSITY, silence
         )
+        silence_model = self.updater.silence
+        if held and silence_model is not None:
+            # the press goes on (whichever key is nearest now) until the stick is released
+            return dataclasses.replace(
+                updated, held_key=belief.held_key, hold_left=silence_model.hold_steps - 1
+            )
         return self.updater.with_hold(belief, updated, operator_input)
+
+    def _held_stick(self, belief: GoalBelief) -> bool:
+        """A continuous command now continues the press of the step before (adaptive
+        silence with a hold, a press held at ``belief``)."""
+        silence = self.updater.silence
+        return (
+            silence is not None
+            and silence.adaptive
+            and belief.held_key not in (0, self.updater.grasp_input)
+            and belief.hold_left > 0
+        )
 
     def unchanged(self, belief: GoalBelief, ee: FloatArray) -> GoalBelief:
         """``belief``'s probabilities at the position ``ee`` (m), with the silence history of
