@@ -10,6 +10,11 @@ For every arm (``--robots``, default all of :class:`~sapomdp.config.RobotName`),
   from the shoulder;
 - grasps: from each shipped object's goal point (``hover_height`` above it) the arm's grasp
   primitive runs; held or not, and the object's lift height, m;
+- grasps beyond the paper's layout (``--family-seeds``): the same grasps on tables of the
+  ``family-spread`` scenario (``sapomdp.config.families``) at those seeds, its objects o1, o2,
+  o3 built as the bowl, the spoon and the lemon, with ``family.min_spacing`` 0.19 m (the full
+  bowl's and spoon's footprints, 8.5 and 9.9 cm, keep apart: no compact models); a fresh arm
+  per table;
 - physics + OSC alone: control steps/s of ``apply`` (50 substeps of 2 ms each);
 - the closed loop without video (operator → arbitration → OSC + physics → belief → POMCP), the
   paper's default episode for seeds 0..N-1: simulated time / wall time, reset included.
@@ -18,7 +23,8 @@ Both rates are also given per CPU second of this process (``time.process_time``)
 machine the wall-clock rate measures the load, the CPU rate what one core delivers.
 
 Run: ``MUJOCO_GL=egl PYTHONPATH=src nice python benchmarks/arms.py [--robots Panda UR5e]
-[--episodes 2] [--json out.json]``; prints a Markdown table and the load average.
+[--episodes 2] [--family-seeds 1000 1001 1002 1003] [--json out.json]``; prints Markdown tables
+and the load average.
 """
 
 from __future__ import annotations
@@ -36,6 +42,8 @@ from sapomdp.robot.gl_backend import select_gl_backend
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "paper.toml"
 OBJECTS = ("bowl", "spoon", "lemon")
+#: The layout family of the held-out tables, and its spacing for the full-size objects, m.
+FAMILY, FAMILY_SPACING = "family-spread", 0.19
 
 
 def _reach(arm: Any, start: np.ndarray, height: float) -> float:
@@ -54,7 +62,54 @@ def _reach(arm: Any, start: np.ndarray, height: float) -> float:
     return max(best)
 
 
-def measure(robot: str, episodes: int) -> dict[str, Any]:
+def _grasps(arm: Any, config: Any) -> dict[str, dict[str, Any]]:
+    """Each shipped object grasped from its goal point: held, lift height (m), steps (a goal
+    point the arm cannot reach is a miss, with the reason)."""
+    from sapomdp.errors import UserError
+
+    out = {}
+    for name in OBJECTS:
+        position = next(o.position for o in config.scene.objects if o.name == name)
+        try:
+            arm.reset(np.asarray(position) + np.array([0.0, 0.0, config.scene.hover_height]))
+        except UserError as exc:
+            out[name] = {"held": False, "lift_m": None, "steps": 0, "error": str(exc)}
+            continue
+        steps = sum(1 for _ in arm.grasp_steps(name))
+        outcome = arm.grasp_outcome()
+        out[name] = {"held": outcome.held, "lift_m": outcome.lift_height_m, "steps": steps}
+    return out
+
+
+def family_grasps(robot: str, seed: int) -> dict[str, Any]:
+    """The grasps on the family table of ``seed`` (its o1, o2, o3 as bowl, spoon, lemon)."""
+    from sapomdp.config import load
+    from sapomdp.errors import UserError
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
+
+    table = load(FAMILY, [f"episode.seed={seed}", f"family.min_spacing={FAMILY_SPACING}"])
+    placed = [
+        f'{{name="{name}", position={list(o.position)}}}'
+        for name, o in zip(OBJECTS, table.scene.objects, strict=False)
+    ]
+    config = load(
+        CONFIG,
+        [f'robot.name="{robot}"', f"scene.objects=[{', '.join(placed)}]"],
+    )
+    positions = {o.name: list(o.position) for o in config.scene.objects}
+    try:
+        arm = RobosuiteArm.from_config(config)
+    except UserError as exc:  # a table the arm cannot take (out of its reach): every grasp missed
+        missed = {"held": False, "lift_m": None, "steps": 0, "error": str(exc)}
+        return {"seed": seed, "positions": positions, **{name: missed for name in OBJECTS}}
+    try:
+        grasps = _grasps(arm, config)
+    finally:
+        arm.close()
+    return {"seed": seed, "positions": positions, **grasps}
+
+
+def measure(robot: str, episodes: int, family_seeds: list[int]) -> dict[str, Any]:
     from sapomdp.assembly import run_config
     from sapomdp.config import load
     from sapomdp.robot.robosuite_arm import RobosuiteArm
@@ -72,12 +127,7 @@ def measure(robot: str, episodes: int) -> dict[str, Any]:
         out["reach_from_shoulder_m"] = float(
             np.linalg.norm(np.array([reach_x, 0.0, 0.90]) - shoulder_ws)
         )
-        for name in OBJECTS:
-            position = next(o.position for o in config.scene.objects if o.name == name)
-            arm.reset(np.asarray(position) + np.array([0.0, 0.0, config.scene.hover_height]))
-            steps = sum(1 for _ in arm.grasp_steps(name))
-            outcome = arm.grasp_outcome()
-            out[name] = {"held": outcome.held, "lift_m": outcome.lift_height_m, "steps": steps}
+        out.update(_grasps(arm, config))
         arm.reset(np.asarray(config.scene.ee_start))
         t0, c0 = time.perf_counter(), time.process_time()
         n = 100
@@ -99,7 +149,19 @@ def measure(robot: str, episodes: int) -> dict[str, Any]:
         out["loop_steps"] = round(sim_s / config.model.dt)
     finally:
         arm.close()
+    out["family"] = [family_grasps(robot, seed) for seed in family_seeds]
     return out
+
+
+def _family_cells(row: dict[str, Any]) -> list[str]:
+    """Per object: held / tables, and the lift heights (cm) of every table."""
+    cells = []
+    for name in OBJECTS:
+        runs = [t[name] for t in row["family"]]
+        held = sum(1 for r in runs if r["held"] and (r["lift_m"] or 0.0) >= 0.05)
+        lifts = ", ".join(f"{100 * (r['lift_m'] or 0.0):.1f}" for r in runs)
+        cells.append(f"{held}/{len(runs)} ({lifts})")
+    return cells
 
 
 def main() -> None:
@@ -108,15 +170,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", nargs="+", default=[r.value for r in RobotName])
     parser.add_argument("--episodes", type=int, default=2, help="closed-loop episodes per arm")
+    parser.add_argument(
+        "--family-seeds", type=int, nargs="*", default=[], help="held-out family tables"
+    )
     parser.add_argument("--json", type=Path, help="also write the measurements here")
     args = parser.parse_args()
     select_gl_backend()  # before MuJoCo is imported
     load_before = os.getloadavg()
     rows = []
     for robot in args.robots:
-        row = measure(robot, args.episodes)
+        row = measure(robot, args.episodes, args.family_seeds)
         rows.append(row)
         print(json.dumps(row), flush=True)
+        if args.json is not None:  # after each arm: a later failure keeps the rows so far
+            args.json.write_text(json.dumps({"rows": rows, "load_before": load_before}, indent=2))
     load_after = os.getloadavg()
     print()
     print(
@@ -136,6 +203,12 @@ def main() -> None:
             + f" | {r['physics_rtf']:.2f}x ({r['physics_rtf_cpu']:.1f}x) | {r['loop_rtf']:.2f}x "
             f"({r['loop_rtf_cpu']:.1f}x; {r['loop_steps']} steps) |"
         )
+    if args.family_seeds:
+        print(f"\n{FAMILY} tables {args.family_seeds}: held and lifted >= 5 cm / tables (lift, cm)")
+        print("| arm | bowl | spoon | lemon |")
+        print("|---|---|---|---|")
+        for r in rows:
+            print(f"| {r['robot']} | " + " | ".join(_family_cells(r)) + " |")
     print(f"\nload average (1, 5, 15 min): before {load_before}, after {load_after}")
     if args.json is not None:
         payload = {"rows": rows, "load_before": load_before, "load_after": load_after}

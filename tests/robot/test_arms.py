@@ -2,16 +2,17 @@
 (but for the misses in :data:`NOT_LIFTED`, pinned so that a change shows).
 
 One test per arm, sharing one arm build across its three episodes (a build is seconds): a
-rational operator steers to each object in turn and asks for the grasp there; the teleop planner
-keeps planning out of the way (the planners are tested on the Sawyer, and do not depend on the
-arm). The Sawyer's own episodes (POMCP) are in ``test_sawyer_episodes.py``.
+rational operator steers to each object in turn from a start 5 cm behind and 5 cm above its
+goal point (the steering is the Sawyer's tests'; what depends on the arm is the reach and the
+grasp) and asks for the grasp there; the teleop planner keeps planning out of the way. The
+Sawyer's own episodes (POMCP, from ``scene.ee_start``) are in ``test_sawyer_episodes.py``, its
+gripper's measured geometry in ``test_robosuite_arm.py``.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from sapomdp.assembly import run_config
@@ -27,15 +28,15 @@ OBJECTS = ("bowl", "spoon", "lemon")
 NOT_LIFTED = {
     RobotName.JACO: (
         {"bowl", "spoon"},
-        "robosuite's JACO hand: its hinged fingers curl 2.6 cm below the grip site, so it closes "
-        "over the 3 mm spoon handle, and its 0.3 N m finger force lets the bowl slip",
-    ),
-    RobotName.IIWA: (
-        {"spoon"},
-        "the Robotiq 2F-140's pads tilt as they close and the 3 mm spoon handle turns out",
+        "robosuite's JACO hand pinches the bowl's rim with point fingertips at 0.3 N m each and "
+        "the bowl's weight 7 cm off the pinch turns it out during the lift; its two fingers "
+        "straddle the spoon's grasp 2.2 cm either way along the handle, and coming down one "
+        "lands on the spoon's head and pushes it 1 cm before they close",
     ),
 }
 ARMS = [robot for robot in RobotName if robot is not RobotName.SAWYER]
+#: Where each episode starts, from the object's goal point, m (workspace frame).
+START_FROM_GOAL = (-0.05, 0.0, 0.05)
 
 
 @pytest.mark.parametrize("robot", ARMS)
@@ -46,15 +47,21 @@ def test_a_rational_operator_gets_each_object_lifted(
     arm = RobosuiteArm.from_config(base, render_size=(160, 120))
     lifted: dict[str, float] = {}
     try:
-        # The arm's own geometry, not the Sawyer's: the fingertips clear the table by 2 mm.
+        # The arm's own geometry, not the Sawyer's: the fingertips clear the table by 2 mm as
+        # deep as they reach before the pads meet the object.
         table_top = arm.frame.to_workspace((0.0, 0.0, 0.8))[2]
-        assert arm._grasp_low[2] == pytest.approx(table_top + arm.gripper.tip_depth_m + 0.002)
         for goal in OBJECTS:
+            floor = arm.grasp_floor_ws(goal) - table_top - 0.002
+            assert 0.0 < floor <= arm.gripper.tip_depth_m + 1e-12
+            position = next(o.position for o in base.scene.objects if o.name == goal)
+            start = [p + d for p, d in zip(position, START_FROM_GOAL, strict=True)]
+            start[2] += base.scene.hover_height
             config = load(
                 paper_config_path,
                 [
                     f'robot.name="{robot.value}"',
                     "episode.backend=robosuite",
+                    f"scene.ee_start={start}",
                     "operator.kind=rational",
                     f'operator.goal="{goal}"',
                     f'operator.initial_goal="{goal}"',
@@ -86,15 +93,3 @@ def test_an_object_wider_than_the_open_fingers_is_one_line() -> None:
     wide = r"'box' is 6\.\d cm wide where it is grasped \(along y\); the Sawyer's gripper opens"
     with pytest.raises(UserError, match=wide):
         RobosuiteArm({"box": spec.position}, object_specs={"box": spec})
-
-
-def test_each_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
-    g = sawyer.gripper
-    # The Rethink gripper's model: pads from 1.0 cm below the grip site 3.3 cm up, the
-    # fingertips 1.4 cm below it, 5.9 cm between the open pads.
-    assert g.pad_depth_m == pytest.approx(0.010, abs=5e-4)
-    assert g.pad_length_m == pytest.approx(0.033, abs=5e-4)
-    assert g.tip_depth_m == pytest.approx(0.014, abs=5e-4)
-    assert g.opening_m == pytest.approx(0.059, abs=1e-3)
-    assert 1.0 < g.reach_m < 1.3
-    np.testing.assert_allclose(sawyer.gripper_z_axis_world(), (0.0, 0.0, -1.0), atol=0.03)

@@ -99,3 +99,19 @@ def test_2d_mode_keeps_the_height() -> None:
         assert achieved[0] > START[0] + 0.07
     finally:
         arm.close()
+
+
+def test_the_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
+    g = sawyer.gripper
+    # The Rethink gripper's model: pads from 1.0 cm below the grip site 3.3 cm up, the
+    # fingertips 1.4 cm below it, 5.9 cm between the open pads; parallel fingers reach no
+    # deeper while closing, so a grasp of any width keeps the same floor.
+    assert g.pad_depth_m == pytest.approx(0.010, abs=5e-4)
+    assert g.pad_length_m == pytest.approx(0.033, abs=5e-4)
+    assert g.tip_depth_m == pytest.approx(0.014, abs=5e-4)
+    assert g.opening_m == pytest.approx(0.059, abs=1e-3)
+    assert g.closing[0][0] == pytest.approx(g.opening_m) and g.closing[-1][0] < 0.02
+    for width in (0.02, 0.04):
+        assert g.tip_depth_until(width) == pytest.approx(g.tip_depth_m, abs=5e-4)
+    assert 1.0 < g.reach_m < 1.3
+    np.testing.assert_allclose(sawyer.gripper_z_axis_world(), (0.0, 0.0, -1.0), atol=0.03)

@@ -305,8 +305,10 @@ class SpoonObject(CompositeObject):
     """A serving spoon lying face up along the x axis, head at +x: an ellipsoid head resting on
     the table and a flat handle that rises from the table at its end to the neck.
 
-    The gripper takes it by the handle, ``grasp_from_neck`` behind the neck, where the handle
-    is about 1.4 cm above the table: the fingers close across the handle's width.
+    The gripper takes it by the handle at its centre of mass (5 mm behind the neck, where the
+    handle is about 1.7 cm above the table): the fingers close across the handle's width, and
+    the spoon's weight makes no moment about the pinch (a grasp 3 cm farther back let it pivot
+    head down out of the JACO hand's fingertip pinch).
 
     Args:
         name: object name.
@@ -316,7 +318,8 @@ class SpoonObject(CompositeObject):
         handle_thickness: thickness of the handle, m.
         neck_height: height of the handle's mid-plane above the table where it joins the head,
             m.
-        grasp_from_neck: distance along the handle from the neck to the grasp point, m.
+        grasp_from_neck: distance along the handle from the neck to the grasp point, m;
+            ``None``: below the centre of mass (at least 5 mm behind the neck).
         mass: total mass, kg.
     """
 
@@ -328,7 +331,7 @@ class SpoonObject(CompositeObject):
         handle_width: float = 0.02,
         handle_thickness: float = 0.003,
         neck_height: float = 0.018,
-        grasp_from_neck: float = 0.03,
+        grasp_from_neck: float | None = None,
         mass: float = SPOON_MASS,
         rgba: tuple[float, float, float, float] = SPOON_RGBA,
     ) -> None:
@@ -361,10 +364,15 @@ class SpoonObject(CompositeObject):
             "handle",
             _box_volume(handle_half),
         )
+        if grasp_from_neck is None:
+            centre_x = (  # the centre of mass along x: head and handle of one density
+                geoms.volume_m3 - _box_volume(handle_half)
+            ) * -origin[0] + _box_volume(handle_half) * ((neck[0] + end[0]) / 2.0 - origin[0])
+            centre_x = centre_x / geoms.volume_m3 + origin[0]
+            grasp_from_neck = max(0.005, (neck[0] - centre_x) / math.cos(slope))
         grasp_x = neck[0] - grasp_from_neck * math.cos(slope)
         grasp_z = neck[1] - grasp_from_neck * math.sin(slope)
-        # The pads' lower edge 1.5 mm below the handle's edge (with the Rethink fingertips 6 mm
-        # over the table).
+        # The pads' lower edge 1.5 mm below the handle's edge.
         self._pad_point: Point3 = (grasp_x - origin[0], 0.0, grasp_z - 0.004 - origin[1])
         self._grasp_width = handle_width
         self._rest_height = origin[1]
@@ -400,7 +408,8 @@ class SpoonObject(CompositeObject):
 
     @property
     def pad_point_obj(self) -> Point3:
-        """Under the handle's centre line, ``grasp_from_neck`` behind the neck, m."""
+        """Under the handle's centre line, ``grasp_from_neck`` behind the neck (at the centre of
+        mass), m."""
         return self._pad_point
 
     @property

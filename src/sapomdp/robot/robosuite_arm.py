@@ -13,9 +13,10 @@ z up); for every arm robosuite models that is :data:`TABLE_FRAME`, ``p_ws = p_wo
 0)``; the table top is at z = 0.80 m in both frames.
 
 What is derived from the arm's model rather than configured (:class:`GripperGeometry`, measured
-at construction with the fingers open and the gripper pointing down): how far the fingertips and
-the pads' lower edges reach beyond the grip site (the lowest grip-site height over the table,
-and where the grip site goes for a grasp), the fingers' closing axis (turned to the world y
+at construction with the fingers open and the gripper pointing down, and over a closing in the
+air): how far the pads' lower edges reach beyond the grip site (where the grip site goes for a
+grasp) and how far the fingertips do while closing down to an object's width (the lowest
+grip-site height over the table for that object), the fingers' closing axis (turned to the world y
 axis), their opening (the widest object feature they close on) and the arm's reach (its chain
 of joint anchors from the shoulder; an object beyond it is a one-line error).
 
@@ -96,15 +97,24 @@ class GripperGeometry:
     fingers open and the gripper pointing down (m, along the pointing direction from the grip
     site unless said otherwise).
 
+    Depths are of the geoms' actual shapes (a mesh's vertices, a primitive's bounding box):
+    the box bounding a rotated mesh reaches up to 5 mm deeper than the JACO finger it holds.
+
     Attributes:
         tip_depth_m: how far the lowest finger geom reaches below the grip site, open or at any
             point of closing (hinged fingers curl down).
-        pad_depth_m: how far the finger pads' lower edges reach below the grip site.
+        pad_depth_m: how far the open finger pads' lower edges reach below the grip site (the
+            shallower pad's).
         pad_length_m: the pads' extent along the pointing direction.
         opening_m: distance between the open pads' inner faces along the closing axis.
         reach_m: the length of the arm's chain of joint anchors from its shoulder (the second
             joint) to the grip site: no grip-site position farther from the shoulder is reachable.
         shoulder_world: the shoulder joint's anchor, world frame, m.
+        closing: the closing in the air, one row open and one a control step until closed:
+            the opening between the pads' inner faces and the depth of the lowest finger geom
+            (m each). Hinged and linkage fingers (the JACO hand's, the Robotiq
+            2F-140's) move down as they close, so how deep the fingertips reach before the
+            pads meet an object depends on its width (:meth:`tip_depth_until`).
     """
 
     tip_depth_m: float
@@ -113,6 +123,21 @@ class GripperGeometry:
     opening_m: float
     reach_m: float
     shoulder_world: tuple[float, float, float]
+    closing: tuple[tuple[float, float], ...] = ()
+
+    def tip_depth_until(self, width_m: float) -> float:
+        """The deepest any finger geom reaches below the grip site while closing on an object
+        ``width_m`` wide, until the pads meet it (m): the rows of :attr:`closing` while the
+        pads are wider apart, and the first row at which they are not (:attr:`tip_depth_m`
+        if the closing was not measured)."""
+        if not self.closing:
+            return self.tip_depth_m
+        deepest = 0.0
+        for opening, tip in self.closing:
+            deepest = max(deepest, tip)
+            if opening <= width_m:
+                break
+        return deepest
 
 
 def _table_top_ws(x: float, y: float) -> tuple[float, float, float]:
@@ -336,6 +361,7 @@ class RobosuiteArm:
         self._gripper = env.robots[0].gripper["right"]
         self._gripper_dof = self._gripper.dof
         self._quicken_gripper()
+        self._fix_action_dim()
         self._grip_site = model.site_name2id(self._gripper.important_sites["grip_site"])
         self._object_geoms: dict[str, list[int]] = {
             name: [model.geom_name2id(g) for g in obj.visual_geoms]
@@ -366,6 +392,17 @@ class RobosuiteArm:
             gripper.__class__ = type(
                 f"Quick{base.__name__}", (base,), {"speed": property(lambda _self: fastest)}
             )
+
+    def _fix_action_dim(self) -> None:
+        """Give the robot its action dimension once: robosuite derives it from the controllers'
+        limits three times per physics substep (cProfile: 8 % of a control step), though the
+        controllers, rebuilt on each reset from the same configuration, keep it."""
+        robot = self._env.robots[0]
+        dim = int(robot.action_dim)
+        base = type(robot)
+        robot.__class__ = type(
+            f"Fixed{base.__name__}", (base,), {"action_dim": property(lambda _self: dim)}
+        )
 
     def _setup_fingers(self) -> None:
         """Finger joints and their open and closed positions: the ends of the range both the
@@ -400,23 +437,31 @@ class RobosuiteArm:
         rot = np.asarray(data.site_xmat[self._grip_site], dtype=np.float64).reshape(3, 3)
         return np.array(data.site_xpos[self._grip_site], dtype=np.float64), rot
 
-    def _geom_corners_site(self, geoms: Sequence[int]) -> NDArray[np.float64]:
-        """The corners of the geoms' bounding boxes in the grip-site frame, m (N×3)."""
+    def _geom_points_site(self, geoms: Sequence[int]) -> NDArray[np.float64]:
+        """Points bounding the geoms' shapes in the grip-site frame, m (N×3): a mesh's vertices
+        (MuJoCo stores them in the geom's frame), a primitive's bounding-box corners."""
+        import mujoco
+
         model, data = self.mj_model, self.mj_data
         origin, rot = self._site_frame()
         signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
         out = []
         for g in geoms:
-            centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            if int(model.geom_type[g]) == mujoco.mjtGeom.mjGEOM_MESH:
+                mesh = int(model.geom_dataid[g])
+                start = int(model.mesh_vertadr[mesh])
+                local = np.asarray(model.mesh_vert[start : start + int(model.mesh_vertnum[mesh])])
+            else:
+                local = signs * model.geom_aabb[g, 3:] + model.geom_aabb[g, :3]
             geom_rot = np.asarray(data.geom_xmat[g]).reshape(3, 3)
-            world = (signs * half + centre) @ geom_rot.T + data.geom_xpos[g]
+            world = local @ geom_rot.T + data.geom_xpos[g]
             out.append((world - origin) @ rot)
         return np.concatenate(out)
 
     def _closing_axis_site(self) -> Vec3:
         """Unit vector (grip-site frame, perpendicular to its z axis) from the left finger pads
         toward the right ones."""
-        left, right = (self._geom_corners_site(g).mean(axis=0) for g in self._pad_geoms)
+        left, right = (self._geom_points_site(g).mean(axis=0) for g in self._pad_geoms)
         axis = right - left
         axis[2] = 0.0
         return axis / float(np.linalg.norm(axis))
@@ -448,19 +493,25 @@ class RobosuiteArm:
         self._controller = self._env.robots[0].part_controllers["right"]
         self._settle(self.ee_position(), what="its reset posture")
         fingers = sorted(set().union(*self._finger_geoms))
-        pads = [self._geom_corners_site(g) for g in self._pad_geoms]
         axis = self._closing_axis_site()
-        # Close in the air: hinged fingers (the JACO hand's) reach deepest on the way.
-        tip_depth = float(self._geom_corners_site(fingers)[:, 2].max())
-        for _ in range(self.grasp_motion.max_close_steps):
-            self.step_to(self._target_ws, close_gripper=True)
-            tip_depth = max(tip_depth, float(self._geom_corners_site(fingers)[:, 2].max()))
-            if self.gripper_settled():
-                break
+
+        def now() -> tuple[float, float]:
+            pads = [self._geom_points_site(g) for g in self._pad_geoms]
+            opening = float((pads[1] @ axis).min() - (pads[0] @ axis).max())
+            return opening, float(self._geom_points_site(fingers)[:, 2].max())
+
+        pads = [self._geom_points_site(g) for g in self._pad_geoms]
         pad_depth = float(min(p[:, 2].max() for p in pads))
         pad_length = pad_depth - float(max(p[:, 2].min() for p in pads))
-        left_inner = float((pads[0] @ axis).max())
-        right_inner = float((pads[1] @ axis).min())
+        # Close in the air: hinged fingers (the JACO hand's) reach deepest on the way.
+        closing = [now()]
+        opening = closing[0][0]
+        for _ in range(self.grasp_motion.max_close_steps):
+            self.step_to(self._target_ws, close_gripper=True)
+            closing.append(now())
+            if self.gripper_settled():
+                break
+        tip_depth = max(row[1] for row in closing)
         data = self.mj_data
         joints = [int(j) for j in self._env.robots[0].joint_indexes]
         anchors = [np.asarray(data.xanchor[j], dtype=np.float64) for j in joints[1:]]
@@ -471,9 +522,10 @@ class RobosuiteArm:
             tip_depth_m=tip_depth,
             pad_depth_m=pad_depth,
             pad_length_m=pad_length,
-            opening_m=right_inner - left_inner,
+            opening_m=opening,
             reach_m=reach,
             shoulder_world=(x, y, z),
+            closing=tuple(closing),
         )
 
     def _check_objects_graspable(self) -> None:
@@ -650,6 +702,7 @@ class RobosuiteArm:
         if object_name not in self.objects_ws:
             raise KeyError(f"no object {object_name!r}; objects: {sorted(self.objects_ws)}")
         self._grasp_outcome = None
+        self._grasp_low[2] = self.grasp_floor_ws(object_name)
         return self._run_grasp(object_name)
 
     def _run_grasp(self, object_name: str) -> Generator[GraspStep, None, None]:
@@ -707,15 +760,27 @@ class RobosuiteArm:
 
     def grasp_point_ws(self, name: str) -> Vec3:
         """Where the grip site goes to grasp object ``name``: its ``pad_point_obj`` on the
-        body's current position and heading (yaw), raised by the gripper's pad depth (the
-        pads' lower edges then are at the pad point), workspace frame, m."""
+        body's current position and heading (yaw), raised by the depth of the gripper's pads
+        where they meet the object's grasp width (the pads' lower edges then are at the pad
+        point), but no lower than :meth:`grasp_floor_ws` (the fingertips clear the table);
+        workspace frame, m."""
         body = self._object_bodies[name]
         xmat = np.asarray(self.mj_data.xmat[body]).reshape(3, 3)
         yaw = math.atan2(float(xmat[1, 0]), float(xmat[0, 0]))
-        gx, gy, gz = self._env.scene_objects[name].pad_point_obj
+        obj = self._env.scene_objects[name]
+        gx, gy, gz = obj.pad_point_obj
         c, s = math.cos(yaw), math.sin(yaw)
         offset = np.array([c * gx - s * gy, s * gx + c * gy, gz + self.gripper.pad_depth_m])
-        return self.frame.to_workspace(self.object_position_world(name) + offset)
+        point = self.frame.to_workspace(self.object_position_world(name) + offset)
+        point[2] = max(float(point[2]), self.grasp_floor_ws(name))
+        return point
+
+    def grasp_floor_ws(self, name: str) -> float:
+        """The lowest grip-site height (workspace z, m) while grasping object ``name``: the
+        fingertips stay :data:`_FINGERTIP_TABLE_GAP` over the table as deep as they reach
+        while closing until the pads meet the object's grasp width."""
+        width = float(self._env.scene_objects[name].grasp_width_m)
+        return self._table_top_ws + self.gripper.tip_depth_until(width) + _FINGERTIP_TABLE_GAP
 
     def gripper_closure(self) -> float:
         """How far the fingers have closed, mean over both: 0 = fully open .. 1 = fully closed
