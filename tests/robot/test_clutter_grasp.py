@@ -75,11 +75,16 @@ def test_lemon_is_grasped_and_lifted_in_clutter(arm: RobosuiteArm, clutter: SACo
         rest = arm.frame.to_workspace(arm.object_position_world(o.name))
         np.testing.assert_allclose(rest[:2], o.position[:2], atol=0.003)
         assert arm.object_up_axis_world(o.name)[2] > 0.99
+    bowl_before = arm.object_position_world("bowl")
+    # the open fingers would come down on the compact bowl 3.8 cm away: the grasp turns them
+    assert arm.grasp_turn_rad("lemon") != 0.0
     for _ in arm.grasp_steps("lemon"):
         pass
     outcome = arm.grasp_outcome()
     assert outcome.held
     assert outcome.lift_height_m is not None and outcome.lift_height_m >= 0.05
+    # and the bowl stayed where it was (it once came up with the lemon, its rim pinched)
+    np.testing.assert_allclose(arm.object_position_world("bowl"), bowl_before, atol=0.003)
 
 
 @pytest.mark.parametrize("name", ["bowl", "spoon", "lemon", "cup"])

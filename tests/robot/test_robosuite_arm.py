@@ -115,3 +115,11 @@ def test_the_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
         assert g.tip_depth_until(width) == pytest.approx(g.tip_depth_m, abs=5e-4)
     assert 1.0 < g.reach_m < 1.3
     np.testing.assert_allclose(sawyer.gripper_z_axis_world(), (0.0, 0.0, -1.0), atol=0.03)
+    # each open finger's footprint: 1 cm wide (along x), from the pad's inner face (3.0 cm
+    # from the grip site) out to the finger's back (4.5 cm), one on either side along y
+    (left, right) = sorted(g.finger_footprints, key=lambda f: f[2])
+    assert left[1] - left[0] == pytest.approx(0.010, abs=1e-3)
+    assert left[3] == pytest.approx(-0.030, abs=1e-3) and left[2] == pytest.approx(-0.045, abs=1e-3)
+    assert right[2] == pytest.approx(0.030, abs=1e-3) and right[3] == pytest.approx(0.045, abs=1e-3)
+    # the paper's objects are far apart: no grasp turns the fingers
+    assert all(sawyer.grasp_turn_rad(name) == 0.0 for name in sawyer.objects_ws)

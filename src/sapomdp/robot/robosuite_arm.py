@@ -80,6 +80,17 @@ GRIPPER_SWEEP_S = 1.0
 _SETTLE_STEPS = 150
 #: Orientation error (rad) within which the gripper counts as pointing down, fingers along y.
 _ALIGNED_RAD = math.radians(0.5)
+#: The open fingers' footprints must keep this far from a neighbouring object's, m (the
+#: descent's lateral tracking error is up to about 3 mm).
+_NEIGHBOUR_CLEARANCE = 0.005
+#: The turns about the vertical a grasp may give the fingers' closing axis, rad, in the order
+#: tried (the smallest first): up to 45 deg either way, so that the closing axis stays nearer
+#: the object's grasp axis (world y) than across it.
+_GRASP_TURNS_RAD = tuple(
+    math.radians(sign * deg) for deg in range(0, 50, 5) for sign in ((1,) if deg == 0 else (1, -1))
+)
+#: The most the fingers' closing axis turns about the vertical per control step, rad.
+_TURN_STEP_RAD = math.radians(12.0)
 
 
 def table_frame(robot: RobotName | str) -> WorkspaceFrame:
@@ -115,6 +126,10 @@ class GripperGeometry:
             (m each). Hinged and linkage fingers (the JACO hand's, the Robotiq
             2F-140's) move down as they close, so how deep the fingertips reach before the
             pads meet an object depends on its width (:meth:`tip_depth_until`).
+        finger_footprints: each open finger's footprint, the rectangle (x_min, x_max, y_min,
+            y_max) bounding its geoms' lowest ``pad_length_m`` (the part that comes down
+            beside the object), world axes relative to the grip site with the fingers closing
+            along y, m.
     """
 
     tip_depth_m: float
@@ -124,6 +139,7 @@ class GripperGeometry:
     reach_m: float
     shoulder_world: tuple[float, float, float]
     closing: tuple[tuple[float, float], ...] = ()
+    finger_footprints: tuple[tuple[float, float, float, float], ...] = ()
 
     def tip_depth_until(self, width_m: float) -> float:
         """The deepest any finger geom reaches below the grip site while closing on an object
@@ -267,6 +283,9 @@ class RobosuiteArm:
         self._target_ws = np.zeros(3)
         self._controller: Any = None
         self._goal_ori = np.eye(3)
+        #: the fingers' closing axis turn about the vertical, held and aimed at, rad
+        self._turn_rad = 0.0
+        self._turn_goal_rad = 0.0
         self._reset_height_ws = 0.0
         self._base_rgba: dict[str, tuple[NDArray[np.float32], NDArray[np.float32]]] = {}
         self._gripper_closed = False
@@ -503,6 +522,19 @@ class RobosuiteArm:
         pads = [self._geom_points_site(g) for g in self._pad_geoms]
         pad_depth = float(min(p[:, 2].max() for p in pads))
         pad_length = pad_depth - float(max(p[:, 2].min() for p in pads))
+        _, rot_site = self._site_frame()  # pointing down, closing along world y
+        footprints = []
+        for geoms in self._finger_geoms:
+            local = self._geom_points_site(sorted(geoms))
+            low = local[local[:, 2] >= float(local[:, 2].max()) - pad_length] @ rot_site.T
+            footprints.append(
+                (
+                    float(low[:, 0].min()),
+                    float(low[:, 0].max()),
+                    float(low[:, 1].min()),
+                    float(low[:, 1].max()),
+                )
+            )
         # Close in the air: hinged fingers (the JACO hand's) reach deepest on the way.
         closing = [now()]
         opening = closing[0][0]
@@ -526,6 +558,7 @@ class RobosuiteArm:
             reach_m=reach,
             shoulder_world=(x, y, z),
             closing=tuple(closing),
+            finger_footprints=tuple(footprints),
         )
 
     def _check_objects_graspable(self) -> None:
@@ -594,6 +627,12 @@ class RobosuiteArm:
         action = np.zeros(3 + self._gripper_dof)
         action[:3] = self.frame.to_world(self._target_ws)
         action[3:] = 1.0 if self._gripper_closed else -1.0
+        if self._turn_rad != self._turn_goal_rad:
+            step = self._turn_goal_rad - self._turn_rad
+            self._turn_rad += max(-_TURN_STEP_RAD, min(_TURN_STEP_RAD, step))
+            c, s = math.cos(self._turn_rad), math.sin(self._turn_rad)
+            yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            self._controller.goal_ori = yaw @ self._goal_ori
         # The OSC's nullspace term pulls the joints toward ``initial_joint`` (the reset posture);
         # with 7 joints and a 6-D task that pull leaks into the task space as a steady-state
         # error of several cm and a tilted gripper away from the reset pose. Re-anchoring it at
@@ -641,6 +680,7 @@ class RobosuiteArm:
         self._controller.set_goal_update_mode("desired")
         self._goal_ori = self._down_orientation()
         self._controller.goal_ori = self._goal_ori.copy()
+        self._turn_rad = self._turn_goal_rad = 0.0
         self._gripper_closed = False
         self._grasp_outcome = None
         self._reset_height_ws = float(start[2])
@@ -703,6 +743,7 @@ class RobosuiteArm:
             raise KeyError(f"no object {object_name!r}; objects: {sorted(self.objects_ws)}")
         self._grasp_outcome = None
         self._grasp_low[2] = self.grasp_floor_ws(object_name)
+        self._turn_goal_rad = self.grasp_turn_rad(object_name)
         return self._run_grasp(object_name)
 
     def _run_grasp(self, object_name: str) -> Generator[GraspStep, None, None]:
@@ -774,6 +815,46 @@ class RobosuiteArm:
         point = self.frame.to_workspace(self.object_position_world(name) + offset)
         point[2] = max(float(point[2]), self.grasp_floor_ws(name))
         return point
+
+    def grasp_turn_rad(self, name: str) -> float:
+        """The turn about the vertical (rad, counter-clockwise seen from above) the fingers'
+        closing axis takes for a grasp of object ``name``, at most :data:`_TURN_STEP_RAD` a
+        control step from the grasp's start (done before the descent's last 4 cm): the smallest
+        of :data:`_GRASP_TURNS_RAD` that keeps the open fingers' footprints
+        :data:`_NEIGHBOUR_CLEARANCE` from every other object's footprint (a circle of its
+        ``footprint_radius_m`` about its live position), else the one that keeps them
+        farthest. 0 whenever no neighbour is that near the open fingers.
+
+        The Rethink fingers are 1.5 cm thick: grasped across y, the clutter lemon's near
+        finger came down inside the compact bowl 3.8 cm away and, closing, pressed its rim
+        against the lemon, which then came up with the bowl.
+        """
+        grasp = self.frame.to_world(self.grasp_point_ws(name))[:2]
+        neighbours = [
+            (
+                self.object_position_world(other)[:2] - grasp,
+                float(self._env.scene_objects[other].footprint_radius_m),
+            )
+            for other in self.objects_ws
+            if other != name
+        ]
+        best_turn, best_gap = 0.0, -math.inf
+        for turn in _GRASP_TURNS_RAD:
+            c, s = math.cos(turn), math.sin(turn)
+            gap = math.inf
+            for offset, radius in neighbours:
+                # the neighbour's centre in the turned fingers' axes
+                qx = c * float(offset[0]) + s * float(offset[1])
+                qy = -s * float(offset[0]) + c * float(offset[1])
+                for x_min, x_max, y_min, y_max in self.gripper.finger_footprints:
+                    dx = max(x_min - qx, 0.0, qx - x_max)
+                    dy = max(y_min - qy, 0.0, qy - y_max)
+                    gap = min(gap, math.hypot(dx, dy) - radius)
+            if gap >= _NEIGHBOUR_CLEARANCE:
+                return turn
+            if gap > best_gap:
+                best_turn, best_gap = turn, gap
+        return best_turn
 
     def grasp_floor_ws(self, name: str) -> float:
         """The lowest grip-site height (workspace z, m) while grasping object ``name``: the
