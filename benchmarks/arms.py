@@ -15,7 +15,11 @@ For every arm (``--robots``, default all of :class:`~sapomdp.config.RobotName`),
   o3 built as the bowl, the spoon and the lemon, with ``family.min_spacing`` 0.19 m (the full
   bowl's and spoon's footprints, 8.5 and 9.9 cm, keep apart: no compact models); a fresh arm
   per table;
-- physics + OSC alone: control steps/s of ``apply`` (50 substeps of 2 ms each);
+- physics + OSC alone: control steps/s of ``apply`` (50 substeps of 2 ms each), side by side
+  in this process with a second arm running robosuite's controllers as they are
+  (``lean_controllers=False``), in alternating blocks of 20 steps: the CPU-time ratio of the
+  two is what :mod:`sapomdp.robot.robosuite_speed` gains, and their joint states must end
+  equal (the same trajectory bit for bit);
 - the closed loop without video (operator → arbitration → OSC + physics → belief → POMCP), the
   paper's default episode for seeds 0..N-1: simulated time / wall time, reset included.
 
@@ -109,6 +113,43 @@ def family_grasps(robot: str, seed: int) -> dict[str, Any]:
     return {"seed": seed, "positions": positions, **grasps}
 
 
+def _physics_side_by_side(arm: Any, config: Any, blocks: int = 10) -> dict[str, Any]:
+    """Physics + OSC of ``arm`` and of a fresh arm with robosuite's controllers as they are,
+    alternating blocks of 20 ``apply`` steps (the same moves on both); rates per wall and CPU
+    second of the lean arm, per CPU second of the other, and whether their states agree."""
+    from sapomdp.robot.robosuite_arm import RobosuiteArm
+
+    as_is = RobosuiteArm.from_config(config, lean_controllers=False)
+    try:
+        start = np.asarray(config.scene.ee_start)
+        arm.reset(start)
+        as_is.reset(start)
+        wall = {"lean": 0.0, "as_is": 0.0}
+        cpu = {"lean": 0.0, "as_is": 0.0}
+        order = [("lean", arm), ("as_is", as_is)]
+        for block in range(blocks):
+            for key, which in order if block % 2 == 0 else order[::-1]:
+                t0, c0 = time.perf_counter(), time.process_time()
+                for k in range(20):
+                    direction = 1.0 if ((20 * block + k) // 25) % 2 == 0 else -1.0
+                    which.apply(np.array([0.0, 0.004 * direction, 0.0]))
+                wall[key] += time.perf_counter() - t0
+                cpu[key] += time.process_time() - c0
+        simulated = 20 * blocks * config.model.dt
+        same = bool(
+            np.array_equal(arm.mj_data.qpos, as_is.mj_data.qpos)
+            and np.array_equal(arm.mj_data.qvel, as_is.mj_data.qvel)
+        )
+    finally:
+        as_is.close()
+    return {
+        "physics_rtf": simulated / wall["lean"],
+        "physics_rtf_cpu": simulated / cpu["lean"],
+        "physics_rtf_cpu_as_is": simulated / cpu["as_is"],
+        "physics_same_state": same,
+    }
+
+
 def measure(robot: str, episodes: int, family_seeds: list[int]) -> dict[str, Any]:
     from sapomdp.assembly import run_config
     from sapomdp.config import load
@@ -128,14 +169,7 @@ def measure(robot: str, episodes: int, family_seeds: list[int]) -> dict[str, Any
             np.linalg.norm(np.array([reach_x, 0.0, 0.90]) - shoulder_ws)
         )
         out.update(_grasps(arm, config))
-        arm.reset(np.asarray(config.scene.ee_start))
-        t0, c0 = time.perf_counter(), time.process_time()
-        n = 100
-        for k in range(n):
-            direction = 1.0 if (k // 25) % 2 == 0 else -1.0
-            arm.apply(np.array([0.0, 0.004 * direction, 0.0]))
-        out["physics_rtf"] = n * config.model.dt / (time.perf_counter() - t0)
-        out["physics_rtf_cpu"] = n * config.model.dt / (time.process_time() - c0)
+        out.update(_physics_side_by_side(arm, config))
         sim_s = wall_s = cpu_s = 0.0
         for seed in range(episodes):
             cfg = load(CONFIG, [*base, f"episode.seed={seed}"])
@@ -188,7 +222,7 @@ def main() -> None:
     print()
     print(
         "| arm | reach x at z 0.90 (from shoulder) | bowl | spoon | lemon | physics RTF wall "
-        "(CPU) | closed-loop RTF wall (CPU) |"
+        "(CPU; robosuite as is, CPU) | closed-loop RTF wall (CPU) |"
     )
     print("|---|---|---|---|---|---|---|")
     for r in rows:
@@ -200,7 +234,9 @@ def main() -> None:
         print(
             f"| {r['robot']} | {r['reach_x_m']:.2f} m ({r['reach_from_shoulder_m']:.2f} m) | "
             + " | ".join(cells)
-            + f" | {r['physics_rtf']:.2f}x ({r['physics_rtf_cpu']:.1f}x) | {r['loop_rtf']:.2f}x "
+            + f" | {r['physics_rtf']:.2f}x ({r['physics_rtf_cpu']:.1f}x; "
+            f"{r['physics_rtf_cpu_as_is']:.1f}x{'' if r['physics_same_state'] else ', DIFFERS'}) "
+            f"| {r['loop_rtf']:.2f}x "
             f"({r['loop_rtf_cpu']:.1f}x; {r['loop_steps']} steps) |"
         )
     if args.family_seeds:

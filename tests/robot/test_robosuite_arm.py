@@ -123,3 +123,28 @@ def test_the_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
     assert right[2] == pytest.approx(0.030, abs=1e-3) and right[3] == pytest.approx(0.045, abs=1e-3)
     # the paper's objects are far apart: no grasp turns the fingers
     assert all(sawyer.grasp_turn_rad(name) == 0.0 for name in sawyer.objects_ws)
+
+
+def test_lean_controllers_keep_the_trajectory_bit_for_bit(sawyer: RobosuiteArm) -> None:
+    # robosuite's controllers as they are against the lean ones (sapomdp.robot.robosuite_speed):
+    # moves, then the gripper closing, must give the same joint state to the last bit
+    as_is = RobosuiteArm(dict(sawyer.objects_ws), render_size=(320, 240), lean_controllers=False)
+    try:
+        for arm in (sawyer, as_is):
+            arm.reset(START)
+        assert type(sawyer._controller) is not type(as_is._controller)  # the lean one is patched
+        for k in range(12):
+            moves = [
+                arm.apply(np.array([0.01, 0.004 * (-1) ** (k // 4), -0.005]))
+                for arm in (sawyer, as_is)
+            ]
+            np.testing.assert_array_equal(moves[0], moves[1])
+        for _ in range(6):
+            for arm in (sawyer, as_is):
+                arm.step_to(arm.target_position, close_gripper=True)
+        for name in ("qpos", "qvel", "ctrl"):
+            np.testing.assert_array_equal(
+                getattr(sawyer.mj_data, name), getattr(as_is.mj_data, name)
+            )
+    finally:
+        as_is.close()

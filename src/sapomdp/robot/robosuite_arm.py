@@ -52,6 +52,11 @@ from sapomdp.config import RobotName
 from sapomdp.errors import UserError
 from sapomdp.robot.frames import WorkspaceFrame
 from sapomdp.robot.osc_grasp import GraspMotion, grasp_motion
+from sapomdp.robot.robosuite_speed import (
+    hold_fixed_base_origin,
+    hold_gripper_output,
+    lean_reference_update,
+)
 
 if TYPE_CHECKING:
     from sapomdp.config import SAConfig
@@ -220,6 +225,10 @@ class RobosuiteArm:
         kp: OSC stiffness (robosuite's default is 150; 300 is the top of its range and halves
             the tracking lag).
         grasp: speeds and tolerances of :meth:`grasp_steps`.
+        lean_controllers: remove robosuite's per-substep overhead that changes no torque
+            (:mod:`sapomdp.robot.robosuite_speed`; the same trajectory bit for bit, 1.2-1.3x
+            the physics + OSC rate per CPU second); ``False`` runs robosuite's controllers as
+            they are (for benchmarks to compare).
 
     Raises:
         UserError: a bad argument, an object off the table, out of the arm's reach, wider than
@@ -242,6 +251,7 @@ class RobosuiteArm:
         camera: CameraView | None = None,
         kp: float = 300.0,
         grasp: GraspMotion | None = None,
+        lean_controllers: bool = True,
     ) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise UserError(f"dt = {dt} must be a positive number of seconds")
@@ -266,6 +276,7 @@ class RobosuiteArm:
         self.render_size = render_size
         self.camera = camera if camera is not None else CameraView()
         self.grasp_motion = grasp if grasp is not None else GraspMotion()
+        self.lean_controllers = bool(lean_controllers)
         self.objects_ws: dict[str, Vec3] = {
             name: np.asarray(pos, dtype=np.float64) for name, pos in objects.items()
         }
@@ -422,6 +433,21 @@ class RobosuiteArm:
         robot.__class__ = type(
             f"Fixed{base.__name__}", (base,), {"action_dim": property(lambda _self: dim)}
         )
+
+    def _lighten_controllers(self) -> None:
+        """Remove robosuite's per-substep overhead that changes no torque
+        (:mod:`sapomdp.robot.robosuite_speed`; the trajectory stays the same bit for bit). After
+        each ``env.reset``: robosuite rebuilds its controllers there."""
+        from robosuite.robots.fixed_base_robot import FixedBaseRobot
+
+        if not self.lean_controllers:
+            return
+        robot = self._env.robots[0]
+        lean_reference_update(self._controller)
+        if isinstance(robot, FixedBaseRobot):
+            hold_fixed_base_origin(robot.composite_controller)
+        for part in robot.composite_controller.grippers:
+            hold_gripper_output(robot.part_controllers[part])
 
     def _setup_fingers(self) -> None:
         """Finger joints and their open and closed positions: the ends of the range both the
@@ -675,6 +701,7 @@ class RobosuiteArm:
         Raises:
             UserError: it did not get there within :data:`_SETTLE_STEPS` control steps.
         """
+        self._lighten_controllers()
         # robosuite rebuilds the controllers on reset: make the new one update goals from the
         # previous goal so the orientation set here is held.
         self._controller.set_goal_update_mode("desired")
