@@ -226,7 +226,7 @@ class RobosuiteArm:
             the tracking lag).
         grasp: speeds and tolerances of :meth:`grasp_steps`.
         lean_controllers: remove robosuite's per-substep overhead that changes no torque
-            (:mod:`sapomdp.robot.robosuite_speed`; the same trajectory bit for bit, 1.2-1.3x
+            (:mod:`sapomdp.robot.robosuite_speed`; the same trajectory bit for bit, 1.15-1.25x
             the physics + OSC rate per CPU second); ``False`` runs robosuite's controllers as
             they are (for benchmarks to compare).
 
