@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from sapomdp.experiments import backends
 from sapomdp.experiments.backends import BackendKind
 from sapomdp.experiments.sweep import run_sweep
 from tests.experiments.conftest import comparable, read_csv, write_spec
@@ -89,9 +90,12 @@ def test_a_local_ray_that_misses_rays_start_up_deadline_is_started_again(
         return real_init(*args, **kwargs)
 
     monkeypatch.setattr(ray, "init", init_missing_the_deadline_once)
+    # The injected miss takes one attempt: the real start keeps the attempts it has in use (at
+    # load 30 two real starts in a row missed the deadline).
+    monkeypatch.setattr(backends, "RAY_START_ATTEMPTS", backends.RAY_START_ATTEMPTS + 1)
     spec = write_spec(tmp_path, SPEC.replace('["pomcp", "hindsight"]', '["hindsight"]'))
     result = run_sweep(
         spec, tmp_path / "ray.csv", backend=BackendKind.RAY, workers=1, progress=False
     )
-    assert len(calls) == 2 and result.ran == 4
-    assert "starting it again (2 of 3)" in capsys.readouterr().err
+    assert len(calls) >= 2 and result.ran == 4
+    assert f"starting it again (2 of {backends.RAY_START_ATTEMPTS})" in capsys.readouterr().err
