@@ -87,8 +87,10 @@ def _camera_pixels(pixels: np.ndarray) -> int:
 
 
 def _look(url: str, out: Path) -> tuple[np.ndarray, str]:
-    """Screenshot ``url`` until the scene and the plot show (or the attempts run out); the
-    last image (RGB) and the text OCR reads in it."""
+    """Screenshot ``url`` until the scene and the plot show and every panel title reads (or the
+    attempts run out); the last image (RGB) and the text OCR reads in it. The titles are waited
+    for too: at load 30 a live page was read with a title half drawn ('ene (workspace')."""
+    text = ""
     with HeadlessChromium() as browser:
         browser.open(url)
         for _ in range(ATTEMPTS):
@@ -97,8 +99,10 @@ def _look(url: str, out: Path) -> tuple[np.ndarray, str]:
             if red > 200 and blue > 50 and plot > 300:
                 time.sleep(POLL_S)  # let the panels draw what arrived with the first data
                 browser.screenshot(out)
-                break
-    return _pixels(out), _ocr(out)
+                text = _ocr(out)
+                if all(title in text for title in TITLES):
+                    break
+    return _pixels(out), text or _ocr(out)
 
 
 def _check_explorer_page(pixels: np.ndarray, text: str) -> None:
