@@ -9,11 +9,14 @@ from pathlib import Path
 
 import pytest
 
-from sapomdp.assembly import run_config
+from sapomdp.assembly import build, run_config
 from sapomdp.cli import main
 from sapomdp.config import load
-from sapomdp.explorer.live import LiveExplorer
+from sapomdp.explorer import recording as rec
+from sapomdp.explorer.live import LiveExplorer, log_live_step
+from sapomdp.explorer.readback import read_layout_names, read_recording
 from sapomdp.explorer.viewer import free_port
+from tests.autonomy.goals_setup import PAPER, integrating_arm
 from tests.explorer.test_web_viewer import CLI, _check_explorer_page, _look
 
 
@@ -46,6 +49,48 @@ def test_each_reset_starts_a_recording(tmp_path: Path) -> None:
     run_config(config, tmp_path / "a", observers=[live])
     run_config(config, tmp_path / "b", observers=[live])  # t starts again at 1
     assert live.episodes == 2
+
+
+def test_live_bars_and_history_follow_the_goal_set(tmp_path: Path) -> None:
+    """Live, the bars and the history grow a column for an object that appears mid-run (0
+    once it vanishes), the series are named after every object, and the layout is sent again
+    with the bar chart's title naming the new bar — read back from the recording."""
+    config = load(None, ['planner.kind="hindsight"'])
+    arm = integrating_arm(config.scene.ee_start, config.model.dt)
+    loop = build(config, arm=arm).loop()
+    stream = rec.new_stream("live")
+    saved = tmp_path / "live.rrd"
+    stream.save(saved, default_blueprint=rec.blueprint(False, config.object_names))
+    recorder = rec.EpisodeRecorder(stream, config, None)  # as LiveExplorer makes it
+    cup = (0.55, 0.0, 0.83)
+    worlds = [PAPER] * 3 + [{**PAPER, "cup": cup}] * 4 + [{"bowl": PAPER["bowl"], "cup": cup}] * 4
+    records = []
+    for objects in worlds:  # the cup appears at step 4, mid-batch; the spoon and lemon vanish
+        arm.on_objects(objects)
+        record = loop.step(1, true_goal=0)
+        log_live_step(recorder, record, loop)
+        records.append(record)
+    recorder.finish()
+    stream.disconnect()
+    assert [list(r.belief) for r in records] == [["bowl", "spoon", "lemon"]] * 3 + [
+        ["bowl", "spoon", "lemon", "cup"]
+    ] * 4 + [["bowl", "cup"]] * 4
+    steps, static = read_recording(saved)
+    grown = ["bowl", "spoon", "lemon", "cup"]
+    assert sorted(steps[rec.BELIEF_BARS]) == [r.t for r in records]  # no step lost in a flush
+    for record in records:
+        shown = grown if "cup" in record.belief else grown[:3]
+        expected = [record.belief.get(name, 0.0) for name in shown]
+        bars = steps[rec.BELIEF_BARS][record.t]["BarChart:values"][0]["buffer"]
+        assert bars == pytest.approx(expected, abs=1e-12)
+        history = steps[rec.BELIEF_HISTORY][record.t]["Scalars:scalars"]
+        assert history == pytest.approx(expected, abs=1e-12)
+    assert static[rec.BELIEF_HISTORY]["SeriesLines:names"] == grown
+    titles = {name for names in read_layout_names(saved) for name in names if "(0 " in name}
+    assert titles == {
+        "Belief (0 bowl, 1 spoon, 2 lemon)",
+        "Belief (0 bowl, 1 spoon, 2 lemon, 3 cup)",
+    }
 
 
 @pytest.mark.parametrize(

@@ -4,7 +4,10 @@ that logs every step to the web viewer as it happens (``sapomdp demo --live``,
 :data:`~sapomdp.explorer.recording.LIVE_BATCH_STEPS` steps. A step whose ``t`` does not follow
 the last one starts a new episode (a teleop reset, the ROS node's next episode), shown as its
 own recording. A step's goal points are read from its ``episode.jsonl`` line
-(``goal_points``), as ``sapomdp view`` reads them afterwards."""
+(``goal_points``), as ``sapomdp view`` reads them afterwards; objects that appear get their
+bar and series from that step on, and the layout (the bar chart's title names the bars) is
+sent again with them. The layout is the viewer's for every episode of the run (Rerun keeps
+one per application): it names the objects of the newest episode."""
 
 from __future__ import annotations
 
@@ -12,8 +15,16 @@ from sapomdp.autonomy.loop import SharedControlLoop
 from sapomdp.autonomy.run_directory import StepRecord
 from sapomdp.config import SAConfig
 from sapomdp.explorer.episodes import goal_points_of
-from sapomdp.explorer.recording import EpisodeRecorder, new_stream, timing_of
+from sapomdp.explorer.recording import EpisodeRecorder, blueprint, new_stream, timing_of
 from sapomdp.explorer.viewer import live_stream
+
+
+def log_live_step(recorder: EpisodeRecorder, record: StepRecord, loop: SharedControlLoop) -> None:
+    """Log a step as it happens: its planner's root statistics, the arbitration in force (a
+    teleop session may switch assistance off) and the step's goal points (objects that appear
+    grow the bars and series)."""
+    goals = goal_points_of(record.to_json())
+    recorder.log_step(record, timing_of(record), loop.arbitrator.mode, goals)
 
 
 class LiveExplorer:
@@ -44,9 +55,11 @@ class LiveExplorer:
             stream = new_stream(f"{self.label} episode {len(self._streams) + 1}")
             stream.connect_grpc(self.served.source_url)
             self._streams.append(stream)
+            grown = self._recorder.names
             self._recorder = EpisodeRecorder(stream, self.config, None)
-        goals = goal_points_of(record.to_json())
-        self._recorder.log_step(record, timing_of(record), loop.arbitrator.mode, goals)
+            if grown != self._recorder.names:  # the layout named the last episode's objects
+                stream.send_blueprint(blueprint(False, self._recorder.names))
+        log_live_step(self._recorder, record, loop)
         self._last_t = record.t
 
     def close(self) -> None:

@@ -17,6 +17,9 @@ from sapomdp.explorer.recording import STEP_TIMELINE
 #: Columns that are bookkeeping, not logged values.
 _CONTROL_COLUMNS = ("rerun.controls.RowId", "log_time", "sim_time", STEP_TIMELINE)
 
+#: A view's name in a layout.
+_VIEW_NAME = "ViewBlueprint:display_name"
+
 #: entity path (without the leading ``/``) → step → component column → value
 Channels = dict[str, dict[int, dict[str, Any]]]
 
@@ -40,3 +43,19 @@ def read_recording(path: Path) -> tuple[Channels, dict[str, dict[str, Any]]]:
             entry = steps[entity].setdefault(int(step), {})
             entry.update({name: values[name][row] for name in columns})
     return dict(steps), dict(static)
+
+
+def read_layout_names(path: Path) -> list[set[str]]:
+    """The views' names of every layout (blueprint) saved in ``path``, one set per layout
+    (a live recording sends its layout again when objects appear: the belief bars' title
+    names them), in no particular order."""
+    reader = RrdReader(path)
+    layouts = []
+    for store in reader.blueprints():
+        names: set[str] = set()
+        for chunk in reader.stream(store=store).to_chunks():
+            batch = chunk.to_record_batch()
+            if _VIEW_NAME in batch.schema.names:
+                names.update(n for row in batch.column(_VIEW_NAME).to_pylist() for n in row or [])
+        layouts.append(names)
+    return layouts

@@ -217,7 +217,8 @@ class EpisodeRecorder:
         video: the episode's camera video (:meth:`log_video`; frame ``i`` ↔ the ``i``-th
             step).
         names: every object of the episode, bars and series in this order (default: the
-            configured ones; objects that appear later are added at the end).
+            configured ones; objects that appear later are added at the end, and the layout,
+            whose bar chart names the bars, is sent again with them).
         batch_steps: steps gathered before they are sent (:meth:`finish` sends the rest).
     """
 
@@ -284,10 +285,11 @@ class EpisodeRecorder:
         ``episode.jsonl`` line)."""
         in_force = self._configured if goals is None else goals
         new = [name for name in record.belief if name not in self.names]
-        if new:  # objects appeared: their series follow the others'
+        if new:  # objects appeared (live): their bars and series follow the others'
             self.flush()
             self.names += new
             self.stream.log(BELIEF_HISTORY, rr.SeriesLines(names=list(self.names)), static=True)
+            self.stream.send_blueprint(blueprint(self._video is not None, self.names))
         objects = tuple(in_force)
         points = np.array([in_force[name] for name in objects], dtype=np.float64)
         drops = [self._drop.get(name, self._hover) for name in objects]

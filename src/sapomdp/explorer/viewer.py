@@ -29,6 +29,7 @@ from sapomdp.errors import UserError
 from sapomdp.explorer.episodes import Episode
 from sapomdp.explorer.recording import (
     blueprint,
+    episode_names,
     new_stream,
     record_episode,
 )
@@ -93,10 +94,15 @@ def serve_episodes(episodes: Sequence[Episode], web_port: int) -> Served:
     """Record every episode into its own stream and serve them all."""
     streams = [new_stream(e.label) for e in episodes]
     has_video = any(e.video is not None for e in episodes)
-    served = serve(streams, blueprint(has_video, episodes[0].config.object_names), web_port)
+    served = serve(streams, blueprint(has_video, _names(episodes[0])), web_port)
     for stream, episode in zip(streams, episodes, strict=True):
         record_episode(stream, episode)
     return served
+
+
+def _names(episode: Episode) -> list[str]:
+    """The objects of ``episode``'s bars, in their order (the layout names them)."""
+    return episode_names(episode.config, (r.belief for r in episode.records))
 
 
 def _file_name(label: str) -> str:
@@ -121,7 +127,7 @@ def save_episodes(episodes: Sequence[Episode], path: Path) -> list[Path]:
     for target, episode in zip(targets, episodes, strict=True):
         _check_writable(target)
         stream = new_stream(episode.label)
-        layout = blueprint(episode.video is not None, episode.config.object_names)
+        layout = blueprint(episode.video is not None, _names(episode))
         stream.save(target, default_blueprint=layout)
         record_episode(stream, episode)
         stream.disconnect()
