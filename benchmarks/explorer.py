@@ -9,8 +9,9 @@
    and the wall time spent inside the recorder's ``on_step`` calls.
 2. Opening a run: ``sapomdp view RUN_DIR`` until it prints the viewer's address (every step
    recorded and sent to the gRPC server), until headless chromium (software WebGL) shows the
-   scene and the belief plot (screenshots every second, the check of
-   ``tests/explorer/test_web_viewer.py``), and ``--save`` of the same run.
+   scene and the belief plot (screenshots every 0.5 s, the check of
+   ``tests/explorer/test_web_viewer.py``), chromium's CPU seconds by process type, with a
+   fresh profile and again with that profile (warm caches), and ``--save`` of the same run.
 
 Run: ``PYTHONPATH=src python benchmarks/explorer.py [--pairs N] [--backend kinematic|robosuite]
 [--open RUN_DIR]``; prints Markdown.
@@ -105,63 +106,77 @@ def recording_overhead(backend: str, pairs: int) -> list[Pair]:
 class Opening:
     """One ``sapomdp view RUN_DIR`` opened in headless chromium: seconds from the command's
     start until it printed the address and until the page showed the scene, the belief plot
-    and (for a run with a video) the camera frame; chromium's CPU seconds (all processes)
-    until then."""
+    and (for a run with a video) the camera frame; chromium's CPU seconds until then, by
+    process type (``renderer``: the viewer's WebAssembly; ``gpu-process``: SwiftShader
+    drawing its WebGL canvas; ``browser``, ``utility``, ...); ``warm`` for a second open with
+    the profile of the first (HTTP cache and GPU shader cache filled)."""
 
     serve_s: float
     shown_s: float
-    chromium_cpu_s: float
+    cpu_by_process: dict[str, float]
+    warm: bool
+
+    @property
+    def chromium_cpu_s(self) -> float:
+        return sum(self.cpu_by_process.values())
 
 
-def _until_shown(url: str, start: float, png: Path, has_video: bool) -> tuple[float, float]:
-    """Seconds from ``start`` until the page at ``url`` shows the scene, the plot and the
-    camera (screenshots every 0.5 s), and chromium's CPU seconds by then."""
+def _until_shown(
+    url: str, start: float, png: Path, has_video: bool, profile: Path
+) -> tuple[float, dict[str, float]]:
+    """Seconds from ``start`` until the page at ``url`` (chromium on ``profile``) shows the
+    scene, the plot and the camera (screenshots every 0.5 s), and chromium's CPU seconds by
+    then, by process type."""
     from tests.explorer.chromium import HeadlessChromium
     from tests.explorer.test_web_viewer import _camera_pixels, _pixels, _scene_and_plot
 
-    with HeadlessChromium() as browser:
+    with HeadlessChromium(profile=profile) as browser:
         browser.open(url)
         for _ in range(1200):
             pixels = _pixels(browser.screenshot(png))
             red, blue, plot = _scene_and_plot(pixels)
             camera = _camera_pixels(pixels) > 2000 or not has_video
             if red > 200 and blue > 50 and plot > 300 and camera:
-                return time.perf_counter() - start, browser.cpu_seconds()
+                return time.perf_counter() - start, browser.cpu_by_process()
             time.sleep(0.5)
     raise RuntimeError("the page never showed the scene, the plot and the camera")
 
 
+def _open_once(run_dir: Path, profile: Path, warm: bool) -> Opening:
+    start = time.perf_counter()
+    process = subprocess.Popen(
+        [sys.executable, "-c", CLI, "view", str(run_dir), "--port", "0",
+         "--serve-seconds", "900"],
+        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+    )  # fmt: skip
+    try:
+        assert process.stdout is not None
+        line = process.stdout.readline()
+        served = time.perf_counter() - start
+        if "http://" not in line:
+            raise RuntimeError(f"sapomdp view printed {line!r}")
+        url = line.split(" at ", 1)[1].split()[0]
+        has_video = (run_dir / "episode.mp4").exists()
+        shown, cpu = _until_shown(url, start, profile / "page.png", has_video, profile / "p")
+        return Opening(served, shown, cpu, warm)
+    finally:
+        process.kill()
+        process.wait(timeout=30)
+
+
 def open_times(run_dir: Path, repeats: int) -> tuple[list[Opening], list[float]]:
-    """Each repeat opens ``run_dir`` in headless chromium and times ``--save``."""
+    """Each repeat opens ``run_dir`` in headless chromium with a fresh profile (cold), then
+    again with that profile (warm), and times ``--save``."""
     openings, save = [], []
-    env = dict(os.environ)
-    has_video = (run_dir / "episode.mp4").exists()
     for _ in range(repeats):
-        start = time.perf_counter()
-        process = subprocess.Popen(
-            [sys.executable, "-c", CLI, "view", str(run_dir), "--port", "0",
-             "--serve-seconds", "900"],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env,
-        )  # fmt: skip
-        try:
-            assert process.stdout is not None
-            line = process.stdout.readline()
-            served = time.perf_counter() - start
-            if "http://" not in line:
-                raise RuntimeError(f"sapomdp view printed {line!r}")
-            url = line.split(" at ", 1)[1].split()[0]
-            with tempfile.TemporaryDirectory() as tmp:
-                png = Path(tmp) / "page.png"
-                shown, cpu = _until_shown(url, start, png, has_video)
-            openings.append(Opening(served, shown, cpu))
-        finally:
-            process.kill()
-            process.wait(timeout=30)
+        with tempfile.TemporaryDirectory() as tmp:
+            openings.append(_open_once(run_dir, Path(tmp), warm=False))
+            openings.append(_open_once(run_dir, Path(tmp), warm=True))
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
             subprocess.run(
                 [sys.executable, "-c", CLI, "view", str(run_dir), "--save", f"{tmp}/r.rrd"],
-                check=True, capture_output=True, env=env,
+                check=True, capture_output=True,
             )  # fmt: skip
             save.append(time.perf_counter() - start)
     return openings, save
@@ -210,10 +225,19 @@ def main() -> None:
         openings, save = open_times(args.open, args.repeats)
         steps = len((args.open / "episode.jsonl").read_text().splitlines())
         print(f"\n### Opening {args.open} ({steps} steps)\n")
-        print("| address printed (s) | page shown (s) | chromium CPU (s) |")
-        print("|---:|---:|---:|")
+        print(
+            "| profile | address printed (s) | page shown (s) | chromium CPU (s) "
+            "| GPU process | renderer | browser and others |"
+        )
+        print("|---|---:|---:|---:|---:|---:|---:|")
         for o in openings:
-            print(f"| {o.serve_s:.2f} | {o.shown_s:.2f} | {o.chromium_cpu_s:.1f} |")
+            gpu = o.cpu_by_process.get("gpu-process", 0.0)
+            renderer = o.cpu_by_process.get("renderer", 0.0)
+            print(
+                f"| {'warm' if o.warm else 'cold'} | {o.serve_s:.2f} | {o.shown_s:.2f} "
+                f"| {o.chromium_cpu_s:.1f} | {gpu:.1f} | {renderer:.1f} "
+                f"| {o.chromium_cpu_s - gpu - renderer:.1f} |"
+            )
         print(f"\n- `sapomdp view --save`: {[round(s, 2) for s in save]} s")
         started = time.perf_counter()
         subprocess.run([sys.executable, "-c", CLI, "--help"], check=True, capture_output=True)

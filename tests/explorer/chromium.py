@@ -34,17 +34,33 @@ def chromium_path() -> str | None:
     return shutil.which("chromium")
 
 
+def _process_type(pid: int) -> str:
+    """A chromium process's ``--type`` (``browser`` for the one without)."""
+    try:
+        words = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").split()
+    except OSError:
+        return "ended"
+    types = [w.decode().split("=", 1)[1] for w in words if w.startswith(b"--type=")]
+    return types[0] if types else "browser"
+
+
 class HeadlessChromium:
     """One headless chromium with a fresh profile; :meth:`open` a page, :meth:`screenshot`
     it. Closed (and its profile removed) on exit."""
 
     def __init__(
-        self, width: int = 1600, height: int = 900, flags: tuple[str, ...] = CHROMIUM_FLAGS
+        self,
+        width: int = 1600,
+        height: int = 900,
+        flags: tuple[str, ...] = CHROMIUM_FLAGS,
+        profile: Path | None = None,
     ) -> None:
         exe = chromium_path()
         if exe is None:
             raise RuntimeError("chromium is not installed (scripts/install-system-deps.sh)")
-        self._profile = tempfile.mkdtemp(prefix="sapomdp-chromium-")
+        #: a profile given is kept (a second browser on it opens with its caches warm)
+        self._keep_profile = profile is not None
+        self._profile = str(profile) if profile else tempfile.mkdtemp(prefix="sapomdp-chromium-")
         to_chrome_r, self._to_chrome = os.pipe()
         self._from_chrome, from_chrome_w = os.pipe()
 
@@ -98,6 +114,13 @@ class HeadlessChromium:
     def cpu_seconds(self) -> float:
         """CPU time (user + system, s) used so far by chromium and every process it started
         (renderer, GPU process, utilities), from ``/proc``."""
+        return sum(self.cpu_by_process().values())
+
+    def cpu_by_process(self) -> dict[str, float]:
+        """CPU time (user + system, s) used so far by chromium's processes, summed by the
+        process type (``browser``, ``renderer``, ``gpu-process``, ``utility``, ``zygote``),
+        from ``/proc``. (Chromium rewrites its children's command lines with spaces for
+        NULs; the type is the ``--type=`` argument.)"""
         parents: dict[int, int] = {}
         ticks: dict[int, int] = {}
         for entry in os.listdir("/proc"):
@@ -110,12 +133,14 @@ class HeadlessChromium:
             fields = stat[stat.rindex(")") + 2 :].split()
             parents[int(entry)] = int(fields[1])
             ticks[int(entry)] = int(fields[11]) + int(fields[12])
-        total, todo = 0, [self._process.pid]
+        by_type: dict[str, float] = {}
+        todo = [self._process.pid]
         while todo:
             pid = todo.pop()
-            total += ticks.get(pid, 0)
+            kind = _process_type(pid)
+            by_type[kind] = by_type.get(kind, 0.0) + ticks.get(pid, 0) / os.sysconf("SC_CLK_TCK")
             todo += [child for child, parent in parents.items() if parent == pid]
-        return total / os.sysconf("SC_CLK_TCK")
+        return by_type
 
     def screenshot(self, path: Path) -> Path:
         data = self._call("Page.captureScreenshot", {"format": "png"})["data"]
@@ -132,7 +157,8 @@ class HeadlessChromium:
         finally:
             os.close(self._to_chrome)
             os.close(self._from_chrome)
-            shutil.rmtree(self._profile, ignore_errors=True)
+            if not self._keep_profile:
+                shutil.rmtree(self._profile, ignore_errors=True)
 
     def __enter__(self) -> HeadlessChromium:
         return self
