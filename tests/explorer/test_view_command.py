@@ -161,3 +161,33 @@ def test_a_broken_recording_and_a_taken_port(
     assert done.returncode == 2
     assert done.stderr.strip().startswith(f"sapomdp view: error: --port {port}: cannot serve")
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_web_viewer_page_is_served_with_its_debug_console_quiet() -> None:
+    """``sapomdp view`` serves Rerun's web viewer with one line put first in the page (the
+    browser drops the viewer's debug-level console lines); the WebAssembly is served as it
+    is, as ``application/wasm``; a missing file is a 404."""
+    import urllib.error
+    import urllib.request
+
+    from sapomdp.explorer.viewer import QUIET_CONSOLE, free_port, serve_web_viewer
+
+    port = free_port()
+    serve_web_viewer(port)
+    base = f"http://127.0.0.1:{port}"
+    with urllib.request.urlopen(f"{base}/?url=x", timeout=60) as response:
+        page = response.read()
+        assert response.headers["Content-Type"].startswith("text/html")
+    head = page.index(b"<head>") + len(b"<head>")
+    assert page[head : head + len(QUIET_CONSOLE)] == QUIET_CONSOLE
+    assert page.count(QUIET_CONSOLE) == 1
+    assert b"re_viewer_bg.wasm" in page  # Rerun's page, not ours
+    for _ in range(2):  # the second from memory
+        with urllib.request.urlopen(f"{base}/re_viewer_bg.wasm", timeout=120) as response:
+            assert response.headers["Content-Type"] == "application/wasm"
+            wasm = response.read()
+        assert wasm[:4] == b"\0asm"
+        assert int(response.headers["Content-Length"]) == len(wasm)
+    with pytest.raises(urllib.error.HTTPError) as missing:
+        urllib.request.urlopen(f"{base}/no-such-file", timeout=60)
+    assert missing.value.code == 404

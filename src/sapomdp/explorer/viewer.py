@@ -4,6 +4,12 @@ served from this machine: no network, so a headless machine can serve it), save 
 
 One gRPC server buffers every recording; the web viewer (an HTTP server on ``web_port``)
 connects to it, so each episode appears as its own recording in the viewer's source list.
+
+The web viewer's files come from Rerun's own server (``rr.serve_web_viewer``, on a port of
+its own) through :class:`_ViewerPage`, which serves them on ``web_port`` unchanged but for
+one line in the page: Rerun's viewer logs at debug level to the browser's console (its shader
+compiler alone writes thousands of lines while the page opens), and the line makes
+``console.debug`` a no-op (docs/explorer.md, Costs).
 """
 
 from __future__ import annotations
@@ -13,11 +19,13 @@ import re
 import socket
 import threading
 import time
+import urllib.error
+import urllib.request
 from collections.abc import Sequence
 from dataclasses import dataclass
-from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+from http.server import BaseHTTPRequestHandler, SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 from urllib.parse import quote
 
 import rerun as rr
@@ -58,6 +66,66 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
+#: Put first in the web viewer's page: the browser drops the viewer's debug-level console
+#: lines (warnings, errors and info still show).
+QUIET_CONSOLE = b"<script>console.debug = function () {};</script>"
+
+
+class _ViewerPage(BaseHTTPRequestHandler):
+    """Relays Rerun's web viewer server (``upstream``): the page with :data:`QUIET_CONSOLE`
+    put first in its ``<head>``, every other file as it is (kept in memory after the first
+    request: the 48 MB WebAssembly is read from Rerun's server once)."""
+
+    upstream: ClassVar[str] = ""
+    files: ClassVar[dict[str, tuple[bytes, str]]] = {}
+    protocol_version = "HTTP/1.1"
+
+    def do_GET(self) -> None:
+        path = self.path.split("?", 1)[0]
+        page = path in ("/", "/index.html")
+        try:
+            body, kind = self.files.get(path) or self._fetch(self.path, keep=not page)
+        except urllib.error.HTTPError as exc:
+            self.send_error(exc.code)
+            return
+        if page:
+            body = body.replace(b"<head>", b"<head>" + QUIET_CONSOLE, 1)
+        self.send_response(200)
+        self.send_header("Content-Type", kind)
+        self.send_header("Content-Length", str(len(body)))
+        self.end_headers()
+        self.wfile.write(body)
+
+    def _fetch(self, path: str, keep: bool) -> tuple[bytes, str]:
+        with urllib.request.urlopen(f"{self.upstream}{path}", timeout=60) as response:
+            got = (response.read(), response.headers.get("Content-Type", "text/plain"))
+        if keep:
+            self.files[path.split("?", 1)[0]] = got
+        return got
+
+    def log_message(self, format: str, *args: Any) -> None:
+        """Quiet: the viewer's requests are not the user's business."""
+
+
+def serve_web_viewer(web_port: int, connect_to: str | None = None) -> None:
+    """Serve Rerun's web viewer on ``web_port`` (all interfaces, as Rerun's own server), its
+    page with the debug console quietened; ``connect_to``: the gRPC address it opens.
+
+    Raises:
+        UserError: the port is taken.
+    """
+    inner = free_port()
+    try:
+        rr.serve_web_viewer(web_port=inner, open_browser=False, connect_to=connect_to)
+        handler = type(
+            "_Page", (_ViewerPage,), {"upstream": f"http://127.0.0.1:{inner}", "files": {}}
+        )
+        server = ThreadingHTTPServer(("0.0.0.0", web_port), handler)
+    except (RuntimeError, OSError) as exc:
+        raise UserError(f"--port {web_port}: cannot serve the web viewer ({exc})") from None
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+
+
 def serve(streams: Sequence[rr.RecordingStream], layout: rrb.Blueprint, web_port: int) -> Served:
     """Serve ``streams`` (the first hosts the gRPC server, the others send to it) in
     ``layout`` and the web viewer on ``web_port`` (0: a free port).
@@ -74,10 +142,7 @@ def serve(streams: Sequence[rr.RecordingStream], layout: rrb.Blueprint, web_port
     )
     for stream in others:
         stream.connect_grpc(url)
-    try:
-        rr.serve_web_viewer(web_port=port, open_browser=False, connect_to=url)
-    except RuntimeError as exc:
-        raise UserError(f"--port {port}: cannot serve the web viewer ({exc})") from None
+    serve_web_viewer(port, url)
     web_url = f"http://127.0.0.1:{port}/?url={quote(url, safe='')}"
     return Served(url, web_url, tuple(streams))
 
@@ -185,10 +250,7 @@ def serve_saved(files: Sequence[Path], web_port: int) -> Served:
     threading.Thread(target=server.serve_forever, daemon=True).start()
     files_url = f"http://127.0.0.1:{server.server_address[1]}"
     port = web_port or free_port()
-    try:
-        rr.serve_web_viewer(web_port=port, open_browser=False)
-    except RuntimeError as exc:
-        raise UserError(f"--port {port}: cannot serve the web viewer ({exc})") from None
+    serve_web_viewer(port)
     query = "&".join(f"url={quote(f'{files_url}/{f.name}', safe='')}" for f in files)
     return Served(files_url, f"http://127.0.0.1:{port}/?{query}", ())
 
