@@ -99,3 +99,52 @@ def test_2d_mode_keeps_the_height() -> None:
         assert achieved[0] > START[0] + 0.07
     finally:
         arm.close()
+
+
+def test_the_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
+    g = sawyer.gripper
+    # The Rethink gripper's model: pads from 1.0 cm below the grip site 3.3 cm up, the
+    # fingertips 1.4 cm below it, 5.9 cm between the open pads; parallel fingers reach no
+    # deeper while closing, so a grasp of any width keeps the same floor.
+    assert g.pad_depth_m == pytest.approx(0.010, abs=5e-4)
+    assert g.pad_length_m == pytest.approx(0.033, abs=5e-4)
+    assert g.tip_depth_m == pytest.approx(0.014, abs=5e-4)
+    assert g.opening_m == pytest.approx(0.059, abs=1e-3)
+    assert g.closing[0][0] == pytest.approx(g.opening_m) and g.closing[-1][0] < 0.02
+    for width in (0.02, 0.04):
+        assert g.tip_depth_until(width) == pytest.approx(g.tip_depth_m, abs=5e-4)
+    assert 1.0 < g.reach_m < 1.3
+    np.testing.assert_allclose(sawyer.gripper_z_axis_world(), (0.0, 0.0, -1.0), atol=0.03)
+    # each open finger's footprint: 1 cm wide (along x), from the pad's inner face (3.0 cm
+    # from the grip site) out to the finger's back (4.5 cm), one on either side along y
+    (left, right) = sorted(g.finger_footprints, key=lambda f: f[2])
+    assert left[1] - left[0] == pytest.approx(0.010, abs=1e-3)
+    assert left[3] == pytest.approx(-0.030, abs=1e-3) and left[2] == pytest.approx(-0.045, abs=1e-3)
+    assert right[2] == pytest.approx(0.030, abs=1e-3) and right[3] == pytest.approx(0.045, abs=1e-3)
+    # the paper's objects are far apart: no grasp turns the fingers
+    assert all(sawyer.grasp_turn_rad(name) == 0.0 for name in sawyer.objects_ws)
+
+
+def test_lean_controllers_keep_the_trajectory_bit_for_bit(sawyer: RobosuiteArm) -> None:
+    # robosuite's controllers as they are against the lean ones (sapomdp.robot.robosuite_speed):
+    # moves, then the gripper closing, must give the same joint state to the last bit
+    as_is = RobosuiteArm(dict(sawyer.objects_ws), render_size=(320, 240), lean_controllers=False)
+    try:
+        for arm in (sawyer, as_is):
+            arm.reset(START)
+        assert type(sawyer._controller) is not type(as_is._controller)  # the lean one is patched
+        for k in range(12):
+            moves = [
+                arm.apply(np.array([0.01, 0.004 * (-1) ** (k // 4), -0.005]))
+                for arm in (sawyer, as_is)
+            ]
+            np.testing.assert_array_equal(moves[0], moves[1])
+        for _ in range(6):
+            for arm in (sawyer, as_is):
+                arm.step_to(arm.target_position, close_gripper=True)
+        for name in ("qpos", "qvel", "ctrl"):
+            np.testing.assert_array_equal(
+                getattr(sawyer.mj_data, name), getattr(as_is.mj_data, name)
+            )
+    finally:
+        as_is.close()
