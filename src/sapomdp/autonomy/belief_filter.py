@@ -108,9 +108,10 @@ class BeliefFilter:
         released, whichever way it turns meanwhile (:meth:`_held_stick`): only its first step
         is a decision about *when* to press, so only that step carries the silence model's
         factor. Its later steps are evidence through their direction alone, about the goal
-        and, as any evidence is, about the kinds whose goal beliefs predict it. (Scoring every step of the hold with the
-        reactive kind's "pressing means the robot is not heading to my goal" made a stick
-        held toward the goal the robot already heads to evidence *against* that goal.)"""
+        and, as any evidence is, about the kinds whose goal beliefs predict it. (Scoring
+        every step of the hold with the reactive kind's "pressing means the robot is not
+        heading to my goal" made a stick held toward the goal the robot already heads to
+        evidence *against* that goal.)"""
         if self.direction_likelihood is None:
             return self.updater.update(belief, ee_after, operator_input)
         loglik = self.direction_likelihood.log_likelihood(
