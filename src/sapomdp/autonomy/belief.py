@@ -206,8 +206,9 @@ class GoalBeliefUpdater:
     def with_hold(self, before: GoalBelief, after: GoalBelief, operator_input: int) -> GoalBelief:
         """Under adaptive silence, ``after`` with the held press moved on; a repeat of the held
         key keeps each mode's probability of ``before`` (the goal evidence within each mode
-        stays). Without adaptive silence ``after`` itself. A continuous command counts as its
-        nearest key (:meth:`BeliefFilter.update_direction`): a stick held one way is one press."""
+        stays). Without adaptive silence ``after`` itself. A stick's first step out of its
+        deadband comes here as its nearest key; its later steps are held by
+        :meth:`BeliefFilter.update_direction` itself, whichever way it turns."""
         silence = self.silence
         if silence is None or not silence.adaptive:
             return after
@@ -285,8 +286,8 @@ class GoalBeliefUpdater:
         Correct, normalise and predict as :meth:`update` does. ``silence_log_factors`` (N,) or
         (modes, N): the silence model's factor of the step's input, added to every mode or per
         mode (:meth:`ReactiveSilence.log_factors`); the history moves on under reactive silence
-        whether or not a factor is given. No press is held afterwards (a continuous command has
-        no key to hold; :meth:`update` tracks the held key)."""
+        whether or not a factor is given. No press is held afterwards: :meth:`update`,
+        :meth:`with_hold` and :meth:`BeliefFilter.update_direction` track the held press."""
         loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
         evidence = np.tile(loglik, (belief.log_joint.shape[0], 1))
         evidence[INCONSISTENT] = random_log_likelihood
