@@ -143,25 +143,14 @@ def _until_shown(
 
 
 def _open_once(run_dir: Path, profile: Path, warm: bool) -> Opening:
+    from tests.explorer.test_web_viewer import serving
+
     start = time.perf_counter()
-    process = subprocess.Popen(
-        [sys.executable, "-c", CLI, "view", str(run_dir), "--port", "0",
-         "--serve-seconds", "900"],
-        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
-    )  # fmt: skip
-    try:
-        assert process.stdout is not None
-        line = process.stdout.readline()
+    with serving(run_dir, "http://") as url:
         served = time.perf_counter() - start
-        if "http://" not in line:
-            raise RuntimeError(f"sapomdp view printed {line!r}")
-        url = line.split(" at ", 1)[1].split()[0]
         has_video = (run_dir / "episode.mp4").exists()
         shown, cpu = _until_shown(url, start, profile / "page.png", has_video, profile / "p")
         return Opening(served, shown, cpu, warm)
-    finally:
-        process.kill()
-        process.wait(timeout=30)
 
 
 def open_times(run_dir: Path, repeats: int) -> tuple[list[Opening], list[float]]:
