@@ -32,15 +32,18 @@ def test_switching_operator_bowl_to_lemon_ends_at_lemon(
 def test_silent_operator_is_taken_to_the_default_goal_and_a_vetoable_pomcp_grasps_it(
     paper_config_path: Path,
 ) -> None:
-    """With ``model.robot_grasp = "vetoable"`` POMCP grasps on the prior (bowl 0.6): its model
-    counts on a key pressed with a wrong grasp to cancel it (docs/planning-diagnosis.md)."""
-    config = load(
-        paper_config_path, [KINEMATIC, 'operator.kind="silent"', 'model.robot_grasp="vetoable"']
-    )
+    """With ``model.robot_grasp = "vetoable"`` and a wrong grasp costing what a right one gains
+    (P = R = 10) POMCP grasps on the prior (bowl 0.6): its model counts on a key pressed with a
+    wrong grasp to cancel it (docs/planning-diagnosis.md). At the default P = 20 it waits."""
+    vetoable = [KINEMATIC, 'operator.kind="silent"', 'model.robot_grasp="vetoable"']
+    config = load(paper_config_path, [*vetoable, "model.wrong_goal_penalty=10.0"])
     result = run_config(config)
     s = result.summary
     assert s.grasped == "bowl" and s.success and s.user_inputs == 0
     assert result.records[-1].robot_action == "grasp"
+    waits = run_config(load(paper_config_path, [*vetoable, "episode.max_steps=60"]))
+    assert waits.summary.grasped is None
+    assert all(r.robot_action != "grasp" for r in waits.records)
 
 
 @pytest.mark.parametrize("planner", ["hindsight", "blend", "pomcp"])
@@ -48,8 +51,8 @@ def test_silent_operator_planners_hover_at_the_default_goal_without_committing(
     paper_config_path: Path, planner: str
 ) -> None:
     # With no input the belief stays at the prior (bowl 0.6): below hindsight's break-even
-    # (grasp beats waiting once b·R − (1 − b)·P > γ·b·R, b > 0.77), blend's 0.9 and POMCP's
-    # (robot_grasp = "final": no chance key will rescue a wrong grasp, ~0.8).
+    # (grasp beats waiting once b·R − (1 − b)·P > γ·b·R: b > 0.87 at R = 10, P = 20), blend's
+    # 0.9 and POMCP's (robot_grasp = "final": no chance key will rescue a wrong grasp).
     config = load(
         paper_config_path,
         [KINEMATIC, 'operator.kind="silent"', f'planner.kind="{planner}"', "episode.max_steps=150"],

@@ -137,13 +137,14 @@ def test_exact_root_values_know_only_a_final_grasp_within_reach() -> None:
     )
     values = model.exact_root_values(belief)
     assert np.isnan(values[: model.grasp]).all()
-    assert values[model.grasp] == pytest.approx(0.7 * 10.0 - 0.3 * 10.0)
+    assert values[model.grasp] == pytest.approx(0.7 * 10.0 - 0.3 * 20.0)  # R = 10, P = 20
     rng = np.random.default_rng(0)
     returns = [
         model.step(SAState(belief.ee, int(rng.choice(3, p=probs))), model.grasp, rng).reward
         for _ in range(4000)
     ]
-    assert np.mean(returns) == pytest.approx(values[model.grasp], abs=0.4)
+    # standard error 30·√(0.7·0.3)/√4000 ≈ 0.22
+    assert np.mean(returns) == pytest.approx(values[model.grasp], abs=0.65)
     away = dataclasses.replace(belief, ee=belief.ee + np.array([0.05, 0.0, 0.0]))
     assert np.isnan(model.exact_root_values(away)).all()
     vetoable = SharedAutonomyPOMDP.from_config(load(None, ['model.robot_grasp="vetoable"']))

@@ -96,7 +96,7 @@ def _drive_to(env: SharedAutonomyEnv, goal: int) -> None:
         assert not (terminated or truncated)
 
 
-@pytest.mark.parametrize(("target", "reward"), [("bowl", 10.0), ("lemon", -10.0)])
+@pytest.mark.parametrize(("target", "reward"), [("bowl", 10.0), ("lemon", -20.0)])
 def test_grasp_terminates_with_goal_reward_or_penalty(target: str, reward: float) -> None:
     env = _env(config=_silent())  # the silent operator's goal is the default goal, the bowl
     env.reset(seed=0)

@@ -27,11 +27,9 @@ OBJECTS = ("bowl", "spoon", "lemon")
 #: test asserts exactly the rest is lifted, so a fix (or a new failure) shows here.
 NOT_LIFTED = {
     RobotName.JACO: (
-        {"bowl", "spoon"},
+        {"bowl"},
         "robosuite's JACO hand pinches the bowl's rim with point fingertips at 0.3 N m each and "
-        "the bowl's weight 7 cm off the pinch turns it out during the lift; its two fingers "
-        "straddle the spoon's grasp 2.2 cm either way along the handle, and coming down one "
-        "lands on the spoon's head and pushes it 1 cm before they close",
+        "the bowl's weight 7 cm off the pinch turns it out during the lift",
     ),
 }
 ARMS = [robot for robot in RobotName if robot is not RobotName.SAWYER]

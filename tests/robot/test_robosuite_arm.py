@@ -109,7 +109,7 @@ def test_the_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
     assert g.pad_depth_m == pytest.approx(0.010, abs=5e-4)
     assert g.pad_length_m == pytest.approx(0.033, abs=5e-4)
     assert g.tip_depth_m == pytest.approx(0.014, abs=5e-4)
-    assert g.opening_m == pytest.approx(0.059, abs=1e-3)
+    assert g.opening_m == pytest.approx(0.062, abs=1e-3)  # fully open (the command ramped)
     assert g.closing[0][0] == pytest.approx(g.opening_m) and g.closing[-1][0] < 0.02
     for width in (0.02, 0.04):
         assert g.tip_depth_until(width) == pytest.approx(g.tip_depth_m, abs=5e-4)
@@ -119,8 +119,8 @@ def test_the_arm_measures_its_own_gripper(sawyer: RobosuiteArm) -> None:
     # from the grip site) out to the finger's back (4.5 cm), one on either side along y
     (left, right) = sorted(g.finger_footprints, key=lambda f: f[2])
     assert left[1] - left[0] == pytest.approx(0.010, abs=1e-3)
-    assert left[3] == pytest.approx(-0.030, abs=1e-3) and left[2] == pytest.approx(-0.045, abs=1e-3)
-    assert right[2] == pytest.approx(0.030, abs=1e-3) and right[3] == pytest.approx(0.045, abs=1e-3)
+    assert left[3] == pytest.approx(-0.031, abs=1e-3) and left[2] == pytest.approx(-0.046, abs=1e-3)
+    assert right[2] == pytest.approx(0.031, abs=1e-3) and right[3] == pytest.approx(0.046, abs=1e-3)
     # the paper's objects are far apart: no grasp turns the fingers
     assert all(sawyer.grasp_turn_rad(name) == 0.0 for name in sawyer.objects_ws)
 

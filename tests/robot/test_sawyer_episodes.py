@@ -64,10 +64,17 @@ def test_silent_operator_a_vetoable_pomcp_grasps_the_bowl_itself(
     # one does, which is what this test needs: a grasp the robot decides, physically made.
     # Silence says nothing here (``ignore``): under the default adaptive silence a silent
     # operator over the bowl is evidence against it (a reactive one would ask for the grasp),
-    # the belief falls to 0.50 and the robot rightly waits (docs/adaptive-silence.md §5).
+    # the belief falls to 0.50 and the robot rightly waits (docs/adaptive-silence.md §5). And
+    # a wrong grasp costs what a right one gains (P = R = 10): at the default P = 20 even the
+    # vetoable model waits at b = 0.6.
     result = _episode(
         paper_config_path,
-        ["operator.kind=silent", 'model.robot_grasp="vetoable"', 'belief.silence="ignore"'],
+        [
+            "operator.kind=silent",
+            'model.robot_grasp="vetoable"',
+            'belief.silence="ignore"',
+            "model.wrong_goal_penalty=10.0",
+        ],
         sawyer,
         tmp_path,
     )

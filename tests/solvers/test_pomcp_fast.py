@@ -276,7 +276,11 @@ def test_exact_root_grasp_value_on_both_backends(robot_grasp: str, offset: float
     exact = info["q_values"][model.grasp]
     if robot_grasp == "final" and offset < model.goal_threshold:
         b = float(near.probs[2])
-        assert exact == pytest.approx(10.0 * b - 10.0 * (1.0 - b))
+        rewards = model.rewards
+        assert exact == pytest.approx(
+            rewards.goal_reward * b - rewards.wrong_goal_penalty * (1.0 - b)
+        )
+        assert (rewards.goal_reward, rewards.wrong_goal_penalty) == (10.0, 20.0)  # the defaults
         assert exact != pytest.approx(sampled["q_values"][model.grasp])
     else:
         assert exact == sampled["q_values"][model.grasp]

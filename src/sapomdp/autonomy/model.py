@@ -104,7 +104,7 @@ class Environment:
 @dataclass(frozen=True)
 class Rewards:
     goal_reward: float = 10.0
-    wrong_goal_penalty: float = 10.0
+    wrong_goal_penalty: float = 20.0  #: twice the reward: a wrong grasp must be undone
     step_cost: float = 0.1
     progress_reward: float = 50.0  #: per m of progress toward the goal
 

@@ -387,7 +387,12 @@ class ModelConfig(Section):
         10.0, doc="Reward for grasping the operator's goal.", bounds="[0, inf)"
     )
     wrong_goal_penalty: float = setting(
-        10.0, doc="Cost of grasping another object than the operator's goal.", bounds="[0, inf)"
+        20.0,
+        doc=(
+            "Cost of grasping another object than the operator's goal (twice the reward: the"
+            " person must undo a wrong grasp; docs/planning-pays.md §8)."
+        ),
+        bounds="[0, inf)",
     )
     step_cost: float = setting(0.1, doc="Cost of every step.", bounds="[0, inf)")
     progress_reward: float = setting(

@@ -57,6 +57,7 @@ from sapomdp.robot.robosuite_speed import (
     hold_gripper_output,
     lean_reference_update,
 )
+from sapomdp.robot.site_ik import site_posture
 
 if TYPE_CHECKING:
     from sapomdp.config import SAConfig
@@ -668,9 +669,11 @@ class RobosuiteArm:
         self._env.step(action)
 
     def reset(self, ee_start_ws: Vec3) -> Vec3:
-        """Reset the simulation and drive the grip site to ``ee_start_ws`` (m, workspace frame).
+        """Reset the simulation and put the grip site at ``ee_start_ws`` (m, workspace frame).
 
-        The target moves at most 2 cm per control step, then the arm settles (within 1 mm, or
+        The joints start in the IK posture for it (:meth:`_pose_at`; where IK finds none, from
+        robosuite's reset posture the target moves at most 2 cm per control step), the gripper
+        command fully open; then the arm settles (within 1 mm, or
         stopped within 2 mm: joint friction leaves up to about 1 mm of steady-state error in
         parts of the workspace; after 100 steps, nearly stopped within 2 mm) pointing down with
         the fingers open and closing along y; up to 150 steps.
@@ -690,9 +693,48 @@ class RobosuiteArm:
             )
         self._env.reset()  # also puts the objects back at their start poses
         self._controller = self._env.robots[0].part_controllers["right"]
+        self._pose_at(start)
         achieved = self._settle(start, what=f"ee_start {start.tolist()} m")
         self._rest_ws = self.object_positions_ws()
         return achieved
+
+    def _pose_at(self, start: Vec3) -> None:
+        """Put the arm's joints in a posture whose grip site is at ``start`` (m, workspace
+        frame), pointing down with the fingers closing along y, found by IK from the reset
+        posture (:func:`~sapomdp.robot.site_ik.site_posture`), so that :meth:`_settle` has only
+        to hold it. Where IK finds none, the reset posture stays and :meth:`_settle` drives the
+        arm (or says it cannot)."""
+        import mujoco
+
+        model, data = self.mj_model, self.mj_data
+        joints = [int(j) for j in self._env.robots[0].joint_indexes]
+        qpos_addresses = [int(model.jnt_qposadr[j]) for j in joints]
+        posture = site_posture(
+            model,
+            data.qpos,
+            model.site(self._grip_site).name,
+            self.frame.to_world(start),
+            self._down_orientation(),
+            qpos_addresses,
+        )
+        if posture is None:
+            return
+        data.qpos[qpos_addresses] = posture
+        data.qvel[[int(model.jnt_dofadr[j]) for j in joints]] = 0.0
+        mujoco.mj_forward(model, data)
+        self._controller.update(force=True)
+
+    def _open_gripper_command(self) -> None:
+        """Ramp robosuite's gripper command to fully open at once: ``env.reset`` leaves it
+        halfway (0), so the open fingers would first half close and then open again for a
+        second or more of the settling (the Sawyer's 21 reset steps were mostly that)."""
+        gripper = self._gripper
+        open_action = -np.ones(gripper.dof)
+        for _ in range(1000):
+            before = np.array(gripper.current_action, dtype=np.float64, copy=True)
+            gripper.format_action(open_action)
+            if np.array_equal(before, gripper.current_action):
+                return
 
     def _settle(self, start: Vec3, what: str) -> Vec3:
         """After an ``env.reset``: point the gripper down with the fingers along y, open them
@@ -702,6 +744,7 @@ class RobosuiteArm:
             UserError: it did not get there within :data:`_SETTLE_STEPS` control steps.
         """
         self._lighten_controllers()
+        self._open_gripper_command()
         # robosuite rebuilds the controllers on reset: make the new one update goals from the
         # previous goal so the orientation set here is held.
         self._controller.set_goal_update_mode("desired")
