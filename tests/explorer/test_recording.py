@@ -310,3 +310,36 @@ def test_goals_that_moved_appeared_and_vanished_read_back(tmp_path: Path) -> Non
     rrd = tmp_path / "moving.rrd"
     assert main(["view", str(run_dir), "--save", str(rrd)]) == 0
     _check_recording(run_dir, rrd)
+
+
+def test_a_live_recorder_sends_every_five_steps_at_most_every_half_second(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Batches by steps and by wall time (an injected clock, in ms): a loop at real time sends
+    every 5 steps, one 5x faster every 0.5 s; every step still arrives (read back)."""
+    config = load(None, ['planner.kind="hindsight"'])
+    loop = build(config, arm=integrating_arm(config.scene.ee_start, config.model.dt)).loop()
+    sent: list[int] = []
+    send = rec._send
+
+    def counted(stream: object, rows: list[rec._Row], path: object) -> None:
+        sent.append(len(rows))
+        send(stream, rows, path)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(rec, "_send", counted)
+    now_ms = [0]
+    stream = rec.new_stream("live")
+    saved = tmp_path / "live.rrd"
+    stream.save(saved)
+    recorder = rec.EpisodeRecorder(stream, config, None, clock=lambda: now_ms[0] / 1000)
+    records = []
+    for step_ms in [100] * 12 + [20] * 30:  # real time, then 5x real time
+        records.append(loop.step(1, true_goal=0))
+        now_ms[0] += step_ms
+        recorder.log_step(records[-1], None)
+    recorder.finish()
+    stream.disconnect()
+    # at 0.5 s and 1.0 s (5 steps each); at 1.5 s (2 + 15 steps); the last 15 at the finish
+    assert sent == [5, 5, 17, 15]
+    steps, _ = read_recording(saved)
+    assert sorted(steps[rec.BELIEF_BARS]) == [r.t for r in records]

@@ -4,7 +4,10 @@
 Positions are in the SAPOMDP workspace frame, m (the scene view's axes). Steps are gathered and
 sent as columns (one ``send_columns`` per channel and batch, not one ``log`` per channel and
 step): a recorded run in one batch (:func:`record_episode`), a live one every
-:data:`LIVE_BATCH_STEPS` steps (:class:`EpisodeRecorder`).
+:data:`LIVE_BATCH_STEPS` steps and at most every :data:`LIVE_BATCH_INTERVAL_S` of wall time
+(:class:`EpisodeRecorder`): a batch costs about 6 ms whatever its size, so a loop faster than
+real time (the demo) sends fewer, larger batches, and a viewer is never more than about half a
+second behind.
 
 The goal points are those a step recorded (``goal_points`` in ``episode.jsonl``: objects that
 moved, appeared or vanished) or else the configured ones; they are logged at the first step and
@@ -15,7 +18,8 @@ point (``scene.hover_height`` for an object not in the configuration).
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterable, Mapping, Sequence
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,8 +40,12 @@ from sapomdp.explorer.episodes import Episode, GoalPoints, Timing
 APPLICATION_ID = "sapomdp"
 #: Timelines: the control step (``t`` of ``episode.jsonl``) and simulated time.
 STEP_TIMELINE, TIME_TIMELINE = "step", "sim_time"
-#: Steps a live recorder gathers before it sends them (0.5 s of the 10 Hz loop).
+#: Steps a live recorder gathers before it sends them (0.5 s of the 10 Hz loop) ...
 LIVE_BATCH_STEPS = 5
+#: ... and the wall time, s, that must have passed since it last sent (measured on the Sawyer
+#: demo, which runs about 5x real time: 1.7 ms of recorder time per step in batches of 5 steps,
+#: 0.65 ms in batches of 20; docs/benchmarks.md, the run explorer).
+LIVE_BATCH_INTERVAL_S = 0.5
 
 #: Entity paths, one per channel.
 OBJECTS = "scene/objects"
@@ -220,6 +228,9 @@ class EpisodeRecorder:
             configured ones; objects that appear later are added at the end, and the layout,
             whose bar chart names the bars, is sent again with them).
         batch_steps: steps gathered before they are sent (:meth:`finish` sends the rest).
+        batch_interval_s: wall time, s, since the last send before the next (with at least
+            ``batch_steps`` gathered); 0 sends every ``batch_steps`` steps.
+        clock: the wall clock, s (monotonic).
     """
 
     def __init__(
@@ -229,11 +240,18 @@ class EpisodeRecorder:
         video: Path | None,
         names: Sequence[str] | None = None,
         batch_steps: int = LIVE_BATCH_STEPS,
+        batch_interval_s: float = LIVE_BATCH_INTERVAL_S,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if batch_steps < 1:
             raise ValueError(f"batch_steps must be >= 1, got {batch_steps}")
+        if not batch_interval_s >= 0.0:
+            raise ValueError(f"batch_interval_s must be >= 0, got {batch_interval_s}")
         self.stream = stream
         self.batch_steps = batch_steps
+        self.batch_interval_s = batch_interval_s
+        self._clock = clock
+        self._sent_at = clock()
         model = SharedAutonomyPOMDP.from_config(config)
         self.names = list(config.object_names if names is None else names)
         self.actions = tuple(model.action_names())
@@ -333,7 +351,8 @@ class EpisodeRecorder:
             )
         )
         self._previous_timing = timing
-        if len(self._rows) >= self.batch_steps:
+        due = self._clock() - self._sent_at >= self.batch_interval_s
+        if len(self._rows) >= self.batch_steps and due:
             self.flush()
 
     def flush(self) -> None:
@@ -341,6 +360,7 @@ class EpisodeRecorder:
         rows, self._rows = self._rows, []
         if rows:
             _send(self.stream, rows, self._path)
+            self._sent_at = self._clock()
 
     def log_video(self, steps: Sequence[int]) -> None:
         """Log the camera video (if any), frame ``i`` at ``steps[i]``; before the steps, so
