@@ -3,8 +3,9 @@ that logs every step to the web viewer as it happens (``sapomdp demo --live``,
 ``sapomdp teleop --live``, ``sapomdp ros --live``), sent every
 :data:`~sapomdp.explorer.recording.LIVE_BATCH_STEPS` steps, at most every
 :data:`~sapomdp.explorer.recording.LIVE_BATCH_INTERVAL_S` of wall time. A step whose ``t``
-does not follow the last one starts a new episode (a teleop reset, the ROS node's next episode), shown as its
-own recording. A step's goal points are read from its ``episode.jsonl`` line
+does not follow the last one starts a new episode (a teleop reset, the ROS node's next
+episode), shown as its own recording. A step's goal points are read from its
+``episode.jsonl`` line
 (``goal_points``), as ``sapomdp view`` reads them afterwards; objects that appear get their
 bar and series from that step on, and the layout (the bar chart's title names the bars) is
 sent again with them. The layout is the viewer's for every episode of the run (Rerun keeps
