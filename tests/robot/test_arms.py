@@ -1,5 +1,4 @@
-"""Every robosuite arm reaches, grasps and lifts the paper's objects on MuJoCo's contact physics
-(but for the misses in :data:`NOT_LIFTED`, pinned so that a change shows).
+"""Every robosuite arm reaches, grasps and lifts the paper's objects on MuJoCo's contact physics.
 
 One test per arm, sharing one arm build across its three episodes (a build is seconds): a
 rational operator steers to each object in turn from a start 5 cm behind and 5 cm above its
@@ -18,20 +17,12 @@ import pytest
 from sapomdp.assembly import run_config
 from sapomdp.config import RobotName, load
 from sapomdp.errors import UserError
+from sapomdp.robot.kitchen_objects import BowlObject, LemonObject, SpoonObject
 from sapomdp.robot.robosuite_arm import RobosuiteArm
 
 pytestmark = pytest.mark.slow
 
 OBJECTS = ("bowl", "spoon", "lemon")
-#: What each arm does not lift today, and why (docs/arms.md, "Where an arm falls short"). The
-#: test asserts exactly the rest is lifted, so a fix (or a new failure) shows here.
-NOT_LIFTED = {
-    RobotName.JACO: (
-        {"bowl"},
-        "robosuite's JACO hand pinches the bowl's rim with point fingertips at 0.3 N m each and "
-        "the bowl's weight 7 cm off the pinch turns it out during the lift",
-    ),
-}
 ARMS = [robot for robot in RobotName if robot is not RobotName.SAWYER]
 #: Where each episode starts, from the object's goal point, m (workspace frame).
 START_FROM_GOAL = (-0.05, 0.0, 0.05)
@@ -43,6 +34,8 @@ def test_a_rational_operator_gets_each_object_lifted(
 ) -> None:
     base = load(paper_config_path, [f'robot.name="{robot.value}"'])
     arm = RobosuiteArm.from_config(base, render_size=(160, 120))
+    # Only the JACO hand's fingers are hinged, and only they take the bowl deep (docs/arms.md).
+    assert arm.gripper.hinged is (robot is RobotName.JACO)
     lifted: dict[str, float] = {}
     try:
         # The arm's own geometry, not the Sawyer's: the fingertips clear the table by 2 mm as
@@ -72,9 +65,19 @@ def test_a_rational_operator_gets_each_object_lifted(
                 lifted[goal] = s.lift_height_m
     finally:
         arm.close()
-    missed, why = NOT_LIFTED.get(robot, (set(), ""))
-    expected = [g for g in OBJECTS if g not in missed]
-    assert sorted(g for g, h in lifted.items() if h >= 0.05) == sorted(expected), (lifted, why)
+    assert sorted(g for g, h in lifted.items() if h >= 0.05) == sorted(OBJECTS), lifted
+
+
+def test_hinged_fingers_take_the_bowl_down_its_steep_wall() -> None:
+    bowl = BowlObject("bowl")
+    x, y, z = bowl.pad_point_obj
+    # The default bowl: 6 cm tall about its origin, the shoulder 3.5 cm above its bottom.
+    assert bowl.deep_pad_point_obj == (x, y, pytest.approx(-0.03 + 0.035 + 0.001))
+    assert z - bowl.deep_pad_point_obj[2] == pytest.approx(0.012)
+    # Taken across its whole rim (the compact bowl), and the other objects: no deeper grasp.
+    compact = BowlObject.compact("dip", 0.04)
+    for obj in (compact, SpoonObject("spoon"), LemonObject("lemon")):
+        assert obj.deep_pad_point_obj == obj.pad_point_obj
 
 
 def test_an_object_beyond_the_arms_reach_is_one_line() -> None:

@@ -15,7 +15,11 @@ Each object says where it rests and where it is grasped (:class:`GraspableObject
   gripper points down and closes its fingers along the world y axis, so every grasp point faces
   a feature whose width along y (``grasp_width_m``) lies within the fingers' reach (the
   Rethink gripper: 1.3 cm fully closed .. 5.9 cm open between the pads; its pads reach 3.3 cm
-  up from their lower edges, its fingertips 4 mm below them).
+  up from their lower edges, its fingertips 4 mm below them);
+* ``deep_pad_point_obj``: the same, as deep as the object allows the pads to go, for fingers
+  hinged at torque-limited knuckles (the JACO hand), which squeeze hardest near the knuckle
+  and whose curled tips can carry an object from below; the pad point where nothing allows
+  deeper.
 
 All sizes are in m, masses in kg. Frictions are MuJoCo's (sliding, torsional m, rolling m); the
 fingers' own collision geoms have friction 0 and MuJoCo takes the larger of the two, so an
@@ -71,6 +75,12 @@ class GraspableObject(Protocol):
     @property
     def pad_point_obj(self) -> Point3:
         """The midpoint of the finger pads' lower edges at the grasp pose, object frame, m."""
+        ...
+
+    @property
+    def deep_pad_point_obj(self) -> Point3:
+        """The lowest the pads' lower edges may go at the grasp pose, object frame, m (the pad
+        point where nothing allows deeper)."""
         ...
 
     @property
@@ -253,6 +263,13 @@ class BowlObject(CompositeObject):
             if grasp_across
             else (0.0, (inner_wall_r + rim_radius) / 2.0, half_h - 0.012)
         )
+        # Down the steep upper wall to 1 mm above its shoulder: the fingers inside reach the
+        # flared lower wall, which overhangs them.
+        self._deep_pad_point: Point3 = (
+            self._pad_point
+            if grasp_across
+            else (self._pad_point[0], self._pad_point[1], bottom + shoulder_z + 0.001)
+        )
         self._grasp_width = 2.0 * rim_radius if grasp_across else rim_radius - inner_wall_r
         self._rest_height = half_h
         self._footprint = rim_radius
@@ -291,6 +308,14 @@ class BowlObject(CompositeObject):
         whole rim edge); taken across, over the centre, 1.6 cm below the rim top (the pads
         cover the rim's edges and the top of the outer wall)."""
         return self._pad_point
+
+    @property
+    def deep_pad_point_obj(self) -> Point3:
+        """Taken by the rim, the pad point lowered to 1 mm above the shoulder (2.4 cm below
+        the rim top for the default bowl): a hinged finger inside the bowl then curls onto the
+        flared lower wall, which rests on its tip, and the one outside presses the rim's
+        edge near its knuckle; taken across, the pad point."""
+        return self._deep_pad_point
 
     @property
     def grasp_width_m(self) -> float:
@@ -413,6 +438,11 @@ class SpoonObject(CompositeObject):
         return self._pad_point
 
     @property
+    def deep_pad_point_obj(self) -> Point3:
+        """The pad point: nothing on it allows a deeper grasp."""
+        return self.pad_point_obj
+
+    @property
     def grasp_width_m(self) -> float:
         return self._grasp_width
 
@@ -476,6 +506,11 @@ class LemonObject(MujocoXMLObject):
         return (0.0, 0.0, -0.008)
 
     @property
+    def deep_pad_point_obj(self) -> Point3:
+        """The pad point: nothing on it allows a deeper grasp."""
+        return self.pad_point_obj
+
+    @property
     def grasp_width_m(self) -> float:
         return self._grasp_width
 
@@ -513,6 +548,11 @@ class MarkerObject(BoxObject):
     def pad_point_obj(self) -> Point3:
         """The pads' lower edges 1 cm below the cube's centre."""
         return (0.0, 0.0, -0.01)
+
+    @property
+    def deep_pad_point_obj(self) -> Point3:
+        """The pad point: nothing on it allows a deeper grasp."""
+        return self.pad_point_obj
 
     @property
     def grasp_width_m(self) -> float:

@@ -155,6 +155,11 @@ class ModelObject(MujocoXMLObject):
         return self._pad_point
 
     @property
+    def deep_pad_point_obj(self) -> tuple[float, float, float]:
+        """The pad point: a model's bounding box says nothing of a deeper grasp."""
+        return self._pad_point
+
+    @property
     def footprint_radius_m(self) -> float:
         return self._footprint
 

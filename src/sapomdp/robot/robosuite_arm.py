@@ -97,6 +97,12 @@ _GRASP_TURNS_RAD = tuple(
 )
 #: The most the fingers' closing axis turns about the vertical per control step, rad.
 _TURN_STEP_RAD = math.radians(12.0)
+#: robosuite's gripper classes (and their subclasses) whose fingers are hinged at the knuckles
+#: with torque-limited joints (the JACO hands: 0.3 N m a finger): a contact near the fingertip
+#: is squeezed least, so they take an object as deep as it allows (``deep_pad_point_obj``),
+#: where their curled tips can carry it from below. The Rethink, Panda and Robotiq fingers
+#: close parallel pads.
+_HINGED_FINGER_GRIPPERS = frozenset({"JacoThreeFingerGripperBase"})
 
 
 def table_frame(robot: RobotName | str) -> WorkspaceFrame:
@@ -136,6 +142,9 @@ class GripperGeometry:
             y_max) bounding its geoms' lowest ``pad_length_m`` (the part that comes down
             beside the object), world axes relative to the grip site with the fingers closing
             along y, m.
+        hinged: the fingers are hinged at torque-limited knuckles (the JACO hand's), so a grasp
+            puts the pads at an object's ``deep_pad_point_obj`` instead of its
+            ``pad_point_obj``.
     """
 
     tip_depth_m: float
@@ -146,6 +155,7 @@ class GripperGeometry:
     shoulder_world: tuple[float, float, float]
     closing: tuple[tuple[float, float], ...] = ()
     finger_footprints: tuple[tuple[float, float, float, float], ...] = ()
+    hinged: bool = False
 
     def tip_depth_until(self, width_m: float) -> float:
         """The deepest any finger geom reaches below the grip site while closing on an object
@@ -586,6 +596,7 @@ class RobosuiteArm:
             shoulder_world=(x, y, z),
             closing=tuple(closing),
             finger_footprints=tuple(footprints),
+            hinged=any(c.__name__ in _HINGED_FINGER_GRIPPERS for c in type(self._gripper).__mro__),
         )
 
     def _check_objects_graspable(self) -> None:
@@ -870,7 +881,8 @@ class RobosuiteArm:
         return np.array(xmat[:, 2], dtype=np.float64)
 
     def grasp_point_ws(self, name: str) -> Vec3:
-        """Where the grip site goes to grasp object ``name``: its ``pad_point_obj`` on the
+        """Where the grip site goes to grasp object ``name``: its ``pad_point_obj`` (its
+        ``deep_pad_point_obj`` for :attr:`GripperGeometry.hinged` fingers) on the
         body's current position and heading (yaw), raised by the depth of the gripper's pads
         where they meet the object's grasp width (the pads' lower edges then are at the pad
         point), but no lower than :meth:`grasp_floor_ws` (the fingertips clear the table);
@@ -879,7 +891,7 @@ class RobosuiteArm:
         xmat = np.asarray(self.mj_data.xmat[body]).reshape(3, 3)
         yaw = math.atan2(float(xmat[1, 0]), float(xmat[0, 0]))
         obj = self._env.scene_objects[name]
-        gx, gy, gz = obj.pad_point_obj
+        gx, gy, gz = obj.deep_pad_point_obj if self.gripper.hinged else obj.pad_point_obj
         c, s = math.cos(yaw), math.sin(yaw)
         offset = np.array([c * gx - s * gy, s * gx + c * gy, gz + self.gripper.pad_depth_m])
         point = self.frame.to_workspace(self.object_position_world(name) + offset)
