@@ -16,6 +16,14 @@ the robot does not go their way; ``CONSISTENT`` is then the open-loop presser an
 ``INCONSISTENT`` presses random keys at the open-loop rate: the filter infers the operator's
 kind with the goal. A key repeated while it is held (``ReactiveSilence.hold_steps``) is one
 press: it is evidence about the goal but leaves each mode's probability where it was.
+
+With a second goal-switch rate (``belief.fast_switch_probability``) the filter also tracks at
+which of two rates the operator changes goals (``switch_regimes = 2``): the joint's rows are
+the modes under the model's rate, then the same modes under the fast one, each block predicted
+with its own rate. The regime is fixed for an episode, so its probability moves only by how
+well each block predicted the inputs: an operator who keeps to a goal makes the slow regime
+likely (the belief can then concentrate as under that rate alone), one whose keys turn away
+from a goal the belief held makes the fast one likely (and the prior erodes faster).
 """
 
 from __future__ import annotations
@@ -54,10 +62,12 @@ class GoalEntry(NamedTuple):
 class GoalBelief:
     """Known end-effector position ``ee`` (m) and an exact joint belief over
     (operator mode × goal), log-probabilities of shape (2, N) — consistent, inconsistent — or
-    (3, N) under adaptive silence (open-loop, inconsistent, reactive). ``history``: under
-    reactive or adaptive silence the positions before ``ee``, oldest first (H, 3), m; else
-    ``None``. ``held_key``, ``hold_left``: under adaptive silence the key of the press still
-    being held and for how many more steps its repeats are the same press (0, 0: none)."""
+    (3, N) under adaptive silence (open-loop, inconsistent, reactive); with two switch regimes
+    (module docstring) those rows under the slow rate, then under the fast one (4 or 6, N).
+    ``history``: under reactive or adaptive silence the positions before ``ee``, oldest first
+    (H, 3), m; else ``None``. ``held_key``, ``hold_left``: under adaptive silence the key of
+    the press still being held and for how many more steps its repeats are the same press
+    (0, 0: none). ``switch_regimes``: 1, or 2 with a fast switch rate."""
 
     ee: FloatArray
     log_joint: FloatArray
@@ -66,6 +76,7 @@ class GoalBelief:
     history: FloatArray | None = None
     held_key: int = 0
     hold_left: int = 0
+    switch_regimes: int = 1
 
     @classmethod
     def from_prior(
@@ -76,19 +87,43 @@ class GoalBelief:
         positions: FloatArray,
         inconsistency_prior: float = 0.0,
         silence: ReactiveSilence | None = None,
+        fast_switch_prior: float | None = None,
     ) -> GoalBelief:
         """The prior at ``ee``; with a ``silence`` model the history starts at ``ee``. Under
         adaptive silence the modes' prior is ``(1 − ι)(1 − ρ)``, ``ι``, ``(1 − ι)ρ`` (``ι`` the
-        inconsistency prior, ``ρ = silence.reactive_prior``)."""
+        inconsistency prior, ``ρ = silence.reactive_prior``). With ``fast_switch_prior`` ``φ``
+        (two switch regimes) those weights times ``1 − φ``, then times ``φ``."""
         weights = [1.0 - inconsistency_prior, inconsistency_prior]
         if silence is not None and silence.adaptive:
             rho = silence.reactive_prior
             weights = [weights[0] * (1.0 - rho), inconsistency_prior, weights[0] * rho]
+        regimes = 1
+        if fast_switch_prior is not None:
+            weights = [w * (1.0 - fast_switch_prior) for w in weights] + [
+                w * fast_switch_prior for w in weights
+            ]
+            regimes = 2
         with np.errstate(divide="ignore"):
             mode = np.log(weights)
         ee = np.asarray(ee, np.float64)
         history = None if silence is None else silence.initial_history(ee)
-        return cls(ee, mode[:, None] + goal_prior.log_probs, names, positions, history)
+        return cls(
+            ee,
+            mode[:, None] + goal_prior.log_probs,
+            names,
+            positions,
+            history,
+            switch_regimes=regimes,
+        )
+
+    @property
+    def modes(self) -> int:
+        """Operator modes per switch regime: 2, or 3 under adaptive silence."""
+        return self.log_joint.shape[0] // self.switch_regimes
+
+    def mode_rows(self, mode: int) -> FloatArray:
+        """The rows of ``log_joint`` of operator mode ``mode`` (one per switch regime)."""
+        return self.log_joint[mode :: self.modes]
 
     @functools.cached_property
     def goals(self) -> CategoricalBelief:
@@ -97,20 +132,25 @@ class GoalBelief:
 
     @functools.cached_property
     def _goal_log_marginal(self) -> FloatArray:
-        """Log-marginal over goals (N,): the modes summed out."""
-        marginal = np.logaddexp(self.log_joint[CONSISTENT], self.log_joint[INCONSISTENT])
-        if self.adaptive:
-            return np.logaddexp(marginal, self.log_joint[REACTIVE])
-        return marginal
+        """Log-marginal over goals (N,): the modes (and switch regimes) summed out."""
+        return np.logaddexp.reduce(self.log_joint, axis=0)
 
     @property
     def adaptive(self) -> bool:
         """The joint has the adaptive filter's third (reactive) mode."""
-        return self.log_joint.shape[0] > REACTIVE
+        return self.modes > REACTIVE
 
     @property
     def p_inconsistent(self) -> float:
-        return float(np.exp(np.logaddexp.reduce(self.log_joint[INCONSISTENT])))
+        return float(np.exp(np.logaddexp.reduce(self.mode_rows(INCONSISTENT).ravel())))
+
+    @property
+    def p_fast_switching(self) -> float:
+        """Probability that the operator switches goals at the fast rate (0 with one rate)."""
+        if self.switch_regimes == 1:
+            return 0.0
+        fast = np.logaddexp.reduce(self.log_joint[self.modes :].ravel())
+        return float(np.exp(fast - np.logaddexp.reduce(self.log_joint.ravel())))
 
     @property
     def p_reactive(self) -> float:
@@ -120,7 +160,7 @@ class GoalBelief:
         kind the prior rules out gives exactly 0 or 1."""
         if not self.adaptive:
             return 0.0
-        reactive = np.logaddexp.reduce(self.log_joint[REACTIVE])
+        reactive = np.logaddexp.reduce(self.mode_rows(REACTIVE).ravel())
         return float(np.exp(reactive - np.logaddexp.reduce(self.log_joint.ravel())))
 
     @property
@@ -131,8 +171,11 @@ class GoalBelief:
         layout (:mod:`sapomdp.autonomy.compiled_dynamics`)."""
         if not self.adaptive:
             return self.goals.probs
-        open_loop = np.logaddexp(self.log_joint[CONSISTENT], self.log_joint[INCONSISTENT])
-        return np.exp(np.concatenate([open_loop, self.log_joint[REACTIVE]]))
+        open_loop = np.logaddexp.reduce(
+            np.concatenate([self.mode_rows(CONSISTENT), self.mode_rows(INCONSISTENT)]), axis=0
+        )
+        reactive = np.logaddexp.reduce(self.mode_rows(REACTIVE), axis=0)
+        return np.exp(np.concatenate([open_loop, reactive]))
 
     def sample(self, rng: np.random.Generator) -> SAState:
         """A planner state: the goal (and under adaptive silence whether the operator is
@@ -174,12 +217,15 @@ class GoalBeliefUpdater:
 
     The prediction keeps every goal at least ``ε/(N−1)`` likely, which is what lets a goal the
     evidence drove towards zero recover when the operator turns toward it. Under the
-    inconsistent mode a pressed key has probability ``1/n_keys`` whatever the goal.
+    inconsistent mode a pressed key has probability ``1/n_keys`` whatever the goal. A belief
+    with two switch regimes predicts its fast block with ``fast_switch_probability``.
     """
 
     likelihood: IntentLikelihood
     switch_probability: float
     n_keys: int
+    #: the fast regime's goal-switch probability per step (0: one regime)
+    fast_switch_probability: float = 0.0
     #: the grasp request's input index (``None``: the model has none)
     grasp_input: int | None = None
     #: goal threshold of the grasp request's evidence, m (:func:`grasp_request_log_likelihood`)
@@ -238,7 +284,21 @@ class GoalBeliefUpdater:
             return None
         return self.silence.log_factors(belief.history, belief.ee, operator_input, belief.positions)
 
-    def _predict(self, log_joint: FloatArray) -> FloatArray:
+    def _predict(self, log_joint: FloatArray, regimes: int = 1) -> FloatArray:
+        """The prediction of :meth:`_predict_at` with the model's rate, and with two switch
+        regimes the fast block's with the fast rate."""
+        if regimes == 1:
+            return self._predict_at(log_joint, self.switch_probability)
+        modes = log_joint.shape[0] // regimes
+        return np.concatenate(
+            [
+                self._predict_at(log_joint[:modes], self.switch_probability),
+                self._predict_at(log_joint[modes:], self.fast_switch_probability),
+            ]
+        )
+
+    @staticmethod
+    def _predict_at(log_joint: FloatArray, eps: float) -> FloatArray:
         """``b'(j) = c·b(j) + ε/(N−1)·m`` per mode (``c = 1 − εN/(N−1)``, ``m`` the mode's
         mass), in log space.
 
@@ -251,7 +311,6 @@ class GoalBeliefUpdater:
         mass.
         """
         n = log_joint.shape[1]
-        eps = self.switch_probability
         if n == 1 or eps == 0.0:
             return log_joint
         keep = 1.0 - eps * n / (n - 1)  # share of b(j) itself; ≤ 0 once ε ≥ (n−1)/n
@@ -290,18 +349,22 @@ class GoalBeliefUpdater:
         :meth:`with_hold` and :meth:`BeliefFilter.update_direction` track the held press."""
         loglik = np.asarray(consistent_log_likelihood, dtype=np.float64)
         evidence = np.tile(loglik, (belief.log_joint.shape[0], 1))
-        evidence[INCONSISTENT] = random_log_likelihood
+        evidence[INCONSISTENT :: belief.modes] = random_log_likelihood
         joint = belief.log_joint + evidence
         if silence_log_factors is not None:
-            joint = joint + silence_log_factors
+            factors = np.asarray(silence_log_factors)
+            if factors.ndim == 2 and belief.switch_regimes > 1:
+                factors = np.tile(factors, (belief.switch_regimes, 1))
+            joint = joint + factors
         joint = log_normalize(joint.ravel()).reshape(joint.shape)
         history = belief.history
         if self.silence is not None and history is not None:
             history = self.silence.shifted(history, belief.ee)
         return GoalBelief(
             np.asarray(ee_after, dtype=np.float64),
-            self._predict(joint),
+            self._predict(joint, belief.switch_regimes),
             belief.names,
             belief.positions,
             history,
+            switch_regimes=belief.switch_regimes,
         )

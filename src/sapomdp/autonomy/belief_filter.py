@@ -65,6 +65,8 @@ class BeliefFilter:
             ``seed`` likelihood, which has no modes).
         direction_likelihood: scores a continuous command's direction (``None``: the
             ``seed`` likelihood, which scores the achieved motion as for a key).
+        fast_switch_prior: prior probability of the fast switch regime (``None``: one
+            regime, the model's switch rate).
     """
 
     updater: GoalBeliefUpdater
@@ -73,6 +75,7 @@ class BeliefFilter:
     goal_points: FloatArray
     inconsistency_prior: float
     direction_likelihood: DirectionLikelihood | None
+    fast_switch_prior: float | None = None
 
     def initial(self, ee: FloatArray) -> GoalBelief:
         """The prior at the end-effector position ``ee`` (m): under reactive or adaptive
@@ -84,6 +87,7 @@ class BeliefFilter:
             self.goal_points,
             self.inconsistency_prior,
             self.updater.silence,
+            self.fast_switch_prior,
         )
 
     def update(self, belief: GoalBelief, ee_after: FloatArray, operator_input: int) -> GoalBelief:
@@ -162,9 +166,11 @@ class BeliefFilter:
 
 
 def make_belief_filter(config: SAConfig, model: SharedAutonomyPOMDP) -> BeliefFilter:
-    """The filter of ``config.belief`` for ``model``: its likelihood, goal-switch probability,
-    grasp request and silence model (the planner's: the model and the filter share it)."""
+    """The filter of ``config.belief`` for ``model``: its likelihood, goal-switch probability
+    (and a fast one, ``belief.fast_switch_probability``), grasp request and silence model (the
+    planner's: the model and the filter share it)."""
     uses_modes = config.belief.likelihood is Likelihood.PROGRESS
+    fast = config.belief.fast_switch_probability
     updater = GoalBeliefUpdater(
         make_likelihood(config, model),
         config.model.goal_switch_probability,
@@ -172,6 +178,7 @@ def make_belief_filter(config: SAConfig, model: SharedAutonomyPOMDP) -> BeliefFi
         grasp_input=model.grasp,
         grasp_threshold=model.goal_threshold,
         silence=model.silence,
+        fast_switch_probability=fast,
     )
     return BeliefFilter(
         updater=updater,
@@ -184,4 +191,5 @@ def make_belief_filter(config: SAConfig, model: SharedAutonomyPOMDP) -> BeliefFi
             if uses_modes
             else None
         ),
+        fast_switch_prior=config.belief.fast_switch_prior if fast > 0.0 else None,
     )

@@ -482,6 +482,19 @@ class BeliefConfig(Section):
         unit="s",
         bounds=_REACTION,
     )
+    fast_switch_probability: float = setting(
+        0.0,
+        doc="A second goal-switch rate per step the filter weighs against "
+        "model.goal_switch_probability by how well each predicts the operator's inputs "
+        "(0: none, the model's rate alone).",
+        bounds="[0, 1)",
+    )
+    fast_switch_prior: float = setting(
+        0.5,
+        doc="With fast_switch_probability > 0: prior probability that the operator switches "
+        "goals at that rate.",
+        bounds="(0, 1)",
+    )
 
     def check(self) -> None:
         require(
