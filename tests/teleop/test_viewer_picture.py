@@ -120,12 +120,17 @@ def shot_when(
     window: str,
     path: Path,
     ready: Callable[[NDArray[np.uint8]], bool],
+    app: subprocess.Popen[str],
     timeout_s: float = HANG_CEILING_S,
 ) -> NDArray[np.uint8]:
     """Screenshots of ``window`` until one satisfies ``ready`` (the machine may be busy: the
-    viewer draws what the last sync copied, a little later); fails after ``timeout_s``."""
+    viewer draws what the last sync copied, a little later); fails at once if the viewer
+    ``app`` has exited, else after ``timeout_s``."""
     deadline = time.monotonic() + timeout_s
     while True:
+        assert app.poll() is None, (
+            f"{path.name}: the viewer exited (status {app.returncode}) before the picture was ready"
+        )
         try:
             rgb = screenshot(display, window, path)
         except subprocess.CalledProcessError:  # xwd of a window being resized (seen at load 30)
@@ -155,7 +160,7 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
             "--out",
             str(out),
             "--max-seconds",
-            "90",
+            str(2 * HANG_CEILING_S),  # a ceiling only: the test quits the session itself
             *ASSIST_FROM_START,
         ],
         env=teleop_env(xvfb),
@@ -168,7 +173,7 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
     try:
         window = viewer_window(xvfb, app, name="MuJoCo :")  # titled once the model is loaded
         xdotool(xvfb, "windowfocus", "--sync", window)
-        before = shot_when(xvfb, window, tmp_path / "before.png", framed)
+        before = shot_when(xvfb, window, tmp_path / "before.png", framed, app)
         for _ in range(8):  # +y, toward the spoon
             xdotool(xvfb, "key", "KP_4")
             time.sleep(0.2)
@@ -180,7 +185,7 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
             panel = ocr(tmp_path / "after.png", f"{w * 3 // 4}x{h // 2}+0+0", tmp_path)
             return all(reads(word, panel) for word in PANEL_WORDS)
 
-        after = shot_when(xvfb, window, tmp_path / "after.png", shows_panel)
+        after = shot_when(xvfb, window, tmp_path / "after.png", shows_panel, app)
         xdotool(xvfb, "key", "KP_Divide")  # help on
         w = after.shape[1]
         help_text = ""
@@ -191,9 +196,9 @@ def test_viewer_picture_shows_the_arm_moving_and_a_readable_overlay(
             help_text = ocr(tmp_path / "help.png", f"{w // 3}x{rgb.shape[0]}+0+0", tmp_path)
             return all(reads(w, help_text) for w in ("reset", "hide", "help", "quit", "summary"))
 
-        shot_when(xvfb, window, tmp_path / "help.png", shows_help)
+        shot_when(xvfb, window, tmp_path / "help.png", shows_help, app)
         xdotool(xvfb, "windowsize", "--sync", window, "480", "640")  # narrow, portrait
-        narrow = shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480))
+        narrow = shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480), app)
         xdotool(xvfb, "key", "KP_Subtract")
         stdout, stderr = app.communicate(timeout=60)
     finally:
@@ -242,14 +247,15 @@ def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> 
     back by OCR up to its last word."""
     app = subprocess.Popen(
         [sys.executable, "-m", "sapomdp.commands.teleop", "--out", str(tmp_path / "session"),
-         "--max-seconds", "120", "--set", "scene.ee_start=[0.7, 0.16, 0.88]"],
+         "--max-seconds", str(2 * HANG_CEILING_S),  # a ceiling: the test quits it
+         "--set", "scene.ee_start=[0.7, 0.16, 0.88]"],
         env=teleop_env(xvfb), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         start_new_session=True, preexec_fn=die_with_parent,
     )  # fmt: skip
     try:
         window = viewer_window(xvfb, app, name="MuJoCo :")
         xdotool(xvfb, "windowsize", "--sync", window, "480", "640")
-        shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480))
+        shot_when(xvfb, window, tmp_path / "narrow.png", _drawn_at(640, 480), app)
         xdotool(xvfb, "windowfocus", "--sync", window)
         xdotool(xvfb, "key", "KP_Enter")
         panel = ""
@@ -263,7 +269,7 @@ def test_the_post_grasp_line_fits_a_narrow_window(xvfb: str, tmp_path: Path) -> 
             # "grasping the lemon: lift..." as "grasped"/"lifted" (seen in a suite run)
             return all(reads(w, panel) for w in POST_GRASP_WORDS)
 
-        shot_when(xvfb, window, tmp_path / "grasped.png", grasped)
+        shot_when(xvfb, window, tmp_path / "grasped.png", grasped, app)
         xdotool(xvfb, "key", "KP_Subtract")
         app.communicate(timeout=60)
     finally:
