@@ -10,12 +10,15 @@ from hypothesis import strategies as st
 
 from sapomdp.autonomy.belief import GoalBelief
 from sapomdp.autonomy.belief_filter import BeliefFilter, make_belief_filter
+from sapomdp.autonomy.geometry import directions
 from sapomdp.autonomy.goal_set import with_goal_set
 from sapomdp.autonomy.model import SharedAutonomyPOMDP
-from sapomdp.config import load
+from sapomdp.config import Space, load
 
 STEP = 0.01  #: the model's step, m
-#: input indices of the kinematic model's keys: +x, +y, -y
+#: the model's key directions, by input index (0: none)
+DIRECTIONS = directions(Space.THREE_D)
+#: input indices of the keys: +x, +y, -y
 PLUS_X, PLUS_Y, MINUS_Y = 1, 3, 4
 SILENCES = ["ignore", "reactive", "adaptive"]
 
@@ -57,14 +60,6 @@ def _keys_toward(belief: GoalBelief, goal: str, steps: int) -> list[int]:
         keys.append(key)
         ee = ee + STEP * DIRECTIONS[key]
     return keys
-
-
-DIRECTIONS = {
-    0: np.zeros(3),
-    PLUS_X: np.array([1.0, 0.0, 0.0]),
-    PLUS_Y: np.array([0.0, 1.0, 0.0]),
-    MINUS_Y: np.array([0.0, -1.0, 0.0]),
-}
 
 
 @pytest.mark.parametrize("silence", SILENCES)
