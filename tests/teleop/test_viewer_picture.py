@@ -40,8 +40,11 @@ def bbox(mask: NDArray[np.bool_]) -> tuple[int, int, int, int]:
 
 def ocr(image: Path, crop: str, work: Path) -> str:
     """Text tesseract reads in the ``crop`` (ImageMagick geometry) of ``image``: enlarged 4×,
-    made black on white (the labels are white on black) at two thresholds, thickened a little;
-    the two readings joined (the label font is small: each threshold misreads some letters)."""
+    made black on white (the labels are white on black) at two thresholds, thickened a little,
+    each read as a block of text and as sparse text; the four readings joined (the label font
+    is small: each threshold misreads some letters, and each way of segmenting some lines — as
+    a block, "lemon" beside its row of bar dots was read "perro" on a still frame in a suite
+    run; as sparse text, the help's last word was missed)."""
     readings = []
     for threshold in ("50%", "75%"):
         prepared = work / f"{image.stem}-ocr-{threshold[:2]}.png"
@@ -67,14 +70,15 @@ def ocr(image: Path, crop: str, work: Path) -> str:
             check=True,
             timeout=60,
         )
-        out = subprocess.run(
-            ["tesseract", str(prepared), "-", "--psm", "6"],
-            capture_output=True,
-            text=True,
-            check=True,
-            timeout=60,
-        )
-        readings.append(out.stdout.lower())
+        for segmentation in ("6", "11"):  # a uniform block of text; sparse text
+            out = subprocess.run(
+                ["tesseract", str(prepared), "-", "--psm", segmentation],
+                capture_output=True,
+                text=True,
+                check=True,
+                timeout=60,
+            )
+            readings.append(out.stdout.lower())
     return "\n".join(readings)
 
 
