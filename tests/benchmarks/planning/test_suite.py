@@ -18,8 +18,10 @@ from sapomdp.benchmarks.planning.suite import (
     MatchedTarget,
     Suite,
     analyze,
+    analyze_families,
     better_target,
     compare_rows,
+    evaluate_targets,
     load_suite,
     matched_target,
     never_worse_target,
@@ -160,6 +162,43 @@ def test_targets_see_a_significant_shortfall_and_a_significant_gain(tmp_path: Pa
     # pomcp has 2..9 fewer inputs on all 8 layouts: Wilcoxon exact p = 2/256
     assert better.met and any("inputs" in d and "p = 0.00781" in d for d in better.detail)
     assert not better_target(cells, "hindsight", "pomcp").met
+
+
+def test_a_family_pools_its_cells_paired_by_cell_and_seed(tmp_path: Path) -> None:
+    suite = _suite(
+        tmp_path,
+        SUITE.replace('scenario = ["family-spread", "family-clutter"]', 'scenario = ["f"]').replace(
+            '"operator.kind" = ["reactive"]', '"operator.kind" = ["reactive", "switching"]'
+        ),
+    )
+    rows = []
+    for k, kind in enumerate(("reactive", "switching")):  # the same seeds in both cells
+        for s in range(4):  # pomcp 1..8 inputs fewer than hindsight, a different number each
+            for method, inputs in (("pomcp", 10), ("hindsight", 11 + s + 4 * k), ("teleop", 30)):
+                rows.append({**_row(s, method, True, inputs), "operator.kind": kind})
+    results = _results(rows)
+    cells, families = analyze(results, suite), analyze_families(results, suite)
+    assert [c.labels["operator.kind"] for c in cells] == ["reactive", "switching"]
+    assert [f.labels for f in families] == [
+        {"scenario": "f", "operator.kind": "pooled (reactive, switching)"}
+    ]
+    (family,) = families
+    assert [m.episodes for m in family.methods] == [8, 8, 8]
+    pooled = family.comparisons[0]
+    assert (pooled.a, pooled.b, pooled.operator_inputs.n) == ("pomcp", "hindsight", 8)
+    assert pooled.operator_inputs.mean_difference.estimate == pytest.approx(-4.5)
+    # 4 tables per cell: exact Wilcoxon p = 2/16 each; 8 pooled: 2/256
+    per_cell, per_family = (
+        t for t in evaluate_targets(cells, suite, families) if "better" in t.name
+    )
+    assert not per_cell.met and "p = 0.125" in per_cell.detail[1]
+    assert per_family.met and "some family" in per_family.name
+    assert "f, pooled (reactive, switching): inputs" in per_family.detail[0]
+    assert "p = 0.00781" in per_family.detail[0]
+    assert (
+        analyze_families(_results([r for r in rows if r["operator.kind"] == "reactive"]), suite)
+        == []
+    )
 
 
 def test_the_matched_target_compares_inputs_teleop_and_success(tmp_path: Path) -> None:

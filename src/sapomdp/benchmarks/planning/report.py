@@ -15,6 +15,7 @@ from sapomdp.benchmarks.planning.suite import (
     Suite,
     TargetOutcome,
     analyze,
+    analyze_families,
     evaluate_targets,
     load_suite,
     machine,
@@ -68,8 +69,10 @@ def markdown(
     cells: Sequence[CellReport],
     targets: Sequence[TargetOutcome],
     figures: Sequence[str],
+    families: Sequence[CellReport] = (),
 ) -> str:
-    """The report's Markdown text."""
+    """The report's Markdown text: targets, overview, figures, then every cell and every
+    pooled family."""
     spec = suite.spec
     m = machine()
     lines = [
@@ -105,11 +108,17 @@ def markdown(
     if not targets:
         lines.append("(none in this suite)")
     lines.append("")
-    lines += overview(cells, suite)
+    lines += overview([*cells, *families], suite)
     for name in figures:
         lines.append(f"![{name}]({name})")
     lines.append("")
-    for cell in cells:
+    if families:
+        lines += [
+            "Families: each scenario's cells pooled, the pairs matched by cell and seed "
+            "(sections at the end).",
+            "",
+        ]
+    for cell in [*cells, *families]:
         title = ", ".join(f"{k} = {v}" for k, v in cell.labels.items())
         lines += [
             f"## {title}",
@@ -238,6 +247,7 @@ def plot_paired(cells: Sequence[CellReport], pairs: Sequence[tuple[str, str]], o
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     fig, axes = plt.subplots(
         len(pairs),
@@ -276,6 +286,7 @@ def plot_paired(cells: Sequence[CellReport], pairs: Sequence[tuple[str, str]], o
             ax.invert_yaxis()
             what = "Δ success rate" if metric == "success" else "Δ operator inputs"
             ax.set_title(f"{a} − {b}: {what}", fontsize=9)
+            ax.xaxis.set_major_locator(MaxNLocator(nbins=5))  # long tick labels must not overlap
             ax.tick_params(axis="x", labelsize=7)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
@@ -289,18 +300,20 @@ def write_benchmark_report(suite: Suite, out_dir: Path) -> Path:
     """Write ``benchmark.md``, ``benchmark.json`` and the figures from ``out_dir/results.csv``."""
     results = read_results(out_dir / RESULTS_NAME)
     cells = analyze(results, suite)
-    targets = evaluate_targets(cells, suite)
+    families = analyze_families(results, suite)
+    targets = evaluate_targets(cells, suite, families)
     figures = ["success.png", "inputs.png"]
     plot_methods(cells, out_dir / "success.png", "success")
     plot_methods(cells, out_dir / "inputs.png", "inputs")
     if suite.pairs:
-        plot_paired(cells, suite.pairs, out_dir / "paired.png")
+        plot_paired([*cells, *families], suite.pairs, out_dir / "paired.png")
         figures.append("paired.png")
     report = out_dir / "benchmark.md"
     report.write_text(
-        markdown(results, suite, cells, targets, figures).rstrip() + "\n", encoding="utf-8"
+        markdown(results, suite, cells, targets, figures, families).rstrip() + "\n",
+        encoding="utf-8",
     )
-    payload = report_payload(results, suite, cells, targets)
+    payload = report_payload(results, suite, cells, targets, families)
     (out_dir / "benchmark.json").write_text(json.dumps(payload, indent=1) + "\n", encoding="utf-8")
     return report
 

@@ -29,7 +29,9 @@ every cell (the sweep's grid gets a ``method`` key whose values are the methods'
 episode is a sweep episode (resumable, ``--backend ray``; the same seed gives the same layout
 for every method, so the methods meet the same tables). Budgets must be simulation
 counts (``planner.budget_seconds = 0``), so the results do not depend on the machine.
-Statistics: :mod:`sapomdp.experiments.paired`.
+When a scenario has several cells (one per operator, ...), the report also pools them into
+its **family** (:func:`analyze_families`: the pairs matched by cell and seed) and checks
+``better`` there too. Statistics: :mod:`sapomdp.experiments.paired`.
 """
 
 from __future__ import annotations
@@ -38,10 +40,10 @@ import dataclasses
 import math
 import platform
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from sapomdp.config.scenarios import check_key
 from sapomdp.errors import UserError
@@ -65,6 +67,9 @@ BINARY_METRICS = ("success", "wrong_grasp")
 NUMERIC_METRICS = ("operator_inputs", "time_to_goal_s")
 
 Pair = tuple[str, str]
+#: What pairs two methods' episodes: the seed in a cell; the cell and the seed in a family.
+FamilyKey = tuple[tuple[str, ...], int]
+PairKey = TypeVar("PairKey", int, FamilyKey)
 
 
 @dataclass(frozen=True)
@@ -221,6 +226,19 @@ def _cells(results: Results, suite: Suite) -> dict[tuple[str, ...], dict[str, di
     return out
 
 
+def _grid_rank(suite: Suite) -> Callable[[tuple[str, ...]], tuple[int, ...]]:
+    """Sort key putting cells in the grid's order (values the grid does not list last)."""
+    order = {k: [format_value(v) for v in suite.spec.grid.get(k, ())] for k in suite.cell_keys}
+
+    def rank(cell: tuple[str, ...]) -> tuple[int, ...]:
+        return tuple(
+            order[k].index(v) if v in order[k] else len(order[k])
+            for k, v in zip(suite.cell_keys, cell, strict=True)
+        )
+
+    return rank
+
+
 def _number(row: Row, column: str) -> float | None:
     text = row.get(column, "")
     return None if text == "" else float(text)
@@ -281,9 +299,10 @@ def _summary(method: str, rows: Sequence[Row]) -> MethodSummary:
 
 
 def compare_rows(
-    a: str, b: str, rows_a: Mapping[int, Row], rows_b: Mapping[int, Row]
+    a: str, b: str, rows_a: Mapping[PairKey, Row], rows_b: Mapping[PairKey, Row]
 ) -> PairComparison:
-    """Pair ``a``'s and ``b``'s episodes by seed (the seeds both have) and compare them."""
+    """Pair ``a``'s and ``b``'s episodes by seed (the seeds both have; in a pooled family, by
+    cell and seed) and compare them."""
     seeds = sorted(set(rows_a) & set(rows_b))
     ra, rb = [rows_a[s] for s in seeds], [rows_b[s] for s in seeds]
     both = [
@@ -308,31 +327,56 @@ def compare_rows(
     )
 
 
+def _report(
+    labels: dict[str, str], methods: Mapping[str, Mapping[PairKey, Row]], suite: Suite
+) -> CellReport:
+    summaries = [
+        _summary(m, list(methods[m].values())) for m in suite.method_labels() if m in methods
+    ]
+    comparisons = [
+        compare_rows(a, b, methods[a], methods[b])
+        for a, b in suite.pairs
+        if a in methods and b in methods
+    ]
+    return CellReport(labels, summaries, comparisons)
+
+
 def analyze(results: Results, suite: Suite) -> list[CellReport]:
     """Every cell's method summaries and paired comparisons, in the grid's order."""
     by_cell = _cells(results, suite)
-    order = {k: [format_value(v) for v in suite.spec.grid.get(k, ())] for k in suite.cell_keys}
+    return [
+        _report(dict(zip(suite.cell_keys, cell, strict=True)), by_cell[cell], suite)
+        for cell in sorted(by_cell, key=_grid_rank(suite))
+    ]
 
-    def rank(cell: tuple[str, ...]) -> tuple[int, ...]:
-        return tuple(
-            order[k].index(v) if v in order[k] else len(order[k])
-            for k, v in zip(suite.cell_keys, cell, strict=True)
-        )
 
+def analyze_families(results: Results, suite: Suite) -> list[CellReport]:
+    """Per scenario (a family of tables), its cells pooled: each method's episodes over every
+    value of the other grid keys (the operators, ...), paired by cell and seed. The issue's
+    targets are per family; a pooled test has the power of all its cells' tables. Empty when
+    no family has more than one cell."""
+    by_cell = _cells(results, suite)
+    if SCENARIO_KEY not in suite.cell_keys:
+        return []
+    at = suite.cell_keys.index(SCENARIO_KEY)
+    pooled: dict[str, dict[str, dict[FamilyKey, Row]]] = {}
+    members: dict[str, list[tuple[str, ...]]] = {}
+    for cell in sorted(by_cell, key=_grid_rank(suite)):
+        family = cell[at]
+        members.setdefault(family, []).append(cell)
+        for method, rows in by_cell[cell].items():
+            target = pooled.setdefault(family, {}).setdefault(method, {})
+            target.update(((cell, seed), row) for seed, row in rows.items())
+    if all(len(cells) < 2 for cells in members.values()):
+        return []
     reports = []
-    for cell in sorted(by_cell, key=rank):
-        methods = by_cell[cell]
-        summaries = [
-            _summary(m, list(methods[m].values())) for m in suite.method_labels() if m in methods
-        ]
-        comparisons = [
-            compare_rows(a, b, methods[a], methods[b])
-            for a, b in suite.pairs
-            if a in methods and b in methods
-        ]
-        reports.append(
-            CellReport(dict(zip(suite.cell_keys, cell, strict=True)), summaries, comparisons)
-        )
+    for family, cells in members.items():
+        labels = {SCENARIO_KEY: family}
+        for i, key in enumerate(suite.cell_keys):
+            if i != at:
+                values = list(dict.fromkeys(c[i] for c in cells))
+                labels[key] = f"pooled ({', '.join(values)})"
+        reports.append(_report(labels, pooled[family], suite))
     return reports
 
 
@@ -373,9 +417,11 @@ def never_worse_target(cells: Sequence[CellReport], a: str, b: str) -> TargetOut
     return TargetOutcome(f"{a} success >= {b} (every cell, no significant shortfall)", met, detail)
 
 
-def better_target(cells: Sequence[CellReport], a: str, b: str) -> TargetOutcome:
-    """Some cell where A has significantly (p < 0.05, paired) fewer wrong grasps or inputs;
-    Holm-adjusted p over every cell × both metrics is shown beside."""
+def better_target(
+    cells: Sequence[CellReport], a: str, b: str, scope: str = "cell"
+) -> TargetOutcome:
+    """Some cell (or family: ``scope``) where A has significantly (p < 0.05, paired) fewer
+    wrong grasps or inputs; Holm-adjusted p over every cell × both metrics is shown beside."""
     tests: list[tuple[str, float, bool]] = []
     for cell in cells:
         c = _find(cell, a, b)
@@ -406,7 +452,9 @@ def better_target(cells: Sequence[CellReport], a: str, b: str) -> TargetOutcome:
         for (text, p, good), q in zip(tests, adjusted, strict=True)
         if good and p < ALPHA
     ]
-    name = f"{a} significantly better than {b} (wrong grasps or inputs) in some cell"
+    name = f"{a} significantly better than {b} (wrong grasps or inputs) in some {scope}"
+    if scope == "family":
+        name += " (its cells pooled)"
     if hits:
         return TargetOutcome(name, True, hits)
     best = sorted(((p, text) for text, p, good in tests if good), key=lambda t: t[0])[:3]
@@ -443,10 +491,14 @@ def matched_target(cells: Sequence[CellReport], t: MatchedTarget) -> TargetOutco
     return TargetOutcome(name, met and seen, detail or ["no cell has all three methods yet"])
 
 
-def evaluate_targets(cells: Sequence[CellReport], suite: Suite) -> list[TargetOutcome]:
+def evaluate_targets(
+    cells: Sequence[CellReport], suite: Suite, families: Sequence[CellReport] = ()
+) -> list[TargetOutcome]:
+    """The suite's targets on its cells; ``better`` on its pooled families too, if any."""
     return [
         *(never_worse_target(cells, a, b) for a, b in suite.never_worse),
         *(better_target(cells, a, b) for a, b in suite.better),
+        *(better_target(families, a, b, "family") for a, b in suite.better if families),
         *(matched_target(cells, t) for t in suite.matched),
     ]
 
@@ -470,7 +522,11 @@ def machine() -> dict[str, Any]:
 
 
 def report_payload(
-    results: Results, suite: Suite, cells: Sequence[CellReport], targets: Sequence[TargetOutcome]
+    results: Results,
+    suite: Suite,
+    cells: Sequence[CellReport],
+    targets: Sequence[TargetOutcome],
+    families: Sequence[CellReport] = (),
 ) -> dict[str, Any]:
     """``benchmark.json``: everything in ``benchmark.md``, machine-readable."""
 
@@ -493,6 +549,7 @@ def report_payload(
             "cell_keys": list(suite.cell_keys),
             "alpha": ALPHA,
             "cells": [asdict(c) for c in cells],
+            "families": [asdict(f) for f in families],
             "targets": [asdict(t) for t in targets],
             "machine": machine(),
         }
