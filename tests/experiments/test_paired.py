@@ -16,6 +16,7 @@ from sapomdp.experiments.paired import (
     exact_mcnemar,
     holm,
     rank_biserial,
+    ratio_of_means,
 )
 
 
@@ -104,3 +105,40 @@ def test_rank_biserial_is_in_range_and_antisymmetric(diffs: list[int]) -> None:
         return
     assert r is not None and -1.0 <= r <= 1.0
     assert rank_biserial([-float(d) for d in diffs]) == pytest.approx(-r)
+
+
+def test_ratio_of_means_is_exact_when_every_pair_has_the_same_ratio() -> None:
+    b = [4.0, 7.0, 9.0, 12.0, 30.0]
+    iv = ratio_of_means([1.1 * x for x in b], b)
+    assert iv.estimate == pytest.approx(1.1)
+    assert iv.low == pytest.approx(1.1) and iv.high == pytest.approx(1.1)
+
+
+def test_ratio_of_means_agrees_with_scipys_paired_bootstrap() -> None:
+    rng = np.random.default_rng(3)
+    b = rng.poisson(9.0, 200).astype(float) + 1.0
+    a = b * rng.lognormal(0.05, 0.2, 200)
+    ours = ratio_of_means(a, b)
+    theirs = scipy_stats.bootstrap(
+        (a, b),
+        lambda x, y, axis: x.mean(axis=axis) / y.mean(axis=axis),
+        paired=True,
+        vectorized=True,
+        n_resamples=10_000,
+        method="percentile",
+        random_state=np.random.default_rng(11),
+    ).confidence_interval
+    assert ours.estimate == pytest.approx(a.mean() / b.mean())
+    assert ours.low is not None and ours.high is not None
+    assert ours.low < ours.estimate < ours.high
+    # two independent 10 000-resample bootstraps: the same interval to Monte Carlo error
+    assert ours.low == pytest.approx(theirs.low, abs=0.01)
+    assert ours.high == pytest.approx(theirs.high, abs=0.01)
+    assert ratio_of_means(a, b) == ours  # a fixed seed: the same report twice
+
+
+def test_ratio_of_means_without_a_denominator_or_pairs_is_undefined() -> None:
+    assert ratio_of_means([1.0, 2.0], [0.0, 0.0]).estimate is None
+    assert ratio_of_means([], []).estimate is None
+    one = ratio_of_means([3.0], [2.0])
+    assert one.estimate == pytest.approx(1.5) and one.low is None

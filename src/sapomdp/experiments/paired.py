@@ -11,7 +11,10 @@
   most 50 non-zero differences without ties, else the normal approximation with tie
   correction). Effect sizes: the mean difference with its Student-t 95 %
   interval, the median difference, and the matched-pairs rank-biserial correlation
-  ``r = (W⁺ − W⁻) / (W⁺ + W⁻)`` (−1: ``a`` smaller in every pair, +1: larger).
+  ``r = (W⁺ − W⁻) / (W⁺ + W⁻)`` (−1: ``a`` smaller in every pair, +1: larger); and the ratio
+  of the means ``mean(a) / mean(b)`` with a paired-bootstrap percentile 95 % interval
+  (:func:`ratio_of_means`: the pairs resampled together, a fixed seed, so a report is
+  reproducible).
 - :func:`holm` adjusts a family of p-values (Holm–Bonferroni).
 
 Every test returns ``p = 1`` when there is nothing to test (no discordant pair, no non-zero
@@ -51,6 +54,7 @@ class NumericComparison:
     a_mean: float | None
     b_mean: float | None
     mean_difference: Interval  #: with its Student-t 95 % interval
+    ratio_of_means: Interval  #: ``mean(a) / mean(b)``, paired bootstrap (None if mean(b) = 0)
     median_difference: float | None
     rank_biserial: float | None  #: matched-pairs rank-biserial correlation, −1..1
     nonzero: int  #: pairs with a non-zero difference (the test's sample)
@@ -112,6 +116,41 @@ def rank_biserial(differences: Sequence[float]) -> float | None:
     return (plus - minus) / (plus + minus)
 
 
+#: Paired-bootstrap resamples of :func:`ratio_of_means`, drawn in chunks of this many.
+BOOTSTRAP_RESAMPLES = 10_000
+_BOOTSTRAP_CHUNK = 1_000
+
+
+def ratio_of_means(
+    a: Sequence[float],
+    b: Sequence[float],
+    level: float = 0.95,
+    resamples: int = BOOTSTRAP_RESAMPLES,
+    seed: int = 0,
+) -> Interval:
+    """``mean(a) / mean(b)`` with its paired-bootstrap percentile interval: the pairs
+    ``(a[i], b[i])`` resampled together ``resamples`` times from ``numpy.random.default_rng(seed)``
+    (resamples whose ``b`` mean is 0 are dropped). Nothing for no pairs or ``mean(b) = 0``; no
+    interval for one pair."""
+    x, y = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    n = len(x)
+    if n == 0 or y.mean() == 0:
+        return Interval(None, None, None, n)
+    estimate = float(x.mean() / y.mean())
+    if n < 2:
+        return Interval(estimate, None, None, n)
+    rng = np.random.default_rng(seed)
+    ratios = []
+    for start in range(0, resamples, _BOOTSTRAP_CHUNK):
+        idx = rng.integers(0, n, size=(min(_BOOTSTRAP_CHUNK, resamples - start), n))
+        num, den = x[idx].mean(axis=1), y[idx].mean(axis=1)
+        ratios.append(num[den != 0] / den[den != 0])
+    r = np.concatenate(ratios)
+    tail = 100.0 * (1.0 - level) / 2.0
+    low, high = np.percentile(r, [tail, 100.0 - tail])
+    return Interval(estimate, float(low), float(high), n)
+
+
 def compare_numeric(a: Sequence[float], b: Sequence[float]) -> NumericComparison:
     """Paired comparison of a number; ``a[i]`` and ``b[i]`` are the same episode."""
     if len(a) != len(b):
@@ -133,6 +172,7 @@ def compare_numeric(a: Sequence[float], b: Sequence[float]) -> NumericComparison
         a_mean=float(np.mean(a)) if n else None,
         b_mean=float(np.mean(b)) if n else None,
         mean_difference=mean_interval(diffs),
+        ratio_of_means=ratio_of_means(a, b),
         median_difference=float(np.median(diffs)) if n else None,
         rank_biserial=rank_biserial(diffs),
         nonzero=nonzero,

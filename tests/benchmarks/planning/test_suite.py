@@ -209,6 +209,7 @@ def test_the_matched_target_compares_inputs_teleop_and_success(tmp_path: Path) -
     cells = _cells(tmp_path, rows)
     ok = matched_target(cells, MatchedTarget("pomcp", "hindsight", "teleop", {}))
     assert ok.met and "+10 %" in ok.detail[0]
+    assert "paired ratio 1.100 [1.100, 1.100]" in ok.detail[0]  # 11 against 10 on every table
     rows = [r if r["method"] != "pomcp" else {**r, "operator_inputs": "12"} for r in rows]
     miss = matched_target(_cells(tmp_path, rows), MatchedTarget("pomcp", "hindsight", "teleop", {}))
     assert not miss.met and "MISSED" in miss.detail[0]

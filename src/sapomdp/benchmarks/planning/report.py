@@ -75,8 +75,10 @@ def markdown(
     pooled family."""
     spec = suite.spec
     m = machine()
+    # a suite kept beside its results (DIR/suite.toml) is known by its directory
+    name = spec.path.parent.name if spec.path.stem == "suite" else spec.path.stem
     lines = [
-        f"# Benchmark `{spec.path.stem}`",
+        f"# Benchmark `{name}`",
         "",
         spec.description,
         "",

@@ -466,8 +466,17 @@ def better_target(
     )
 
 
+def _ratio(iv: Interval) -> str:
+    """``; paired ratio 1.04 [0.97, 1.11]`` (nothing without an interval)."""
+    if iv.estimate is None or iv.low is None or iv.high is None:
+        return ""
+    return f"; paired ratio {iv.estimate:.3f} [{iv.low:.3f}, {iv.high:.3f}]"
+
+
 def matched_target(cells: Sequence[CellReport], t: MatchedTarget) -> TargetOutcome:
-    """Inputs within 10 % above the reference and not above teleop; success >= reference."""
+    """Inputs within 10 % above the reference and not above teleop; success >= reference
+    (point estimates, as the issue states it); the paired ratio's bootstrap interval is shown
+    beside when the suite compares the two methods."""
     detail, met, seen = [], True, False
     for cell in cells:
         if any(cell.labels.get(k) != v for k, v in t.when.items()):
@@ -480,9 +489,11 @@ def matched_target(cells: Sequence[CellReport], t: MatchedTarget) -> TargetOutco
         mi, ri, ti = (x.operator_inputs.estimate or 0.0 for x in (m, r, tele))
         ok = mi <= MATCHED_INPUT_RATIO * ri and mi <= ti and m.successes >= r.successes
         met &= ok
+        paired = _find(cell, t.method, t.reference)
+        ratio = "" if paired is None else _ratio(paired.operator_inputs.ratio_of_means)
         detail.append(
             f"{_cell_name(cell)}: inputs {mi:.1f} vs {ri:.1f} "
-            f"({100 * (mi / ri - 1) if ri else 0:+.0f} %)"
+            f"({100 * (mi / ri - 1) if ri else 0:+.0f} %{ratio})"
             f", teleop {ti:.1f}; success {m.successes}/{m.episodes} vs {r.successes}/{r.episodes}"
             f" — {'ok' if ok else 'MISSED'}"
         )
