@@ -330,6 +330,7 @@ def compare_rows(
 def _report(
     labels: dict[str, str], methods: Mapping[str, Mapping[PairKey, Row]], suite: Suite
 ) -> CellReport:
+    """One cell's (or family's) method summaries and the suite's pairs compared in it."""
     summaries = [
         _summary(m, list(methods[m].values())) for m in suite.method_labels() if m in methods
     ]
@@ -418,10 +419,11 @@ def never_worse_target(cells: Sequence[CellReport], a: str, b: str) -> TargetOut
 
 
 def better_target(
-    cells: Sequence[CellReport], a: str, b: str, scope: str = "cell"
+    cells: Sequence[CellReport], a: str, b: str, pooled: bool = False
 ) -> TargetOutcome:
-    """Some cell (or family: ``scope``) where A has significantly (p < 0.05, paired) fewer
-    wrong grasps or inputs; Holm-adjusted p over every cell × both metrics is shown beside."""
+    """Some cell (``pooled``: some family, from :func:`analyze_families`) where A has
+    significantly (p < 0.05, paired) fewer wrong grasps or inputs; Holm-adjusted p over every
+    cell (family) × both metrics is shown beside."""
     tests: list[tuple[str, float, bool]] = []
     for cell in cells:
         c = _find(cell, a, b)
@@ -452,9 +454,8 @@ def better_target(
         for (text, p, good), q in zip(tests, adjusted, strict=True)
         if good and p < ALPHA
     ]
-    name = f"{a} significantly better than {b} (wrong grasps or inputs) in some {scope}"
-    if scope == "family":
-        name += " (its cells pooled)"
+    where = "family (its cells pooled)" if pooled else "cell"
+    name = f"{a} significantly better than {b} (wrong grasps or inputs) in some {where}"
     if hits:
         return TargetOutcome(name, True, hits)
     best = sorted(((p, text) for text, p, good in tests if good), key=lambda t: t[0])[:3]
@@ -509,7 +510,7 @@ def evaluate_targets(
     return [
         *(never_worse_target(cells, a, b) for a, b in suite.never_worse),
         *(better_target(cells, a, b) for a, b in suite.better),
-        *(better_target(families, a, b, "family") for a, b in suite.better if families),
+        *(better_target(families, a, b, pooled=True) for a, b in suite.better if families),
         *(matched_target(cells, t) for t in suite.matched),
     ]
 
