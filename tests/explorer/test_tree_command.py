@@ -82,6 +82,19 @@ def test_a_run_that_does_not_replay_is_named(
     assert "replay differs" in err and "step" in err and len(err.splitlines()) == 1
 
 
+def test_a_run_recorded_before_steps_carried_the_operator_model_still_replays(
+    demo_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    older = tmp_path / "older"
+    shutil.copytree(demo_run, older)
+    lines = [json.loads(x) for x in (older / "episode.jsonl").read_text().splitlines()]
+    assert all("operator_model" in line for line in lines)
+    for line in lines:
+        del line["operator_model"]
+    (older / "episode.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    assert _tree(older, 7, capsys)["chosen"] == {x["t"]: x for x in lines}[7]["next_action"]
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

@@ -424,7 +424,18 @@ class SharedControlLoop:
             grasp_ignored=grasp_ignored,
             operator_velocity=operator_velocity,
             goal_points=self._goal_points_if_moved(),
+            operator_model=self._operator_model(),
         )
+
+    def _operator_model(self) -> dict[str, float]:
+        """The belief's operator side (``StepRecord.operator_model``)."""
+        belief = self._belief
+        model = {"inconsistent": belief.p_inconsistent}
+        if belief.adaptive:
+            model["reactive"] = belief.p_reactive
+        if belief.switch_regimes > 1:
+            model["fast_switching"] = belief.p_fast_switching
+        return model
 
     def _goal_points_if_moved(self) -> dict[str, tuple[float, float, float]] | None:
         """The goal points in use, name → point (m), unless they are the configured ones."""

@@ -54,6 +54,12 @@ class StepRecord:
     and next action, object name → point (m), when they are not the configured ones (objects
     moved, appeared or vanished: docs/moving-goals.md); ``None`` otherwise, and then absent
     from ``episode.jsonl``. ``belief`` is over the same goals.
+
+    ``operator_model`` is what the filter believes about the operator beside the goal, after
+    this step's update: ``inconsistent`` (the probability that they press keys at random),
+    ``reactive`` (under adaptive silence: that they press when the robot does not go their
+    way) and ``fast_switching`` (with ``belief.fast_switch_probability`` > 0: that they change
+    goals at that rate). ``None`` (absent from ``episode.jsonl``) in records that predate it.
     """
 
     t: int
@@ -75,6 +81,7 @@ class StepRecord:
     grasp_ignored: bool = False
     operator_velocity: tuple[float, float, float] | None = None
     goal_points: dict[str, tuple[float, float, float]] | None = None
+    operator_model: dict[str, float] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The deterministic part, one line of ``episode.jsonl``."""
@@ -103,6 +110,8 @@ class StepRecord:
             line["goal_points"] = {
                 name: [round(x, 9) for x in point] for name, point in self.goal_points.items()
             }
+        if self.operator_model is not None:
+            line["operator_model"] = {k: round(v, 12) for k, v in self.operator_model.items()}
         return line
 
     @classmethod
@@ -135,6 +144,7 @@ class StepRecord:
                 grasp_ignored=bool(line.get("grasp_ignored", False)),
                 operator_velocity=_velocity(line.get("operator_velocity")),
                 goal_points=_goal_points(line.get("goal_points")),
+                operator_model=_operator_model(line.get("operator_model")),
             )
         except KeyError as exc:
             raise UserError(f"{where}: step has no {exc.args[0]!r}") from None
@@ -162,6 +172,13 @@ def _goal_points(raw: Any) -> dict[str, tuple[float, float, float]] | None:
     if raw is None:
         return None
     return {str(name): (_finite(p[0]), _finite(p[1]), _finite(p[2])) for name, p in raw.items()}
+
+
+def _operator_model(raw: Any) -> dict[str, float] | None:
+    """Recorded ``operator_model`` (name → probability) or ``None``."""
+    if raw is None:
+        return None
+    return {str(name): _finite(p) for name, p in raw.items()}
 
 
 @dataclass(frozen=True)

@@ -153,7 +153,10 @@ def replay_decision(
 
     def check(record: StepRecord, number: int) -> None:
         line = recorded.get((number, record.t))
-        if line is None or record.to_json() != _comparable(line):
+        produced = record.to_json()
+        if line is not None and "operator_model" not in line:
+            produced.pop("operator_model", None)  # recorded before steps carried it
+        if line is None or produced != _comparable(line):
             raise UserError(
                 f"the replay differs from {run_dir}/episode.jsonl at step {record.t}: the run "
                 "was not made by this version from its config.json"
