@@ -153,10 +153,7 @@ def replay_decision(
 
     def check(record: StepRecord, number: int) -> None:
         line = recorded.get((number, record.t))
-        produced = record.to_json()
-        if line is not None and "operator_model" not in line:
-            produced.pop("operator_model", None)  # recorded before steps carried it
-        if line is None or produced != _comparable(line):
+        if line is None or not _replays(record, line):
             raise UserError(
                 f"the replay differs from {run_dir}/episode.jsonl at step {record.t}: the run "
                 "was not made by this version from its config.json"
@@ -202,9 +199,16 @@ def _replay_session(
             arm.close()
 
 
-def _comparable(line: dict[str, Any]) -> dict[str, Any]:
-    """A recorded line without fields the loop's record does not produce."""
-    return {k: v for k, v in line.items() if k not in ("episode", "assistance")}
+#: Fields of a recorded line that the loop's record does not produce (the session adds them).
+_LINE_ONLY = ("episode", "assistance")
+#: Fields the record gained after runs were recorded: compared where the line has them.
+_ADDED_LATER = ("operator_model",)
+
+
+def _replays(record: StepRecord, line: dict[str, Any]) -> bool:
+    """The replayed step's record is the recorded line, up to the fields above."""
+    produced = {k: v for k, v in record.to_json().items() if k in line or k not in _ADDED_LATER}
+    return produced == {k: v for k, v in line.items() if k not in _LINE_ONLY}
 
 
 def export_decision_tree(

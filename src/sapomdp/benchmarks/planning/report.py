@@ -76,9 +76,9 @@ def markdown(
     spec = suite.spec
     m = machine()
     # a suite kept beside its results (DIR/suite.toml) is known by its directory
-    name = spec.path.parent.name if spec.path.stem == "suite" else spec.path.stem
+    suite_name = spec.path.parent.name if spec.path.stem == "suite" else spec.path.stem
     lines = [
-        f"# Benchmark `{name}`",
+        f"# Benchmark `{suite_name}`",
         "",
         spec.description,
         "",
